@@ -1,0 +1,49 @@
+#pragma once
+/// MeshDelta: the complete record of one committed local operation, handed to MeshListener::on_change.
+/// It is enough to keep any per-element data in sync without searching (see mesh/tags.hpp):
+///  - a split lists, for every half-face and edge it (re)wrote, which old element it lies in (or none);
+///  - a collapse lists what it glued and merged, and what it freed.
+/// Ids in `*_from` sources name elements as they were *before* the operation; a listener must read all
+/// sources before writing any destination, because a slot may be both (a tet id is reused by a child).
+#include <cstdint>
+#include <utility>
+#include <vector>
+
+#include "core/ids.hpp"
+
+namespace hexc {
+
+enum class MeshOp : std::uint8_t { none, split_tet, split_face, split_edge, collapse_edge };
+
+struct MeshDelta {
+    MeshOp op = MeshOp::none;
+    Vert new_vert;                                      ///< splits: the inserted vertex
+    Vert removed_vert, kept_vert;                       ///< collapse: `from` (freed) and `to`
+    std::vector<std::pair<Tet, Tet>> tet_from;          ///< (child, parent): every tet written by a split
+    std::vector<std::pair<HalfFace, HalfFace>> hf_from; ///< (dst, src): dst lies in (or is) old face src
+    std::vector<HalfFace> hf_fresh;                     ///< new half-faces inside a parent tet: no old face
+    std::vector<std::pair<Edge, Edge>> edge_from;       ///< (dst, src): dst lies on old edge src
+    std::vector<Edge> edge_fresh;                       ///< new edges lying on no old edge
+    /// collapse: half-faces that became opposite; .first was the face containing `to` (stationary side),
+    /// .second the one containing `from` (moved onto it). NONE on a side marks the boundary.
+    std::vector<std::pair<HalfFace, HalfFace>> hf_glued;
+    std::vector<std::pair<Edge, Edge>> edge_merged;     ///< collapse: (freed edge (from,c), kept edge (to,c))
+    std::vector<Tet> tets_freed;
+    std::vector<Edge> edges_freed;                      ///< includes the collapsed edge itself
+
+    void clear(MeshOp o) {
+        op = o;
+        new_vert = removed_vert = kept_vert = Vert{};
+        tet_from.clear();
+        hf_from.clear();
+        hf_fresh.clear();
+        edge_from.clear();
+        edge_fresh.clear();
+        hf_glued.clear();
+        edge_merged.clear();
+        tets_freed.clear();
+        edges_freed.clear();
+    }
+};
+
+}  // namespace hexc

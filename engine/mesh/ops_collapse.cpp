@@ -1,0 +1,315 @@
+/// De-refinement: collapse_edge (from -> to), the inverse of the splits.
+///
+///   before: ring tets (from to c_i d_i) around e; every other tet of star(from) has `from` as a corner
+///   after:  the ring tets are gone; for each, its outer neighbours across (from c d) and (to c d) are
+///           glued; edges (from, c) merge into (to, c); every other tet of star(from) has `to` instead.
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <limits>
+#include <Eigen/Dense>
+
+#include "mesh/ops.hpp"
+
+namespace hexc {
+
+using local::edge_of;
+
+namespace {
+
+/// Everything the decide and commit phases need, gathered once into scratch buffers.
+struct CollapseGather {
+    Vert a, b;               ///< from, to
+    bool open = false;       ///< e is a boundary edge (its ring is open)
+    std::uint32_t k = 0;     ///< ring size
+};
+
+bool ring_open(const TetMesh& m, const std::vector<RingTet>& ring) {
+    return !m.tet_adj[4 * ring.front().t.v + ring.front().ld].valid();
+}
+
+/// Link vertex i of the ring: c_i, and for an open ring also d_{k-1} at i = k.
+Vert ring_vert(const TetMesh& m, const std::vector<RingTet>& ring, std::uint32_t i) {
+    return i < ring.size() ? m.vert(ring[i].t, ring[i].lc) : m.vert(ring.back().t, ring.back().ld);
+}
+
+bool contains_both(const TetMesh& m, Tet t, Vert x, Vert y) {
+    return m.local_vert(t, x) >= 0 && m.local_vert(t, y) >= 0;
+}
+
+/// The decide phase. Fills scratch: ring, star_a, star_b, map_a (link vertex -> ring position).
+Refusal decide(const TetMesh& m, Edge e, Vert from, CollapseGather& g) {
+    if (!m.alive(e) || !m.alive(from)) return Refusal::dead_element;
+    if (m.edge_v(e, 0) != from && m.edge_v(e, 1) != from) return Refusal::dead_element;
+    auto& sc = m.scratch();
+    g.a = from;
+    g.b = m.edge_v(e, 0) == from ? m.edge_v(e, 1) : m.edge_v(e, 0);
+    m.edge_ring(e, sc.ring);
+    const auto& ring = sc.ring;
+    g.k = static_cast<std::uint32_t>(ring.size());
+    g.open = ring_open(m, ring);
+    m.vert_star(g.b, sc.star_b);
+    m.vert_star(g.a, sc.star_a);
+    // NB: the ring is oriented for (edge_v0, edge_v1), which may be (b, a); the checks are symmetric.
+    const auto nl = g.k + (g.open ? 1u : 0u);
+    auto& link = sc.map_a;  // link vertex -> position in the ring's vertex sequence
+    link.clear();
+    for (std::uint32_t i = 0; i < nl; ++i) link.insert(ring_vert(m, ring, i).v, i);
+
+    // A boundary `from` may only move along the boundary.
+    bool a_boundary = false;
+    auto& bnd_b = sc.map_b;  // vertices x with a boundary face (b, x, .) -> flag
+    bnd_b.clear();
+    for (const Tet t : sc.star_b) {
+        const int lb = m.local_vert(t, g.b);
+        for (int lf = 0; lf < 4; ++lf) {
+            if (lf == lb || m.tet_adj[4 * t.v + lf].valid()) continue;
+            for (const auto i : local::face_vert[lf])
+                if (static_cast<int>(i) != lb) bnd_b.insert(m.vert(t, i).v, 1);
+        }
+    }
+    for (const Tet t : sc.star_a) {
+        const int la = m.local_vert(t, g.a);
+        for (int lf = 0; lf < 4; ++lf)
+            if (lf != la && !m.tet_adj[4 * t.v + lf].valid()) a_boundary = true;
+    }
+    if (a_boundary && !g.open) return Refusal::boundary_vertex;
+
+    // Link condition, vertices: lk(a) ∩ lk(b) ⊆ lk(ab) (the ghost vertex is in all three when e is open).
+    auto& nb_b = sc.verts2;
+    nb_b.clear();
+    for (const Tet t : sc.star_b)
+        for (int i = 0; i < 4; ++i) nb_b.push_back(m.vert(t, i));
+    std::sort(nb_b.begin(), nb_b.end());
+    nb_b.erase(std::unique(nb_b.begin(), nb_b.end()), nb_b.end());
+    auto adjacent_to_b = [&](Vert x) { return std::binary_search(nb_b.begin(), nb_b.end(), x); };
+    auto is_ring_edge = [&](std::uint32_t i, std::uint32_t j) {
+        if (i > j) std::swap(i, j);
+        if (j == i + 1) return true;
+        return !g.open && i == 0 && j == nl - 1;
+    };
+    for (const Tet t : sc.star_a) {
+        if (m.local_vert(t, g.b) >= 0) continue;  // ring tet
+        const int la = m.local_vert(t, g.a);
+        for (int i = 0; i < 4; ++i)
+            if (i != la && !link.contains(m.vert(t, i).v) && adjacent_to_b(m.vert(t, i)))
+                return Refusal::link_condition;
+        // Link condition, edges: a triangle (a x y) with x, y on the link but not a link edge must not
+        // have a partner (b x y). Triangles: a tet (a x y z) with all of x y z on the link must not have
+        // a partner (b x y z).
+        std::array<Vert, 3> o{};
+        for (int i = 0, n = 0; i < 4; ++i)
+            if (i != la) o[n++] = m.vert(t, i);
+        std::array<bool, 3> on{};
+        for (int i = 0; i < 3; ++i) on[i] = link.contains(o[i].v);
+        for (int i = 0; i < 3; ++i)
+            for (int j = i + 1; j < 3; ++j) {
+                if (!on[i] || !on[j]) continue;
+                if (is_ring_edge(link.find(o[i].v), link.find(o[j].v))) continue;
+                for (const Tet u : sc.star_b)
+                    if (contains_both(m, u, o[i], o[j])) return Refusal::link_condition;
+            }
+        if (on[0] && on[1] && on[2])
+            for (const Tet u : sc.star_b)
+                if (contains_both(m, u, o[0], o[1]) && m.local_vert(u, o[2]) >= 0) return Refusal::link_condition;
+    }
+    if (g.open) {
+        // Ghost edges: an inner link vertex x with boundary edges (a x) and (b x) would pinch the boundary.
+        for (const Tet t : sc.star_a) {
+            const int la = m.local_vert(t, g.a);
+            for (int lf = 0; lf < 4; ++lf) {
+                if (lf == la || m.tet_adj[4 * t.v + lf].valid()) continue;
+                for (const auto i : local::face_vert[lf]) {
+                    if (static_cast<int>(i) == la) continue;
+                    const Vert x = m.vert(t, i);
+                    const std::uint32_t p = link.find(x.v);
+                    if (p != NONE && p != 0 && p != nl - 1 && bnd_b.contains(x.v)) return Refusal::link_condition;
+                }
+            }
+        }
+    }
+    // Ghost triangles: a ring tet whose faces (a c d) and (b c d) are both on the boundary would vanish
+    // with nothing left to glue.
+    for (const RingTet& r : ring)
+        if (!m.tet_adj[4 * r.t.v + r.la].valid() && !m.tet_adj[4 * r.t.v + r.lb].valid())
+            return Refusal::link_condition;
+
+    // Geometry: every moved tet stays strictly positive.
+    const Vec3& pb = m.pos(g.b);
+    for (const Tet t : sc.star_a) {
+        if (m.local_vert(t, g.b) >= 0) continue;
+        std::array<const Vec3*, 4> c;
+        for (int i = 0; i < 4; ++i) c[i] = &m.pos(m.vert(t, i));
+        c[m.local_vert(t, g.a)] = &pb;
+        if (orient3d(*c[0], *c[1], *c[2], *c[3]) <= 0) return Refusal::degenerate_result;
+    }
+    if (m.listener && !m.listener->allow_collapse(m, e, g.a, g.b)) return Refusal::vetoed;
+    return Refusal::none;
+}
+
+/// Rigid map taking chart `src` of tet s to chart `dst` of tet t across their shared face (x y z):
+/// returns the image of point `p`. Charts that agree on the face give p unchanged.
+Vec3 transport(const TetMesh& m, Tet s, Tet t, const std::array<Vert, 3>& f, const Vec3& p) {
+    std::array<Vec3, 3> P, Q;
+    bool same = true;
+    for (int i = 0; i < 3; ++i) {
+        P[i] = m.tet_uvw[4 * s.v + m.local_vert(s, f[i])];
+        Q[i] = m.tet_uvw[4 * t.v + m.local_vert(t, f[i])];
+        same = same && P[i] == Q[i];
+    }
+    if (same) return p;
+    Eigen::Matrix3d A, B;
+    A.col(0) = P[1] - P[0];
+    A.col(1) = P[2] - P[0];
+    A.col(2) = A.col(0).cross(A.col(1));
+    B.col(0) = Q[1] - Q[0];
+    B.col(1) = Q[2] - Q[0];
+    B.col(2) = B.col(0).cross(B.col(1));
+    const Eigen::FullPivLU<Eigen::Matrix3d> lu(A);
+    if (!lu.isInvertible()) return Q[0] + (p - P[0]);
+    return Q[0] + B * lu.solve(p - P[0]);
+}
+
+}  // namespace
+
+Refusal can_collapse_edge(const TetMesh& m, Edge e, Vert from) {
+    CollapseGather g;
+    return decide(m, e, from, g);
+}
+
+CollapseEdgeResult collapse_edge(TetMesh& m, Edge e, Vert from) {
+    CollapseEdgeResult res;
+    CollapseGather g;
+    if ((res.why = decide(m, e, from, g)) != Refusal::none) return res;
+    auto& sc = m.scratch();
+    const auto& ring = sc.ring;
+    const Vert a = g.a, b = g.b;
+    // Ring-local roles for (a, b): RingTet was built for (edge_v0, edge_v1).
+    auto slot_a = [&](const RingTet& r) { return m.edge_v(e, 0) == a ? r.la : r.lb; };
+    auto slot_b = [&](const RingTet& r) { return m.edge_v(e, 0) == a ? r.lb : r.la; };
+
+    // gather: chart of b in every tet of star(a), by a flood from the ring across faces containing a.
+    auto& idx = sc.map_b;  // tet -> position in star_a
+    idx.clear();
+    for (std::uint32_t i = 0; i < sc.star_a.size(); ++i) idx.insert(sc.star_a[i].v, i);
+    auto& uvw_b = sc.uvw;
+    uvw_b.assign(sc.star_a.size(), Vec3::Constant(std::numeric_limits<double>::quiet_NaN()));
+    auto& queue = sc.tets;
+    queue.clear();
+    for (const RingTet& r : ring) {
+        uvw_b[idx.find(r.t.v)] = m.tet_uvw[4 * r.t.v + slot_b(r)];
+        queue.push_back(r.t);
+    }
+    for (std::size_t qi = 0; qi < queue.size(); ++qi) {
+        const Tet s = queue[qi];
+        const Vec3 ps = uvw_b[idx.find(s.v)];
+        const int la = m.local_vert(s, a);
+        for (int lf = 0; lf < 4; ++lf) {
+            if (lf == la) continue;
+            const HalfFace o = m.tet_adj[4 * s.v + lf];
+            if (!o.valid()) continue;
+            const std::uint32_t j = idx.find(tet_of(o).v);
+            if (j == NONE || !std::isnan(uvw_b[j][0])) continue;
+            uvw_b[j] = transport(m, s, tet_of(o), m.hf_verts(HalfFace{4 * s.v + static_cast<std::uint32_t>(lf)}), ps);
+            queue.push_back(tet_of(o));
+        }
+    }
+    // NB: star(a) of a manifold vertex is face-connected, so the flood reached every tet.
+    assert(std::none_of(uvw_b.begin(), uvw_b.end(), [](const Vec3& x) { return std::isnan(x[0]); }));
+    // edge (a, c) -> edge (b, c) for every link vertex c
+    auto& merge = sc.map_a;  // reuse: removed edge id -> kept edge id
+    merge.clear();
+    MeshDelta& d = m.delta_for_commit();
+    d.clear(MeshOp::collapse_edge);
+    d.removed_vert = a;
+    d.kept_vert = b;
+    for (std::uint32_t i = 0; i < g.k; ++i) {
+        const RingTet& r = ring[i];
+        const int sa = slot_a(r), sb = slot_b(r);
+        for (const int c : {int(r.lc), int(r.ld)}) {
+            const Edge gone = m.edge(r.t, edge_of[sa][c]), kept = m.edge(r.t, edge_of[sb][c]);
+            if (merge.find(gone.v) == NONE) {
+                merge.insert(gone.v, kept.v);
+                d.edge_merged.emplace_back(gone, kept);
+            }
+        }
+    }
+    // commit: rewrite the moved tets
+    for (std::uint32_t i = 0; i < sc.star_a.size(); ++i) {
+        const Tet t = sc.star_a[i];
+        if (m.local_vert(t, b) >= 0) continue;
+        const int la = m.local_vert(t, a);
+        m.tet_vert[4 * t.v + la] = b;
+        m.tet_uvw[4 * t.v + la] = uvw_b[i];
+        for (int c = 0; c < 4; ++c) {
+            if (c == la) continue;
+            Edge& ed = m.tet_edge[6 * t.v + edge_of[la][c]];
+            const std::uint32_t kept = merge.find(ed.v);
+            if (kept != NONE) {
+                ed = Edge{kept};
+            } else {
+                for (int i = 0; i < 2; ++i)
+                    if (m.edge_vert[2 * ed.v + i] == a) m.edge_vert[2 * ed.v + i] = b;
+            }
+        }
+    }
+    // glue the outer neighbours of each ring tet, and re-anchor what pointed into the ring
+    for (const RingTet& r : ring) {
+        const int sa = slot_a(r), sb = slot_b(r);
+        const HalfFace x = m.tet_adj[4 * r.t.v + sb];  // across (a c d): the moving side
+        const HalfFace y = m.tet_adj[4 * r.t.v + sa];  // across (b c d): the stationary side
+        if (x.valid()) m.tet_adj[x.v] = y;
+        if (y.valid()) m.tet_adj[y.v] = x;
+        d.hf_glued.emplace_back(y, x);
+        const HalfFace anchor = y.valid() ? y : x;  // a face (b c d) of a surviving tet
+        m.vert_hf[b.v] = anchor;
+        m.vert_hf[m.vert(r.t, r.lc).v] = anchor;
+        m.vert_hf[m.vert(r.t, r.ld).v] = anchor;
+        m.edge_hf[m.edge(r.t, edge_of[sb][r.lc]).v] = anchor;
+        m.edge_hf[m.edge(r.t, edge_of[sb][r.ld]).v] = anchor;
+        m.edge_hf[m.edge(r.t, edge_of[r.lc][r.ld]).v] = anchor;
+    }
+    // free
+    for (const RingTet& r : ring) {
+        d.tets_freed.push_back(r.t);
+        m.free_tet(r.t);
+    }
+    d.edges_freed.push_back(e);
+    m.free_edge(e);
+    for (const auto& [gone, kept] : d.edge_merged) {
+        d.edges_freed.push_back(gone);
+        m.free_edge(gone);
+    }
+    m.free_vert(a);
+    res.to = b;
+    if (m.listener) m.listener->on_change(m, d);
+    return res;
+}
+
+CollapseEdgeResult remove_vertex(TetMesh& m, Vert v) {
+    CollapseEdgeResult res;
+    if (!m.alive(v)) {
+        res.why = Refusal::dead_element;
+        return res;
+    }
+    // Candidate edges first (collapse_edge reuses every scratch buffer but `edges`).
+    auto& cand = m.scratch().edges;
+    cand.clear();
+    m.vert_star(v, m.scratch().nav);
+    for (const Tet t : m.scratch().nav) {
+        const int lv = m.local_vert(t, v);
+        for (int c = 0; c < 4; ++c) {
+            if (c == lv) continue;
+            const Edge e = m.edge(t, edge_of[lv][c]);
+            if (std::find(cand.begin(), cand.end(), e) == cand.end()) cand.push_back(e);
+        }
+    }
+    res.why = Refusal::dead_element;
+    for (std::size_t i = 0; i < cand.size(); ++i) {
+        res = collapse_edge(m, cand[i], v);
+        if (res.ok()) return res;
+    }
+    return res;
+}
+
+}  // namespace hexc
