@@ -76,13 +76,10 @@ Refusal decide(const TetMesh& m, Edge e, Vert from, CollapseGather& g) {
     if (a_boundary && !g.open) return Refusal::boundary_vertex;
 
     // Link condition, vertices: lk(a) ∩ lk(b) ⊆ lk(ab) (the ghost vertex is in all three when e is open).
-    auto& nb_b = sc.verts2;
-    nb_b.clear();
+    const std::uint32_t near_b = sc.new_vert_pass(m.vert_capacity());
     for (const Tet t : sc.star_b)
-        for (int i = 0; i < 4; ++i) nb_b.push_back(m.vert(t, i));
-    std::sort(nb_b.begin(), nb_b.end());
-    nb_b.erase(std::unique(nb_b.begin(), nb_b.end()), nb_b.end());
-    auto adjacent_to_b = [&](Vert x) { return std::binary_search(nb_b.begin(), nb_b.end(), x); };
+        for (int i = 0; i < 4; ++i) sc.vert_stamp[m.vert(t, i).v] = near_b;
+    auto adjacent_to_b = [&](Vert x) { return sc.vert_stamp[x.v] == near_b; };
     auto is_ring_edge = [&](std::uint32_t i, std::uint32_t j) {
         if (i > j) std::swap(i, j);
         if (j == i + 1) return true;
@@ -147,14 +144,15 @@ Refusal decide(const TetMesh& m, Edge e, Vert from, CollapseGather& g) {
     return Refusal::none;
 }
 
-/// Rigid map taking chart `src` of tet s to chart `dst` of tet t across their shared face (x y z):
-/// returns the image of point `p`. Charts that agree on the face give p unchanged.
-Vec3 transport(const TetMesh& m, Tet s, Tet t, const std::array<Vert, 3>& f, const Vec3& p) {
+/// Rigid map taking the chart of tet s to the chart of its neighbour t across face lf of s: returns the
+/// image of point `p`. Charts that agree on the face (the usual case) give p unchanged.
+Vec3 transport(const TetMesh& m, Tet s, Tet t, int lf, const Vec3& p) {
     std::array<Vec3, 3> P, Q;
     bool same = true;
     for (int i = 0; i < 3; ++i) {
-        P[i] = m.tet_uvw[4 * s.v + m.local_vert(s, f[i])];
-        Q[i] = m.tet_uvw[4 * t.v + m.local_vert(t, f[i])];
+        const int ls = local::face_vert[lf][i];
+        P[i] = m.tet_uvw[4 * s.v + ls];
+        Q[i] = m.tet_uvw[4 * t.v + m.local_vert(t, m.vert(s, ls))];
         same = same && P[i] == Q[i];
     }
     if (same) return p;
@@ -189,33 +187,32 @@ CollapseEdgeResult collapse_edge(TetMesh& m, Edge e, Vert from) {
     auto slot_b = [&](const RingTet& r) { return m.edge_v(e, 0) == a ? r.lb : r.la; };
 
     // gather: chart of b in every tet of star(a), by a flood from the ring across faces containing a.
-    auto& idx = sc.map_b;  // tet -> position in star_a
-    idx.clear();
-    for (std::uint32_t i = 0; i < sc.star_a.size(); ++i) idx.insert(sc.star_a[i].v, i);
+    // The flood order replaces star_a: tets in `order`, their value in `uvw_b` at the same position.
+    auto& order = sc.tets;
     auto& uvw_b = sc.uvw;
-    uvw_b.assign(sc.star_a.size(), Vec3::Constant(std::numeric_limits<double>::quiet_NaN()));
-    auto& queue = sc.tets;
-    queue.clear();
+    order.clear();
+    uvw_b.clear();
+    const std::uint32_t pass = sc.new_tet_pass(m.tet_capacity());
     for (const RingTet& r : ring) {
-        uvw_b[idx.find(r.t.v)] = m.tet_uvw[4 * r.t.v + slot_b(r)];
-        queue.push_back(r.t);
+        sc.tet_stamp[r.t.v] = pass;
+        order.push_back(r.t);
+        uvw_b.push_back(m.tet_uvw[4 * r.t.v + slot_b(r)]);
     }
-    for (std::size_t qi = 0; qi < queue.size(); ++qi) {
-        const Tet s = queue[qi];
-        const Vec3 ps = uvw_b[idx.find(s.v)];
+    for (std::size_t qi = 0; qi < order.size(); ++qi) {
+        const Tet s = order[qi];
         const int la = m.local_vert(s, a);
         for (int lf = 0; lf < 4; ++lf) {
             if (lf == la) continue;
             const HalfFace o = m.tet_adj[4 * s.v + lf];
-            if (!o.valid()) continue;
-            const std::uint32_t j = idx.find(tet_of(o).v);
-            if (j == NONE || !std::isnan(uvw_b[j][0])) continue;
-            uvw_b[j] = transport(m, s, tet_of(o), m.hf_verts(HalfFace{4 * s.v + static_cast<std::uint32_t>(lf)}), ps);
-            queue.push_back(tet_of(o));
+            if (!o.valid() || sc.tet_stamp[tet_of(o).v] == pass) continue;
+            sc.tet_stamp[tet_of(o).v] = pass;
+            const Vec3 x = transport(m, s, tet_of(o), lf, uvw_b[qi]);
+            order.push_back(tet_of(o));
+            uvw_b.push_back(x);
         }
     }
     // NB: star(a) of a manifold vertex is face-connected, so the flood reached every tet.
-    assert(std::none_of(uvw_b.begin(), uvw_b.end(), [](const Vec3& x) { return std::isnan(x[0]); }));
+    assert(order.size() == sc.star_a.size());
     // edge (a, c) -> edge (b, c) for every link vertex c
     auto& merge = sc.map_a;  // reuse: removed edge id -> kept edge id
     merge.clear();
@@ -234,10 +231,9 @@ CollapseEdgeResult collapse_edge(TetMesh& m, Edge e, Vert from) {
             }
         }
     }
-    // commit: rewrite the moved tets
-    for (std::uint32_t i = 0; i < sc.star_a.size(); ++i) {
-        const Tet t = sc.star_a[i];
-        if (m.local_vert(t, b) >= 0) continue;
+    // commit: rewrite the moved tets (the ring tets come first in `order`)
+    for (std::uint32_t i = g.k; i < order.size(); ++i) {
+        const Tet t = order[i];
         const int la = m.local_vert(t, a);
         m.tet_vert[4 * t.v + la] = b;
         m.tet_uvw[4 * t.v + la] = uvw_b[i];

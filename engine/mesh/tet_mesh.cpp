@@ -140,7 +140,7 @@ std::uint32_t TetMesh::n_faces() const {
 std::size_t TetMesh::memory_bytes() const {
     auto b = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
     return b(tet_vert) + b(tet_adj) + b(tet_edge) + b(tet_uvw) + b(tet_gen) + b(edge_vert) + b(edge_hf) +
-           b(edge_gen) + b(vert_pos) + b(vert_hf) + b(vert_gen);
+           b(edge_gen) + b(vert_pos) + b(vert_hf) + b(vert_gen) + b(scratch_.tet_stamp) + b(scratch_.vert_stamp);
 }
 
 void TetMesh::reserve(std::size_t verts, std::size_t edges, std::size_t tets) {
@@ -228,10 +228,10 @@ bool TetMesh::is_boundary(Edge e) const {
 
 void TetMesh::vert_star(Vert v, std::vector<Tet>& out) const {
     out.clear();
-    auto& seen = scratch_.seen;
-    seen.clear();
+    const std::uint32_t pass = scratch_.new_tet_pass(tet_gen.size());
+    auto& stamp = scratch_.tet_stamp;
     const Tet t0 = tet_of(vert_hf[v.v]);
-    seen.insert(t0.v, 0);
+    stamp[t0.v] = pass;
     out.push_back(t0);
     for (std::size_t i = 0; i < out.size(); ++i) {
         const Tet t = out[i];
@@ -239,8 +239,8 @@ void TetMesh::vert_star(Vert v, std::vector<Tet>& out) const {
         for (int lf = 0; lf < 4; ++lf) {
             if (lf == lv) continue;
             const HalfFace n = tet_adj[4 * t.v + lf];
-            if (!n.valid() || seen.contains(tet_of(n).v)) continue;
-            seen.insert(tet_of(n).v, 0);
+            if (!n.valid() || stamp[tet_of(n).v] == pass) continue;
+            stamp[tet_of(n).v] = pass;
             out.push_back(tet_of(n));
         }
     }

@@ -107,7 +107,7 @@ public:
     [[nodiscard]] bool alive(Tet t) const { return t.v < tet_gen.size() && !(tet_gen[t.v] & 1u); }
     [[nodiscard]] bool alive(Edge e) const { return e.v < edge_gen.size() && !(edge_gen[e.v] & 1u); }
     [[nodiscard]] bool alive(Vert v) const { return v.v < vert_gen.size() && !(vert_gen[v.v] & 1u); }
-    /// Bytes held by the store's arrays (capacity, not size).
+    /// Bytes held by the store's arrays and the navigation stamps (capacity, not size).
     [[nodiscard]] std::size_t memory_bytes() const;
     void reserve(std::size_t verts, std::size_t edges, std::size_t tets);
 
@@ -164,7 +164,20 @@ public:
         std::vector<Tet> star_a, star_b, tets;
         std::vector<Vert> verts, verts2;
         std::vector<Edge> edges;         ///< remove_vertex's candidates
-        SmallMap seen;                   ///< vert_star's visited set
+        /// Visit stamps: element x is marked in the current pass when stamp[x] == epoch. One pass per
+        /// call; O(1) per visit with no clearing (4 bytes per tet and per vertex).
+        std::vector<std::uint32_t> tet_stamp, vert_stamp;
+        std::uint32_t tet_epoch = 0, vert_epoch = 0;
+        std::uint32_t new_tet_pass(std::size_t capacity) { return new_pass(tet_stamp, tet_epoch, capacity); }
+        std::uint32_t new_vert_pass(std::size_t capacity) { return new_pass(vert_stamp, vert_epoch, capacity); }
+        static std::uint32_t new_pass(std::vector<std::uint32_t>& stamp, std::uint32_t& epoch, std::size_t cap) {
+            if (stamp.size() < cap) stamp.resize(cap + cap / 4 + 64, 0);
+            if (++epoch == 0) {  // wrapped: forget every old mark
+                std::fill(stamp.begin(), stamp.end(), 0);
+                epoch = 1;
+            }
+            return epoch;
+        }
         SmallMap map_a, map_b;           ///< operation-local maps (tet -> index, edge -> edge, vert -> flag)
         std::vector<Tet> nav;            ///< private to navigation helpers (find_edge, is_boundary)
         std::vector<RingTet> nav_ring;   ///< private to navigation helpers (is_boundary, edge_link)
