@@ -6,6 +6,7 @@ add_library(hexc_engine
   mesh/ops_collapse.cpp
   mesh/tags.cpp
   check/check_topology.cpp
+  check/checking_listener.cpp
   synth/tetgen_shapes.cpp
 )
 add_library(hexcollapse::engine ALIAS hexc_engine)
