@@ -28,13 +28,13 @@ add_library(hexc_warnings INTERFACE)
 target_compile_options(hexc_warnings INTERFACE -Wall -Wextra -pedantic)
 
 add_subdirectory(engine)
-# add_subdirectory(io)
+add_subdirectory(io)
 if(HEXC_BUILD_TESTS)
   find_package(doctest REQUIRED)                   # doctest-dev
   enable_testing()
   add_subdirectory(tests)
 endif()
-# add_subdirectory(fuzz)
+add_subdirectory(fuzz)
 if(HEXC_BUILD_BENCH)
   find_package(benchmark REQUIRED)                 # libbenchmark-dev
   add_subdirectory(bench)

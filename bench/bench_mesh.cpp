@@ -1,17 +1,23 @@
 /// Benchmarks of the local operations of mesh/ops.hpp on TetGen meshes (synth::tetgen_shape, unit box).
 ///
 /// Single-operation cases (split_tet, split_face, split_edge, collapse_edge, remove_vertex) run batches
-/// of kBatch operations per iteration on one prepared mesh and time only the measured half with a clock
-/// (UseManualTime): each iteration does the batch, then undoes it untimed (split -> collapse back, or
-/// collapse -> split again), so the mesh returns to its starting topology and the next batch sees the
-/// same sizes and reuses freed ids through the LIFO free lists, the steady state of a refine/de-refine
-/// loop. Targets come in batches of different elements, in a fixed shuffled order, so the batches walk
-/// the whole store rather than one hot cache line. Read the "Time" column (per batch) or the counters;
-/// the "CPU" column of a manual-time case includes the untimed undo.
+/// of kBatch operations per iteration on one prepared mesh and time only the measured half
+/// (UseManualTime, clock of bench_clock.hpp: thread CPU time unless --hexc_wall_clock). Each iteration
+/// does the batch, then undoes it untimed (split -> collapse back, or collapse -> split again), so the
+/// mesh returns to its starting topology, the next batch sees the same sizes, and new elements come
+/// from the LIFO free lists: the steady state of a refine/de-refine loop. One untimed warm-up batch
+/// first grows the arrays to that steady state.
 ///
-/// Counters: ns_per_op (measured time / operations), ns_per_tet (split_edge: per incident ring tet),
-/// k (ring size), star_from / star_to / val_from / val_to (collapse: tets around and edges at the moved
-/// and kept vertex). Items are operations; the cycle counts input tets.
+/// Arguments: tets = TetGen target size (the store of ~2.8k tets fits L2, ~12k is ~2.3 MB, ~10^5 is
+/// ~18 MB and lives in DRAM on this VM); seq = targets in id order (1) or in a fixed shuffled order (0),
+/// i.e. streaming vs random access to the store; ring = ring size of the split/collapsed edges (0: any).
+/// Batches take consecutive windows of the target list, so a run walks the whole store.
+///
+/// Read the "Time" column (per batch of kBatch) or the counters; the "CPU" column of a manual-time case
+/// includes the untimed undo. Counters: ns_per_op (measured time / operations), ns_per_tet (per
+/// incident tet: the ring tets of split_edge, the two tets of split_face), k (ring size), star_from /
+/// star_to / val_from / val_to (collapse: tets around, and edges at, the moved and the kept vertex).
+/// Items are operations; the cycle counts input tets.
 ///
 /// Every case checks the mesh once at its end, outside the timing: counts back to the start and
 /// check_topology clean, or the case reports an error.
@@ -19,7 +25,6 @@
 
 #include <algorithm>
 #include <array>
-#include <chrono>
 #include <cstdint>
 #include <cstring>
 #include <fstream>
@@ -27,10 +32,12 @@
 #include <memory>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <sys/resource.h>
 
+#include "bench_clock.hpp"
 #include "check/check_topology.hpp"
 #include "core/str.hpp"
 #include "mesh/ops.hpp"
@@ -39,12 +46,13 @@
 namespace {
 
 using namespace hexc;
-using Clock = std::chrono::steady_clock;
 
 constexpr std::uint32_t kOpMeshTets = 100000;  ///< TetGen target for the single-operation cases
 constexpr std::size_t kBatch = 1024;           ///< operations per iteration
 
-double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+using bench::now_seconds;
+
+double since(double t0) { return now_seconds() - t0; }
 
 /// SkipWithError keeps a const char*; the message must outlive the run.
 void fail(benchmark::State& state, std::string msg) {
@@ -53,16 +61,63 @@ void fail(benchmark::State& state, std::string msg) {
     state.SkipWithError(keep.back()->c_str());
 }
 
-/// The TetGen unit box with about `target` tets, built and checked once per process (10^6 takes a
-/// while). nullptr (and the case skipped) if the generated mesh is invalid.
-const TetMesh* cached_box(benchmark::State& state, std::uint32_t target) {
-    static std::map<std::uint32_t, std::unique_ptr<TetMesh>> cache;
-    auto& slot = cache[target];
+/// 63-bit Morton key of p in the unit box (21 bits per axis).
+std::uint64_t morton(const Vec3& p) {
+    auto spread = [](double x) {
+        auto v = static_cast<std::uint64_t>(std::clamp(x, 0.0, 1.0) * 2097151.0);
+        v = (v | v << 32) & 0x1f00000000ffffULL;
+        v = (v | v << 16) & 0x1f0000ff0000ffULL;
+        v = (v | v << 8) & 0x100f00f00f00f00fULL;
+        v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
+        v = (v | v << 2) & 0x1249249249249249ULL;
+        return v;
+    };
+    return spread(p[0]) | spread(p[1]) << 1 | spread(p[2]) << 2;
+}
+
+/// The same mesh rebuilt with vertices and tets in Morton order (tets by centroid), so that a star's
+/// tets are near each other in the store. Corner order, hence orientation, is kept.
+TetMesh spatially_sorted(const TetMesh& m) {
+    const std::uint32_t nv = m.vert_capacity(), nt = m.tet_capacity();
+    std::vector<std::uint32_t> vo(nv), to(nt), vnew(nv);
+    for (std::uint32_t i = 0; i < nv; ++i) vo[i] = i;
+    for (std::uint32_t i = 0; i < nt; ++i) to[i] = i;
+    std::vector<std::uint64_t> vkey(nv), tkey(nt);
+    for (std::uint32_t i = 0; i < nv; ++i) vkey[i] = morton(m.vert_pos[i]);
+    for (std::uint32_t t = 0; t < nt; ++t) {
+        Vec3 c = Vec3::Zero();
+        for (int i = 0; i < 4; ++i) c += 0.25 * m.pos(m.vert(Tet{t}, i));
+        tkey[t] = morton(c);
+    }
+    std::sort(vo.begin(), vo.end(), [&](std::uint32_t x, std::uint32_t y) { return vkey[x] < vkey[y]; });
+    std::sort(to.begin(), to.end(), [&](std::uint32_t x, std::uint32_t y) { return tkey[x] < tkey[y]; });
+    std::vector<Vec3> pos(nv);
+    for (std::uint32_t i = 0; i < nv; ++i) {
+        vnew[vo[i]] = i;
+        pos[i] = m.vert_pos[vo[i]];
+    }
+    std::vector<std::array<std::uint32_t, 4>> tets(nt);
+    for (std::uint32_t i = 0; i < nt; ++i)
+        for (int k = 0; k < 4; ++k) tets[i][static_cast<std::size_t>(k)] = vnew[m.vert(Tet{to[i]}, k).v];
+    return TetMesh::from_arrays(pos, tets);
+}
+
+/// The TetGen unit box with about `target` tets (optionally spatially sorted), built and checked once
+/// per process (10^6 takes a while). nullptr (and the case skipped) if the mesh is invalid.
+const TetMesh* cached_box(benchmark::State& state, std::uint32_t target, bool sorted = false) {
+    static std::map<std::pair<std::uint32_t, bool>, std::unique_ptr<TetMesh>> cache;
+    auto& slot = cache[{target, sorted}];
     if (!slot) {
-        synth::ShapeOptions opt;
-        opt.shape = synth::Shape::box;
-        opt.target_tets = target;
-        slot = std::make_unique<TetMesh>(synth::tetgen_shape(opt));
+        if (sorted) {
+            const TetMesh* raw = cached_box(state, target, false);
+            if (!raw) return nullptr;
+            slot = std::make_unique<TetMesh>(spatially_sorted(*raw));
+        } else {
+            synth::ShapeOptions opt;
+            opt.shape = synth::Shape::box;
+            opt.target_tets = target;
+            slot = std::make_unique<TetMesh>(synth::tetgen_shape(opt));
+        }
         if (const auto v = check_topology(*slot); !v.empty()) {
             fail(state, "TetGen box: " + first_violation(v));
             slot.reset();
@@ -85,7 +140,24 @@ std::size_t used_bytes(const TetMesh& m) {
            b(m.edge_hf) + b(m.edge_gen) + b(m.vert_pos) + b(m.vert_hf) + b(m.vert_gen);
 }
 
-/// Counts restored and check_topology clean; otherwise the case is marked failed.
+/// The live tets as sorted vertex quadruples, sorted: equal for two meshes with the same tets whatever
+/// their ids.
+std::vector<std::array<std::uint32_t, 4>> tet_set(const TetMesh& m) {
+    std::vector<std::array<std::uint32_t, 4>> out;
+    out.reserve(m.n_tets());
+    for (std::uint32_t t = 0; t < m.tet_capacity(); ++t) {
+        if (!m.alive(Tet{t})) continue;
+        std::array<std::uint32_t, 4> q;
+        for (int i = 0; i < 4; ++i) q[static_cast<std::size_t>(i)] = m.vert(Tet{t}, i).v;
+        std::sort(q.begin(), q.end());
+        out.push_back(q);
+    }
+    std::sort(out.begin(), out.end());
+    return out;
+}
+
+/// Counts restored, the same tets as `ref` (as vertex sets) and check_topology clean; otherwise the case
+/// is marked failed.
 bool verify_restored(benchmark::State& state, const TetMesh& m, const TetMesh& ref, std::uint64_t refused) {
     if (refused) {
         fail(state, str(refused, " operations refused"));
@@ -94,6 +166,10 @@ bool verify_restored(benchmark::State& state, const TetMesh& m, const TetMesh& r
     if (m.n_tets() != ref.n_tets() || m.n_edges() != ref.n_edges() || m.n_verts() != ref.n_verts()) {
         fail(state, str("counts not restored: T ", m.n_tets(), "/", ref.n_tets(), " E ", m.n_edges(), "/",
                         ref.n_edges(), " V ", m.n_verts(), "/", ref.n_verts()));
+        return false;
+    }
+    if (tet_set(m) != tet_set(ref)) {
+        fail(state, "counts restored but not the same tets");
         return false;
     }
     if (const auto v = check_topology(m); !v.empty()) {
@@ -107,10 +183,19 @@ bool ring_open(const TetMesh& m, const std::vector<RingTet>& ring) {
     return !m.tet_adj[4 * ring.front().t.v + ring.front().ld].valid();
 }
 
+/// Every live tet, shuffled or in id order (`seq`).
+std::vector<Tet> tet_targets(const TetMesh& m, bool seq) {
+    std::vector<Tet> out;
+    for (std::uint32_t t = 0; t < m.tet_capacity(); ++t)
+        if (m.alive(Tet{t})) out.push_back(Tet{t});
+    if (!seq) shuffle_fixed(out);
+    return out;
+}
+
 /// Interior edges whose ring has exactly k tets (any size for k == 0), pairwise without a common ring
 /// tet, so that splitting a whole batch gives every edge the ring it had alone. Greedy over a shuffled
-/// edge order, which spreads the picks over the mesh.
-std::vector<Edge> independent_edges(const TetMesh& m, std::uint32_t k) {
+/// edge order, which spreads the picks over the mesh; returned shuffled, or in id order (`seq`).
+std::vector<Edge> independent_edges(const TetMesh& m, std::uint32_t k, bool seq) {
     std::vector<Edge> order;
     for (std::uint32_t i = 0; i < m.edge_capacity(); ++i)
         if (m.alive(Edge{i})) order.push_back(Edge{i});
@@ -125,11 +210,12 @@ std::vector<Edge> independent_edges(const TetMesh& m, std::uint32_t k) {
         for (const RingTet& r : ring) used[r.t.v] = 1;
         out.push_back(e);
     }
+    if (seq) std::sort(out.begin(), out.end());
     return out;
 }
 
-/// Interior half-faces (one per face) whose two tets are used by no other pick.
-std::vector<HalfFace> independent_faces(const TetMesh& m) {
+/// Interior half-faces (one per face) whose two tets are used by no other pick; shuffled or in id order.
+std::vector<HalfFace> independent_faces(const TetMesh& m, bool seq) {
     std::vector<HalfFace> order;
     for (std::uint32_t t = 0; t < m.tet_capacity(); ++t) {
         if (!m.alive(Tet{t})) continue;
@@ -147,6 +233,7 @@ std::vector<HalfFace> independent_faces(const TetMesh& m) {
         used[a.v] = used[b.v] = 1;
         out.push_back(h);
     }
+    if (seq) std::sort(out.begin(), out.end());
     return out;
 }
 
@@ -175,196 +262,194 @@ std::uint32_t edge_valence(const TetMesh& m, Vert v) {
 
 // ---------------------------------------------------------------------------------------------------
 
+/// What one batch measured: seconds of its timed half, and incident tets (split_edge, split_face).
+struct BatchTime {
+    double seconds = 0;
+    std::uint64_t tets = 0;
+};
+
+struct Totals {
+    double seconds = 0;
+    std::uint64_t ops = 0, tets = 0;
+};
+
+/// Runs batch(first target index) once untimed, then once per iteration. The warm-up batch grows the
+/// arrays to their steady-state capacity (which copies the store and faults in fresh pages, ~80 ms for
+/// 10^5 tets on this VM); later batches allocate from the free lists only.
+template <class F>
+Totals run_batches(benchmark::State& state, Windows& win, F&& batch) {
+    (void)batch(win.next());
+    Totals t;
+    for (auto _ : state) {
+        const BatchTime b = batch(win.next());
+        state.SetIterationTime(b.seconds);
+        t.seconds += b.seconds;
+        t.ops += win.batch;
+        t.tets += b.tets;
+    }
+    return t;
+}
+
+void report(benchmark::State& state, const Totals& t) {
+    state.SetItemsProcessed(static_cast<std::int64_t>(t.ops));
+    state.counters["ns_per_op"] = 1e9 * t.seconds / static_cast<double>(t.ops);
+}
+
+// ---------------------------------------------------------------------------------------------------
+
+/// 1:4 split at the barycentre of every tet in turn; range(1): id order instead of shuffled.
 void BM_split_tet(benchmark::State& state) {
     const TetMesh* base = cached_box(state, static_cast<std::uint32_t>(state.range(0)));
     if (!base) return;
     TetMesh m = *base;
-    std::vector<Tet> targets;
-    for (std::uint32_t t = 0; t < m.tet_capacity(); ++t) targets.push_back(Tet{t});
-    shuffle_fixed(targets);
+    const std::vector<Tet> targets = tet_targets(m, state.range(1) != 0);
     Windows win{targets.size(), std::min(kBatch, targets.size())};
     std::vector<SplitTetResult> res(win.batch);
     const Eigen::Vector4d bary = Eigen::Vector4d::Constant(0.25);
-    double timed = 0;
-    std::uint64_t ops = 0, refused = 0;
-    for (auto _ : state) {
-        const std::size_t p = win.next();
-        const auto t0 = Clock::now();
+    std::uint64_t refused = 0;
+    const Totals t = run_batches(state, win, [&](std::size_t p) {
+        const double t0 = now_seconds();
         for (std::size_t i = 0; i < win.batch; ++i) res[i] = split_tet(m, targets[p + i], bary);
-        const double dt = since(t0);
-        state.SetIterationTime(dt);
-        timed += dt;
-        ops += win.batch;
-        // undo: collapsing the centre onto any corner gives the parent back, under one child's id
-        for (std::size_t i = 0; i < win.batch; ++i) {
-            if (!res[i].ok() || !remove_vertex(m, res[i].v).ok()) {
-                ++refused;
-                continue;
-            }
-            for (const Tet c : res[i].tets)
-                if (m.alive(c)) targets[p + i] = c;
-        }
-    }
+        const BatchTime b{since(t0)};
+        // undo: the centre onto corner 0 gives the parent back under its own id (child 0 survives);
+        // child 1 holds that edge as its local edge (0, 1)
+        for (std::size_t i = 0; i < win.batch; ++i)
+            if (!res[i].ok() || !collapse_edge(m, m.edge(res[i].tets[1], 0), res[i].v).ok()) ++refused;
+        return b;
+    });
     if (!verify_restored(state, m, *base, refused)) return;
-    state.SetItemsProcessed(static_cast<std::int64_t>(ops));
-    state.counters["ns_per_op"] = 1e9 * timed / static_cast<double>(ops);
+    report(state, t);
     state.counters["mesh_tets"] = base->n_tets();
 }
 
+/// 1:3 split of interior faces at their centroid (two tets become six); range(1): id order.
 void BM_split_face(benchmark::State& state) {
     const TetMesh* base = cached_box(state, static_cast<std::uint32_t>(state.range(0)));
     if (!base) return;
     TetMesh m = *base;
-    const std::vector<HalfFace> targets = independent_faces(m);
+    const std::vector<HalfFace> targets = independent_faces(m, state.range(1) != 0);
     Windows win{targets.size(), std::min(kBatch, targets.size())};
     std::vector<SplitFaceResult> res(win.batch);
     std::vector<Vert> corner(win.batch);
     const Eigen::Vector3d bary = Eigen::Vector3d::Constant(1.0 / 3.0);
-    double timed = 0;
-    std::uint64_t ops = 0, refused = 0;
-    for (auto _ : state) {
-        const std::size_t p = win.next();
+    std::uint64_t refused = 0;
+    const Totals t = run_batches(state, win, [&](std::size_t p) {
         for (std::size_t i = 0; i < win.batch; ++i) corner[i] = m.hf_verts(targets[p + i])[0];
-        const auto t0 = Clock::now();
+        const double t0 = now_seconds();
         for (std::size_t i = 0; i < win.batch; ++i) res[i] = split_face(m, targets[p + i], bary);
-        const double dt = since(t0);
-        state.SetIterationTime(dt);
-        timed += dt;
-        ops += win.batch;
+        const BatchTime b{since(t0), 2 * win.batch};
         // undo: v onto face corner 0 gives both parents back under their ids, so the half-face stays valid
         for (std::size_t i = 0; i < win.batch; ++i)
             if (!res[i].ok() || !collapse_edge(m, m.find_edge(res[i].v, corner[i]), res[i].v).ok()) ++refused;
-    }
+        return b;
+    });
     if (!verify_restored(state, m, *base, refused)) return;
-    state.SetItemsProcessed(static_cast<std::int64_t>(ops));
-    state.counters["ns_per_op"] = 1e9 * timed / static_cast<double>(ops);
-    state.counters["ns_per_tet"] = 1e9 * timed / static_cast<double>(2 * ops);
+    report(state, t);
+    state.counters["ns_per_tet"] = 1e9 * t.seconds / static_cast<double>(t.tets);
     state.counters["mesh_tets"] = base->n_tets();
 }
 
-/// Interior edges with ring size range(1) (0: any), split at the midpoint.
+/// Interior edges with ring size range(1) (0: any), split at the midpoint; range(2): id order.
 void BM_split_edge(benchmark::State& state) {
     const TetMesh* base = cached_box(state, static_cast<std::uint32_t>(state.range(0)));
     if (!base) return;
     TetMesh m = *base;
-    std::vector<Edge> targets = independent_edges(m, static_cast<std::uint32_t>(state.range(1)));
+    const std::vector<Edge> targets =
+        independent_edges(m, static_cast<std::uint32_t>(state.range(1)), state.range(2) != 0);
     if (targets.size() < 16) return fail(state, str("only ", targets.size(), " independent edges of that ring size"));
     Windows win{targets.size(), std::min(kBatch, targets.size())};
     std::vector<SplitEdgeResult> res(win.batch);
     std::vector<Edge> upper(win.batch);
-    double timed = 0;
-    std::uint64_t ops = 0, ring_tets = 0, refused = 0;
-    for (auto _ : state) {
-        const std::size_t p = win.next();
-        const auto t0 = Clock::now();
+    std::uint64_t refused = 0;
+    const Totals t = run_batches(state, win, [&](std::size_t p) {
+        std::uint64_t ring_tets = 0;
+        const double t0 = now_seconds();
         for (std::size_t i = 0; i < win.batch; ++i) {
             res[i] = split_edge(m, targets[p + i], 0.5);
-            upper[i] = res[i].upper;  // new_tets is only valid until the next operation
-            ring_tets += res[i].new_tets.size();
+            upper[i] = res[i].upper;
+            ring_tets += res[i].new_tets.size();  // new_tets is only valid until the next operation
         }
-        const double dt = since(t0);
-        state.SetIterationTime(dt);
-        timed += dt;
-        ops += win.batch;
-        // undo: e is now (a, v); v back onto a leaves (a, b) under the id of `upper`
-        for (std::size_t i = 0; i < win.batch; ++i) {
-            if (!res[i].ok() || !collapse_edge(m, targets[p + i], res[i].v).ok()) {
-                ++refused;
-                continue;
-            }
-            targets[p + i] = upper[i];
-        }
-    }
+        const BatchTime b{since(t0), ring_tets};
+        // undo: v onto b along `upper` frees the children containing b; the ring tets and e (now (a, b)
+        // again) keep their ids
+        for (std::size_t i = 0; i < win.batch; ++i)
+            if (!res[i].ok() || !collapse_edge(m, upper[i], res[i].v).ok()) ++refused;
+        return b;
+    });
     if (!verify_restored(state, m, *base, refused)) return;
-    state.SetItemsProcessed(static_cast<std::int64_t>(ops));
-    state.counters["ns_per_op"] = 1e9 * timed / static_cast<double>(ops);
-    state.counters["ns_per_tet"] = 1e9 * timed / static_cast<double>(ring_tets);
-    state.counters["k"] = static_cast<double>(ring_tets) / static_cast<double>(ops);
+    report(state, t);
+    state.counters["ns_per_tet"] = 1e9 * t.seconds / static_cast<double>(t.tets);
+    state.counters["k"] = static_cast<double>(t.tets) / static_cast<double>(t.ops);
     state.counters["n_edges_used"] = static_cast<double>(targets.size());
 }
 
-/// Collapse of vertices inserted on interior edges of ring size range(1) (0: any) back onto the edge's
-/// first vertex (the exact inverse of split_edge). The vertices are inserted untimed before each batch.
+/// Collapse of vertices inserted on interior edges (a, b) of ring size range(1) (0: any) onto b, the
+/// exact inverse of split_edge; range(2): id order. The vertices are inserted untimed before each batch.
 void BM_collapse_edge(benchmark::State& state) {
     const TetMesh* base = cached_box(state, static_cast<std::uint32_t>(state.range(0)));
     if (!base) return;
     TetMesh m = *base;
-    std::vector<Edge> targets = independent_edges(m, static_cast<std::uint32_t>(state.range(1)));
+    const std::vector<Edge> targets =
+        independent_edges(m, static_cast<std::uint32_t>(state.range(1)), state.range(2) != 0);
     if (targets.size() < 16) return fail(state, str("only ", targets.size(), " independent edges of that ring size"));
-    // valences are those of the split mesh: from = v (k + 2 edges, 2k tets), to = a (as before the split)
-    double star_from = 0, star_to = 0, val_to = 0, k_sum = 0;
+    // valences in the split mesh: from = v (k + 2 edges, 2k tets), to = b (as before the split)
+    double star_to = 0, val_to = 0, k_sum = 0;
     for (const Edge e : targets) {
-        const Vert a = m.edge_v(e, 0);
-        star_to += star_size(m, a);
-        val_to += edge_valence(m, a);
+        const Vert b = m.edge_v(e, 1);
+        star_to += star_size(m, b);
+        val_to += edge_valence(m, b);
         m.edge_ring(e, m.scratch().ring);
         k_sum += static_cast<double>(m.scratch().ring.size());
     }
-    star_from = 2 * k_sum;
     const auto n_t = static_cast<double>(targets.size());
     Windows win{targets.size(), std::min(kBatch, targets.size())};
     std::vector<Vert> inserted(win.batch);
     std::vector<Edge> upper(win.batch);
-    double timed = 0;
-    std::uint64_t ops = 0, refused = 0;
-    for (auto _ : state) {
-        const std::size_t p = win.next();
+    std::uint64_t refused = 0;
+    const Totals t = run_batches(state, win, [&](std::size_t p) {
         for (std::size_t i = 0; i < win.batch; ++i) {
             const auto r = split_edge(m, targets[p + i], 0.5);
             refused += !r.ok();
             inserted[i] = r.v;
             upper[i] = r.upper;
         }
-        const auto t0 = Clock::now();
-        for (std::size_t i = 0; i < win.batch; ++i) {
-            const auto r = collapse_edge(m, targets[p + i], inserted[i]);
-            refused += !r.ok();
-        }
-        const double dt = since(t0);
-        state.SetIterationTime(dt);
-        timed += dt;
-        ops += win.batch;
-        for (std::size_t i = 0; i < win.batch; ++i) targets[p + i] = upper[i];
-    }
+        const double t0 = now_seconds();
+        for (std::size_t i = 0; i < win.batch; ++i) refused += !collapse_edge(m, upper[i], inserted[i]).ok();
+        return BatchTime{since(t0)};
+    });
     if (!verify_restored(state, m, *base, refused)) return;
-    state.SetItemsProcessed(static_cast<std::int64_t>(ops));
-    state.counters["ns_per_op"] = 1e9 * timed / static_cast<double>(ops);
+    report(state, t);
     state.counters["k"] = k_sum / n_t;
     state.counters["val_from"] = k_sum / n_t + 2;
-    state.counters["star_from"] = star_from / n_t;
+    state.counters["star_from"] = 2 * k_sum / n_t;
     state.counters["star_to"] = star_to / n_t;
     state.counters["val_to"] = val_to / n_t;
 }
 
-/// remove_vertex of split_tet centres (valence 4, star 4): the de-refinement half of the cycle.
+/// remove_vertex of split_tet centres (valence 4, star 4), the de-refinement step of the cycle but with
+/// the neighbours unsplit; range(1): id order. NB: the surviving child is not the parent's id, so the
+/// targets drift from id order as batches repeat.
 void BM_remove_vertex_split_tet(benchmark::State& state) {
     const TetMesh* base = cached_box(state, static_cast<std::uint32_t>(state.range(0)));
     if (!base) return;
     TetMesh m = *base;
-    std::vector<Tet> targets;
-    for (std::uint32_t t = 0; t < m.tet_capacity(); ++t) targets.push_back(Tet{t});
-    shuffle_fixed(targets);
+    std::vector<Tet> targets = tet_targets(m, state.range(1) != 0);
     Windows win{targets.size(), std::min(kBatch, targets.size())};
     std::vector<SplitTetResult> res(win.batch);
     const Eigen::Vector4d bary = Eigen::Vector4d::Constant(0.25);
-    double timed = 0;
-    std::uint64_t ops = 0, refused = 0;
-    for (auto _ : state) {
-        const std::size_t p = win.next();
+    std::uint64_t refused = 0;
+    const Totals t = run_batches(state, win, [&](std::size_t p) {
         for (std::size_t i = 0; i < win.batch; ++i) refused += !(res[i] = split_tet(m, targets[p + i], bary)).ok();
-        const auto t0 = Clock::now();
+        const double t0 = now_seconds();
         for (std::size_t i = 0; i < win.batch; ++i) refused += !remove_vertex(m, res[i].v).ok();
-        const double dt = since(t0);
-        state.SetIterationTime(dt);
-        timed += dt;
-        ops += win.batch;
+        const BatchTime b{since(t0)};
         for (std::size_t i = 0; i < win.batch; ++i)
             for (const Tet c : res[i].tets)
                 if (m.alive(c)) targets[p + i] = c;
-    }
+        return b;
+    });
     if (!verify_restored(state, m, *base, refused)) return;
-    state.SetItemsProcessed(static_cast<std::int64_t>(ops));
-    state.counters["ns_per_op"] = 1e9 * timed / static_cast<double>(ops);
+    report(state, t);
 }
 
 // ---------------------------------------------------------------------------------------------------
@@ -395,9 +480,10 @@ double rusage_peak_mib() {
 }
 
 /// Split every tet 1:4 at its barycentre, then remove every inserted vertex again. range(0): TetGen
-/// target; range(1) = 1: reserve() the peak sizes first (untimed), so the arrays never grow.
+/// target; range(1) = 1: reserve() the peak sizes first (untimed), so the arrays never grow;
+/// range(2) = 1: the mesh spatially sorted first (Morton order), as a compact-with-reorder would leave it.
 void BM_refine_derefine_cycle(benchmark::State& state) {
-    const TetMesh* base = cached_box(state, static_cast<std::uint32_t>(state.range(0)));
+    const TetMesh* base = cached_box(state, static_cast<std::uint32_t>(state.range(0)), state.range(2) != 0);
     if (!base) return;
     const bool reserve = state.range(1) != 0;
     const std::uint32_t n0 = base->n_tets();
@@ -413,19 +499,21 @@ void BM_refine_derefine_cycle(benchmark::State& state) {
         m = TetMesh(*base);  // a fresh store, capacity == size as after loading; frees the previous one
         if (reserve) m.reserve(base->n_verts() + n0, base->n_edges() + 4 * std::size_t{n0}, 4 * std::size_t{n0});
         state.ResumeTiming();
-        const auto t0 = Clock::now();
+        const double t0 = now_seconds();
         for (std::uint32_t t = 0; t < n0; ++t) {
             const auto r = split_tet(m, Tet{t}, bary);
             refused += !r.ok();
             inserted[t] = r.v;
         }
-        const auto t1 = Clock::now();
+        const double t1 = now_seconds();
         peak_tets = m.n_tets();
         peak_bytes = static_cast<double>(m.memory_bytes());
         peak_used = static_cast<double>(used_bytes(m));
         for (const Vert v : inserted) refused += !remove_vertex(m, v).ok();
-        refine_s += std::chrono::duration<double>(t1 - t0).count();
+        refine_s += t1 - t0;
         derefine_s += since(t1);
+        // capacities never shrink: anything the de-refinement grew (navigation stamps) counts at the peak
+        peak_bytes = std::max(peak_bytes, static_cast<double>(m.memory_bytes()));
     }
     const double rss_peak = proc_status_mib("VmHWM");
     if (!verify_restored(state, m, *base, refused)) return;
@@ -436,7 +524,7 @@ void BM_refine_derefine_cycle(benchmark::State& state) {
     state.counters["derefine_ms"] = 1e3 * derefine_s / it;
     state.counters["ns_per_split"] = 1e9 * refine_s / (it * n0);
     state.counters["ns_per_remove"] = 1e9 * derefine_s / (it * n0);
-    state.counters["peak_B_per_tet"] = peak_bytes / peak_tets;  // TetMesh::memory_bytes() (capacity)
+    state.counters["peak_B_per_tet"] = peak_bytes / peak_tets;  // max TetMesh::memory_bytes() / tets at the peak
     state.counters["peak_used_B_per_tet"] = peak_used / peak_tets;
     state.counters["rss_peak_MiB"] = hwm_reset ? rss_peak : rusage_peak_mib();
     state.counters["rss_peak_minus_start_MiB"] = hwm_reset ? rss_peak - rss_before : 0.0;
@@ -444,25 +532,45 @@ void BM_refine_derefine_cycle(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK(BM_split_tet)->ArgName("tets")->Arg(kOpMeshTets)->UseManualTime()->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_split_face)->ArgName("tets")->Arg(kOpMeshTets)->UseManualTime()->Unit(benchmark::kMicrosecond);
+// Sizes: ~2.8k tets (store ~0.5 MB, fits L2), ~12k (~2.3 MB) and ~10^5 (~18 MB, DRAM on this VM).
+constexpr std::int64_t k3 = 2000, k4 = 10000, k5 = kOpMeshTets;
+
+BENCHMARK(BM_split_tet)
+    ->ArgNames({"tets", "seq"})
+    ->ArgsProduct({{k3, k4, k5}, {0, 1}})
+    ->UseManualTime()
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_split_face)
+    ->ArgNames({"tets", "seq"})
+    ->ArgsProduct({{k3, k4, k5}, {0, 1}})
+    ->UseManualTime()
+    ->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_split_edge)
-    ->ArgNames({"tets", "ring"})
-    ->ArgsProduct({{kOpMeshTets}, {0, 3, 4, 5, 6, 7, 8}})
+    ->ArgNames({"tets", "ring", "seq"})
+    ->ArgsProduct({{k3, k4, k5}, {0}, {0, 1}})
+    ->ArgsProduct({{k5}, {3, 4, 5, 6, 7, 8}, {0}})
     ->UseManualTime()
     ->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_collapse_edge)
-    ->ArgNames({"tets", "ring"})
-    ->ArgsProduct({{kOpMeshTets}, {0, 3, 4, 5, 6, 7, 8}})
+    ->ArgNames({"tets", "ring", "seq"})
+    ->ArgsProduct({{k3, k4, k5}, {0}, {0, 1}})
+    ->ArgsProduct({{k5}, {3, 4, 5, 6, 7, 8}, {0}})
     ->UseManualTime()
     ->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_remove_vertex_split_tet)->ArgName("tets")->Arg(kOpMeshTets)->UseManualTime()->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_remove_vertex_split_tet)
+    ->ArgNames({"tets", "seq"})
+    ->ArgsProduct({{k3, k4, k5}, {0, 1}})
+    ->UseManualTime()
+    ->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_refine_derefine_cycle)
-    ->ArgNames({"tets", "reserve"})
-    ->ArgsProduct({{10000, 100000}, {0, 1}})
+    ->ArgNames({"tets", "reserve", "sorted"})
+    ->ArgsProduct({{10000, 100000}, {0, 1}, {0}})
+    ->ArgsProduct({{10000, 100000}, {1}, {1}})
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_refine_derefine_cycle)
-    ->ArgNames({"tets", "reserve"})
-    ->ArgsProduct({{1000000}, {0, 1}})
+    ->ArgNames({"tets", "reserve", "sorted"})
+    ->Args({1000000, 0, 0})
+    ->Args({1000000, 1, 0})
+    ->Args({1000000, 1, 1})
     ->Iterations(2)
     ->Unit(benchmark::kMillisecond);

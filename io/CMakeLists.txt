@@ -7,6 +7,16 @@ add_library(hexcollapse::io ALIAS hexc_io)
 target_include_directories(hexc_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(hexc_io PUBLIC hexc_engine PRIVATE hexc_warnings)
 
-add_executable(hexcollapse cli/main.cpp cli/demo.cpp)
-target_link_libraries(hexcollapse PRIVATE hexc_engine hexc_io hexc_warnings)
+# The program's logic is a library so tests run it in-process (run_cli, run_demo); main.cpp only
+# forwards argv.
+add_library(hexc_cli
+  cli/cli.cpp
+  cli/demo.cpp
+)
+target_include_directories(hexc_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(hexc_cli PUBLIC hexc_io hexc_engine PRIVATE hexc_warnings)
+target_compile_definitions(hexc_cli PRIVATE HEXC_VERSION="${PROJECT_VERSION}")
+
+add_executable(hexcollapse cli/main.cpp)
+target_link_libraries(hexcollapse PRIVATE hexc_cli hexc_warnings)
 set_target_properties(hexcollapse PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

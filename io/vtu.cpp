@@ -1,5 +1,6 @@
 #include "vtu.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <set>
@@ -51,6 +52,9 @@ void validate_fields(const std::vector<VtuField>& fields, const char* kind, cons
     std::set<std::string_view> names{reserved};
     for (const VtuField& f : fields) {
         if (f.name.empty()) throw std::invalid_argument(str("write_vtu: a ", kind, " field has no name"));
+        // XML 1.0 has no escape for control characters; a name is text for a GUI anyway.
+        if (std::any_of(f.name.begin(), f.name.end(), [](char ch) { return static_cast<unsigned char>(ch) < 0x20; }))
+            throw std::invalid_argument(str("write_vtu: ", kind, " field name '", f.name, "' has a control character"));
         if (!names.insert(f.name).second)
             throw std::invalid_argument(str("write_vtu: ", kind, " field name '", f.name, "' is used twice or reserved"));
         if (f.components < 1)
@@ -74,12 +78,12 @@ void validate_fields(const std::vector<VtuField>& fields, const char* kind, cons
 }
 
 /// Buffered text output with locale-independent number formatting (std::to_chars).
+/// NB: no flush in the destructor: during unwinding a stream with exceptions() enabled would terminate.
 class Text {
 public:
     explicit Text(std::ostream& os) : os_(os) { buf_.reserve(1 << 16); }
     Text(const Text&) = delete;
     Text& operator=(const Text&) = delete;
-    ~Text() { flush(); }
 
     Text& operator<<(std::string_view s) {
         buf_.append(s);
@@ -198,6 +202,7 @@ void write_numbered(std::ostream& os, const TetMesh& m, const VtuFields& fields,
     for (std::size_t i = 0; i < n.tets.size(); ++i) out << "          " << vtk_tetra << "\n";
     close_array(out);
     out << "      </Cells>\n    </Piece>\n  </UnstructuredGrid>\n</VTKFile>\n";
+    out.flush();
 }
 
 }  // namespace

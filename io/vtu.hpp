@@ -34,8 +34,9 @@ struct VtuFields {
 
 /// Writes the live part of m as .vtu to `os`.
 /// Pre: none (checked). Throws std::invalid_argument, before writing anything, if a live tet has a dead
-/// corner, a field has the wrong size, an empty or repeated name (or "tet_id" / "vert_id"), components < 1,
-/// or a non-finite double on a live element (VTK's ASCII reader cannot parse nan or inf).
+/// corner, a field has the wrong size, an empty or repeated name (or "tet_id" / "vert_id"), a name with a
+/// control character, components < 1, or a non-finite double on a live element (VTK's ASCII reader cannot
+/// parse nan or inf).
 /// Cost: O(capacity + output size).
 void write_vtu(std::ostream& os, const TetMesh& m, const VtuFields& fields = {});
 

@@ -10,3 +10,21 @@ add_executable(hexc_tests
 target_link_libraries(hexc_tests PRIVATE hexc_engine doctest::doctest hexc_warnings)
 include(doctest)
 doctest_discover_tests(hexc_tests)
+
+# io/ and the hexcollapse program: in-process suites, then the installed-style command lines.
+target_sources(hexc_tests PRIVATE test_io.cpp)
+target_link_libraries(hexc_tests PRIVATE hexc_io hexc_cli)
+add_test(NAME cli.help COMMAND hexcollapse --help)
+add_test(NAME cli.demo_help COMMAND hexcollapse demo --help)
+# A usage error must both fail (exit 2, not 0) and say what was wrong; one property cannot check both.
+add_test(NAME cli.unknown_command COMMAND hexcollapse frobnicate)
+add_test(NAME cli.unknown_command_message COMMAND hexcollapse frobnicate)
+add_test(NAME cli.bad_value COMMAND hexcollapse demo --tets abc)
+add_test(NAME cli.bad_value_message COMMAND hexcollapse demo --tets abc)
+add_test(NAME cli.demo COMMAND hexcollapse demo --tets 2000 --rounds 1)
+set_tests_properties(cli.unknown_command cli.bad_value PROPERTIES WILL_FAIL TRUE)
+set_tests_properties(cli.unknown_command_message PROPERTIES PASS_REGULAR_EXPRESSION "unknown command 'frobnicate'")
+set_tests_properties(cli.bad_value_message PROPERTIES PASS_REGULAR_EXPRESSION "invalid value 'abc' for --tets")
+set_tests_properties(cli.demo PROPERTIES PASS_REGULAR_EXPRESSION "check_topology +valid" TIMEOUT 300)
+set_tests_properties(cli.help cli.demo_help cli.unknown_command cli.unknown_command_message cli.bad_value
+                     cli.bad_value_message cli.demo PROPERTIES LABELS cli)

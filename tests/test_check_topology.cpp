@@ -95,7 +95,7 @@ TEST_CASE("check_topology/every rule fires on its mutation") {
     CHECK(rule_after([](TetMesh& m) {
               (void)m.alloc_edge(m.vert(interior_tet(m), 0), m.vert(interior_tet(m), 2));
           }) != "valid");  // an edge used by no tet (and possibly duplicate)
-    CHECK(rule_after([](TetMesh& m) { (void)m.alloc_vert(Vec3(9, 9, 9)); }) == "edge.used");
+    CHECK(rule_after([](TetMesh& m) { (void)m.alloc_vert(Vec3(9, 9, 9)); }) == "vert.used");
 }
 
 TEST_CASE("check_topology/all violations on request, each naming elements") {

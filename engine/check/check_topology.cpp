@@ -179,7 +179,7 @@ std::vector<Violation> check_topology(const TetMesh& m, CheckOptions opt) {
     for (std::uint32_t i = 0; i < V; ++i) {
         const Vert v{i};
         if (!m.alive(v)) continue;
-        if (!vert_used[i] && rep("edge.used", "vertex ", i, " is used by no live tet")) return out;
+        if (!vert_used[i] && rep("vert.used", "vertex ", i, " is used by no live tet")) return out;
         const HalfFace h = m.vert_hf[i];
         if (!h.valid() || !m.alive(tet_of(h)) || !face_contains(m, h, v))
             if (rep("vert.anchor", "vertex ", i, ": vert_hf ", h.v, " is not a live half-face containing it")) return out;

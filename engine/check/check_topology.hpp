@@ -7,7 +7,8 @@
 ///   tet.vert           a live tet has 4 distinct live vertices
 ///   tet.edge           tet_edge[6t+k] is live and joins the tet's local vertices of edge k
 ///   edge.duplicate     no two live edges join the same pair of vertices
-///   edge.used          every live edge is used by a live tet; every live vertex by a live tet
+///   edge.used          every live edge is used by a live tet
+///   vert.used          every live vertex is used by a live tet
 ///   adj.involution     tet_adj[tet_adj[h]] == h, between live tets
 ///   adj.triple         opposite half-faces have the same vertex triple in opposite orientation
 ///   adj.manifold       no face is shared by more than two tets (no unpaired duplicate triples)

@@ -3,6 +3,7 @@
 #include <gmpxx.h>
 
 #include <cmath>
+#include <initializer_list>
 
 namespace hexc {
 
@@ -41,9 +42,14 @@ int orient3d(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d) {
                         std::abs(bz) * (std::abs(cx * dy) + std::abs(cy * dx));
     constexpr double eps = 1.1102230246251565e-16;  // 2^-53
     constexpr double bound = (7.0 + 56.0 * eps) * eps;
-    if (det > bound * perm) return 1;
-    if (-det > bound * perm) return -1;
-    if (!std::isfinite(det)) return 0;
+    // The bound assumes no overflow and no underflow: outside that range decide exactly.
+    constexpr double tiny = 1e-280;
+    if (std::isfinite(perm) && perm > tiny) {
+        if (det > bound * perm) return 1;
+        if (-det > bound * perm) return -1;
+    }
+    for (const Vec3* p : {&a, &b, &c, &d})
+        if (!p->allFinite()) return 0;  // NB: no sign exists; callers treat 0 as "not positive"
     return orient3d_exact(a, b, c, d);
 }
 

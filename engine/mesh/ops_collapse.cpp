@@ -33,11 +33,20 @@ Vert ring_vert(const TetMesh& m, const std::vector<RingTet>& ring, std::uint32_t
     return i < ring.size() ? m.vert(ring[i].t, ring[i].lc) : m.vert(ring.back().t, ring.back().ld);
 }
 
-bool contains_both(const TetMesh& m, Tet t, Vert x, Vert y) {
-    return m.local_vert(t, x) >= 0 && m.local_vert(t, y) >= 0;
+/// True when some tet around edge x-y (an edge of tet t) contains vertex w, i.e. triangle (w x y) exists.
+bool edge_has_apex(const TetMesh& m, Edge xy, Vert w) {
+    auto& ring = m.scratch().nav_ring;
+    m.edge_ring(xy, ring);
+    for (const RingTet& r : ring)
+        if (m.vert(r.t, r.lc) == w || m.vert(r.t, r.ld) == w) return true;
+    return false;
 }
 
-/// The decide phase. Fills scratch: ring, star_a, star_b, map_a (link vertex -> ring position).
+/// The decide phase. Fills scratch: ring, star_a, map_a (link vertex -> ring position).
+/// NB: it avoids star(b): after refinement `to` is usually an old vertex with a large star, `from` a
+/// new one with a small star, and every test below can be phrased from star(from) plus O(1) lookups —
+/// except adjacency of b to the few vertices of star(from) off the link, for which star(b) is built
+/// only when such vertices exist.
 Refusal decide(const TetMesh& m, Edge e, Vert from, CollapseGather& g) {
     if (!m.alive(e) || !m.alive(from)) return Refusal::dead_element;
     if (m.edge_v(e, 0) != from && m.edge_v(e, 1) != from) return Refusal::dead_element;
@@ -48,88 +57,79 @@ Refusal decide(const TetMesh& m, Edge e, Vert from, CollapseGather& g) {
     const auto& ring = sc.ring;
     g.k = static_cast<std::uint32_t>(ring.size());
     g.open = ring_open(m, ring);
-    m.vert_star(g.b, sc.star_b);
     m.vert_star(g.a, sc.star_a);
     // NB: the ring is oriented for (edge_v0, edge_v1), which may be (b, a); the checks are symmetric.
     const auto nl = g.k + (g.open ? 1u : 0u);
     auto& link = sc.map_a;  // link vertex -> position in the ring's vertex sequence
     link.clear();
     for (std::uint32_t i = 0; i < nl; ++i) link.insert(ring_vert(m, ring, i).v, i);
-
-    // A boundary `from` may only move along the boundary.
-    bool a_boundary = false;
-    auto& bnd_b = sc.map_b;  // vertices x with a boundary face (b, x, .) -> flag
-    bnd_b.clear();
-    for (const Tet t : sc.star_b) {
-        const int lb = m.local_vert(t, g.b);
-        for (int lf = 0; lf < 4; ++lf) {
-            if (lf == lb || m.tet_adj[4 * t.v + lf].valid()) continue;
-            for (const auto i : local::face_vert[lf])
-                if (static_cast<int>(i) != lb) bnd_b.insert(m.vert(t, i).v, 1);
-        }
-    }
-    for (const Tet t : sc.star_a) {
-        const int la = m.local_vert(t, g.a);
-        for (int lf = 0; lf < 4; ++lf)
-            if (lf != la && !m.tet_adj[4 * t.v + lf].valid()) a_boundary = true;
-    }
-    if (a_boundary && !g.open) return Refusal::boundary_vertex;
-
-    // Link condition, vertices: lk(a) ∩ lk(b) ⊆ lk(ab) (the ghost vertex is in all three when e is open).
-    const std::uint32_t near_b = sc.new_vert_pass(m.vert_capacity());
-    for (const Tet t : sc.star_b)
-        for (int i = 0; i < 4; ++i) sc.vert_stamp[m.vert(t, i).v] = near_b;
-    auto adjacent_to_b = [&](Vert x) { return sc.vert_stamp[x.v] == near_b; };
     auto is_ring_edge = [&](std::uint32_t i, std::uint32_t j) {
         if (i > j) std::swap(i, j);
         if (j == i + 1) return true;
         return !g.open && i == 0 && j == nl - 1;
     };
-    for (const Tet t : sc.star_a) {
-        if (m.local_vert(t, g.b) >= 0) continue;  // ring tet
-        const int la = m.local_vert(t, g.a);
-        for (int i = 0; i < 4; ++i)
-            if (i != la && !link.contains(m.vert(t, i).v) && adjacent_to_b(m.vert(t, i)))
-                return Refusal::link_condition;
-        // Link condition, edges: a triangle (a x y) with x, y on the link but not a link edge must not
-        // have a partner (b x y). Triangles: a tet (a x y z) with all of x y z on the link must not have
-        // a partner (b x y z).
-        std::array<Vert, 3> o{};
-        for (int i = 0, n = 0; i < 4; ++i)
-            if (i != la) o[n++] = m.vert(t, i);
-        std::array<bool, 3> on{};
-        for (int i = 0; i < 3; ++i) on[i] = link.contains(o[i].v);
-        for (int i = 0; i < 3; ++i)
-            for (int j = i + 1; j < 3; ++j) {
-                if (!on[i] || !on[j]) continue;
-                if (is_ring_edge(link.find(o[i].v), link.find(o[j].v))) continue;
-                for (const Tet u : sc.star_b)
-                    if (contains_both(m, u, o[i], o[j])) return Refusal::link_condition;
-            }
-        if (on[0] && on[1] && on[2])
-            for (const Tet u : sc.star_b)
-                if (contains_both(m, u, o[0], o[1]) && m.local_vert(u, o[2]) >= 0) return Refusal::link_condition;
-    }
-    if (g.open) {
-        // Ghost edges: an inner link vertex x with boundary edges (a x) and (b x) would pinch the boundary.
-        for (const Tet t : sc.star_a) {
-            const int la = m.local_vert(t, g.a);
-            for (int lf = 0; lf < 4; ++lf) {
-                if (lf == la || m.tet_adj[4 * t.v + lf].valid()) continue;
-                for (const auto i : local::face_vert[lf]) {
-                    if (static_cast<int>(i) == la) continue;
-                    const Vert x = m.vert(t, i);
-                    const std::uint32_t p = link.find(x.v);
-                    if (p != NONE && p != 0 && p != nl - 1 && bnd_b.contains(x.v)) return Refusal::link_condition;
-                }
-            }
-        }
-    }
+
     // Ghost triangles: a ring tet whose faces (a c d) and (b c d) are both on the boundary would vanish
     // with nothing left to glue.
     for (const RingTet& r : ring)
         if (!m.tet_adj[4 * r.t.v + r.la].valid() && !m.tet_adj[4 * r.t.v + r.lb].valid())
             return Refusal::link_condition;
+
+    auto& off_link = sc.verts;  // vertices of star(a) that are neither a nor on lk(ab)
+    off_link.clear();
+    sc.vert_seen.begin();
+    bool a_boundary = false;
+    for (const Tet t : sc.star_a) {
+        const int la = m.local_vert(t, g.a);
+        for (int lf = 0; lf < 4; ++lf)
+            if (lf != la && !m.tet_adj[4 * t.v + lf].valid()) a_boundary = true;
+        if (m.local_vert(t, g.b) >= 0) continue;  // ring tet
+        // Link condition, vertices: collect lk(a) \ lk(ab); checked against b below.
+        std::array<Vert, 3> o{};
+        std::array<int, 3> lo{};
+        for (int i = 0, n = 0; i < 4; ++i)
+            if (i != la) lo[n] = i, o[n++] = m.vert(t, i);
+        std::array<std::uint32_t, 3> pos;
+        for (int i = 0; i < 3; ++i) {
+            pos[i] = link.find(o[i].v);
+            if (pos[i] == NONE && sc.vert_seen.insert(o[i].v)) off_link.push_back(o[i]);
+        }
+        // Edges: a triangle (a x y) with x, y on the link but (x y) not a link edge must have no
+        // partner (b x y).
+        for (int i = 0; i < 3; ++i)
+            for (int j = i + 1; j < 3; ++j)
+                if (pos[i] != NONE && pos[j] != NONE && !is_ring_edge(pos[i], pos[j]) &&
+                    edge_has_apex(m, m.edge(t, local::edge_of[lo[i]][lo[j]]), g.b))
+                    return Refusal::link_condition;
+        // Triangles: (a x y z) with x y z on the link must have no partner (b x y z); the partner would
+        // be the neighbour across the face opposite a.
+        if (pos[0] != NONE && pos[1] != NONE && pos[2] != NONE) {
+            const HalfFace o3 = m.tet_adj[4 * t.v + la];
+            if (o3.valid() && m.vert(tet_of(o3), lf_of(o3)) == g.b) return Refusal::link_condition;
+        }
+    }
+    // A boundary `from` may only move along the boundary.
+    if (a_boundary && !g.open) return Refusal::boundary_vertex;
+    if (!off_link.empty()) {
+        auto& star_b = sc.star_b;
+        m.vert_star(g.b, star_b);
+        sc.vert_seen.begin();
+        for (const Tet t : star_b)
+            for (int i = 0; i < 4; ++i) sc.vert_seen.insert(m.vert(t, i).v);
+        for (const Vert x : off_link)
+            if (sc.vert_seen.contains(x.v)) return Refusal::link_condition;
+    }
+    if (g.open) {
+        // Ghost edges: an inner link vertex x with boundary edges (a x) and (b x) would pinch the
+        // boundary. Inner link vertices are c_1 .. c_{k-1}; ring tet i has (b, c_i) as an edge.
+        for (std::uint32_t i = 1; i + 1 < nl; ++i) {
+            const RingTet& r = ring[i];
+            const int sa = m.edge_v(e, 0) == g.a ? r.la : r.lb, sb = m.edge_v(e, 0) == g.a ? r.lb : r.la;
+            if (m.is_boundary(m.edge(r.t, local::edge_of[sa][r.lc])) &&
+                m.is_boundary(m.edge(r.t, local::edge_of[sb][r.lc])))
+                return Refusal::link_condition;
+        }
+    }
 
     // Geometry: every moved tet stays strictly positive.
     const Vec3& pb = m.pos(g.b);
@@ -192,9 +192,9 @@ CollapseEdgeResult collapse_edge(TetMesh& m, Edge e, Vert from) {
     auto& uvw_b = sc.uvw;
     order.clear();
     uvw_b.clear();
-    const std::uint32_t pass = sc.new_tet_pass(m.tet_capacity());
+    sc.tet_seen.begin();
     for (const RingTet& r : ring) {
-        sc.tet_stamp[r.t.v] = pass;
+        sc.tet_seen.insert(r.t.v);
         order.push_back(r.t);
         uvw_b.push_back(m.tet_uvw[4 * r.t.v + slot_b(r)]);
     }
@@ -204,8 +204,7 @@ CollapseEdgeResult collapse_edge(TetMesh& m, Edge e, Vert from) {
         for (int lf = 0; lf < 4; ++lf) {
             if (lf == la) continue;
             const HalfFace o = m.tet_adj[4 * s.v + lf];
-            if (!o.valid() || sc.tet_stamp[tet_of(o).v] == pass) continue;
-            sc.tet_stamp[tet_of(o).v] = pass;
+            if (!o.valid() || !sc.tet_seen.insert(tet_of(o).v)) continue;
             const Vec3 x = transport(m, s, tet_of(o), lf, uvw_b[qi]);
             order.push_back(tet_of(o));
             uvw_b.push_back(x);

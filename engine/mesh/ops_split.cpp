@@ -38,6 +38,14 @@ void notify(TetMesh& m) {
     if (m.listener) m.listener->on_change(m, m.last_delta());
 }
 
+/// The delta to fill, or null when nobody listens (recording costs ~20 pushes per operation).
+MeshDelta* recording(TetMesh& m, MeshOp op) {
+    if (!m.listener) return nullptr;
+    MeshDelta& d = m.delta_for_commit();
+    d.clear(op);
+    return &d;
+}
+
 /// Copies the rows of `src` (vertices, adjacency, edges, charts) into `dst`.
 void copy_row(TetMesh& m, Tet dst, Tet src) {
     for (int i = 0; i < 4; ++i) {
@@ -91,15 +99,14 @@ SplitTetResult split_tet(TetMesh& m, Tet t, const Eigen::Vector4d& bary) {
     }
     for (int k = 0; k < 6; ++k) ed[k] = m.edge(t, k);
     // commit
-    MeshDelta& d = m.delta_for_commit();
-    d.clear(MeshOp::split_tet);
+    MeshDelta* d = recording(m, MeshOp::split_tet);
     const Vert v = m.alloc_vert(p);
-    d.new_vert = v;
+    if (d) d->new_vert = v;
     std::array<Tet, 4> c{t, m.alloc_tet(), m.alloc_tet(), m.alloc_tet()};
     std::array<Edge, 4> ev;
     for (int i = 0; i < 4; ++i) {
         ev[i] = m.alloc_edge(q[i], v);
-        d.edge_fresh.push_back(ev[i]);
+        if (d) d->edge_fresh.push_back(ev[i]);
     }
     for (int i = 0; i < 4; ++i) {
         const Tet ci = c[i];
@@ -114,13 +121,13 @@ SplitTetResult split_tet(TetMesh& m, Tet t, const Eigen::Vector4d& bary) {
         for (int j = 0; j < 4; ++j) {
             if (j == i) {
                 link(m, hf(ci, i), adj[i]);
-                d.hf_from.emplace_back(hf(ci, i), hf(t, i));
+                if (d) d->hf_from.emplace_back(hf(ci, i), hf(t, i));
             } else {
                 m.tet_adj[4 * ci.v + j] = hf(c[j], i);
-                d.hf_fresh.push_back(hf(ci, j));
+                if (d) d->hf_fresh.push_back(hf(ci, j));
             }
         }
-        d.tet_from.emplace_back(ci, t);
+        if (d) d->tet_from.emplace_back(ci, t);
     }
     // anchors: every vertex and edge of t now has a child that contains it
     m.vert_hf[v.v] = hf(c[0], 1);
@@ -206,17 +213,20 @@ SplitFaceResult split_face(TetMesh& m, HalfFace h, const Eigen::Vector3d& bary) 
         for (int k = 0; k < 6; ++k) ed[s][k] = m.edge(t, k);
     }
     // commit
-    MeshDelta& d = m.delta_for_commit();
-    d.clear(MeshOp::split_face);
+    MeshDelta* d = recording(m, MeshOp::split_face);
     const Vert v = m.alloc_vert(p);
-    d.new_vert = v;
+    if (d) d->new_vert = v;
     std::array<Edge, 3> ef;  // (f_j, v)
-    for (int j = 0; j < 3; ++j) d.edge_fresh.push_back(ef[j] = m.alloc_edge(fv[j], v));
+    for (int j = 0; j < 3; ++j) {
+        ef[j] = m.alloc_edge(fv[j], v);
+        if (d) d->edge_fresh.push_back(ef[j]);
+    }
     std::array<Edge, 2> ea;  // (apex_s, v)
     std::array<std::array<Tet, 3>, 2> c;
     for (int s = 0; s < n; ++s) {
         const Tet t = side[s].t;
-        d.edge_fresh.push_back(ea[s] = m.alloc_edge(m.vert(t, side[s].apex), v));
+        ea[s] = m.alloc_edge(m.vert(t, side[s].apex), v);
+        if (d) d->edge_fresh.push_back(ea[s]);
         c[s] = {t, m.alloc_tet(), m.alloc_tet()};
         for (int j = 1; j < 3; ++j) copy_row(m, c[s][j], t);
     }
@@ -240,17 +250,17 @@ SplitFaceResult split_face(TetMesh& m, HalfFace h, const Eigen::Vector3d& bary) 
             }
             // outer face: the parent's face opposite f_j
             link(m, hf(cj, r), adj[s][r]);
-            d.hf_from.emplace_back(hf(cj, r), hf(fs.t, r));
+            if (d) d->hf_from.emplace_back(hf(cj, r), hf(fs.t, r));
             // sub-face j of the split face, glued to the other side's child j
             m.tet_adj[4 * cj.v + fs.apex] = n == 2 ? hf(c[1 - s][j], side[1 - s].apex) : HalfFace{};
-            d.hf_from.emplace_back(hf(cj, fs.apex), hf(fs.t, fs.apex));
+            if (d) d->hf_from.emplace_back(hf(cj, fs.apex), hf(fs.t, fs.apex));
             // interior faces towards the siblings
             for (int jj = 0; jj < 3; ++jj) {
                 if (jj == j) continue;
                 m.tet_adj[4 * cj.v + fs.slot[jj]] = hf(c[s][jj], r);
-                d.hf_fresh.push_back(hf(cj, fs.slot[jj]));
+                if (d) d->hf_fresh.push_back(hf(cj, fs.slot[jj]));
             }
-            d.tet_from.emplace_back(cj, fs.t);
+            if (d) d->tet_from.emplace_back(cj, fs.t);
         }
     }
     // anchors
@@ -309,25 +319,24 @@ SplitEdgeResult split_edge(TetMesh& m, Edge e, double s) {
     const Vert a = m.edge_v(e, 0), b = m.edge_v(e, 1);
     const Vec3 p = (1.0 - s) * m.pos(a) + s * m.pos(b);
     // commit
-    MeshDelta& d = m.delta_for_commit();
-    d.clear(MeshOp::split_edge);
+    MeshDelta* d = recording(m, MeshOp::split_edge);
     const Vert v = m.alloc_vert(p);
-    d.new_vert = v;
+    if (d) d->new_vert = v;
     const Edge upper = m.alloc_edge(v, b);
     m.edge_vert[2 * e.v + 1] = v;
-    d.edge_from.emplace_back(e, e);
-    d.edge_from.emplace_back(upper, e);
+    if (d) d->edge_from.emplace_back(e, e);
+    if (d) d->edge_from.emplace_back(upper, e);
     // link edges (v, c_i), plus (v, d_{k-1}) on an open ring
-    auto& link_edge = sc.verts;  // reused as raw storage of edge ids
+    auto& link_edge = sc.link_edges;
     link_edge.clear();
     for (std::uint32_t i = 0; i < k + (open ? 1 : 0); ++i) {
         const Vert c = i < k ? m.vert(ring[i].t, ring[i].lc) : m.vert(ring[k - 1].t, ring[k - 1].ld);
         const Edge le = m.alloc_edge(v, c);
-        d.edge_fresh.push_back(le);
-        link_edge.push_back(Vert{le.v});
+        if (d) d->edge_fresh.push_back(le);
+        link_edge.push_back(le);
     }
-    auto le_c = [&](std::uint32_t i) { return Edge{link_edge[i].v}; };
-    auto le_d = [&](std::uint32_t i) { return Edge{link_edge[open ? i + 1 : (i + 1) % k].v}; };
+    auto le_c = [&](std::uint32_t i) { return link_edge[i]; };
+    auto le_d = [&](std::uint32_t i) { return link_edge[open ? i + 1 : (i + 1) % k]; };
     auto& nb = sc.tets;
     nb.clear();
     for (std::uint32_t i = 0; i < k; ++i) nb.push_back(m.alloc_tet());
@@ -350,15 +359,15 @@ SplitEdgeResult split_edge(TetMesh& m, Edge e, double s) {
             const std::uint32_t j = f == r.lc ? (i + 1) % k : (i + k - 1) % k;
             m.tet_adj[4 * n.v + f] = hf(nb[j], lf_of(o));
         }
-        d.hf_from.emplace_back(hf(n, r.la), hf(t, r.la));
-        d.hf_from.emplace_back(hf(n, r.lc), hf(t, r.lc));
-        d.hf_from.emplace_back(hf(n, r.ld), hf(t, r.ld));
-        d.hf_from.emplace_back(hf(t, r.lc), hf(t, r.lc));
-        d.hf_from.emplace_back(hf(t, r.ld), hf(t, r.ld));
-        d.hf_fresh.push_back(hf(n, r.lb));
-        d.hf_fresh.push_back(hf(t, r.la));
-        d.tet_from.emplace_back(t, t);
-        d.tet_from.emplace_back(n, t);
+        if (d) d->hf_from.emplace_back(hf(n, r.la), hf(t, r.la));
+        if (d) d->hf_from.emplace_back(hf(n, r.lc), hf(t, r.lc));
+        if (d) d->hf_from.emplace_back(hf(n, r.ld), hf(t, r.ld));
+        if (d) d->hf_from.emplace_back(hf(t, r.lc), hf(t, r.lc));
+        if (d) d->hf_from.emplace_back(hf(t, r.ld), hf(t, r.ld));
+        if (d) d->hf_fresh.push_back(hf(n, r.lb));
+        if (d) d->hf_fresh.push_back(hf(t, r.la));
+        if (d) d->tet_from.emplace_back(t, t);
+        if (d) d->tet_from.emplace_back(n, t);
         // t_i = (a v c d)
         m.tet_vert[4 * t.v + r.lb] = v;
         m.tet_uvw[4 * t.v + r.lb] = w;

@@ -140,7 +140,7 @@ std::uint32_t TetMesh::n_faces() const {
 std::size_t TetMesh::memory_bytes() const {
     auto b = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
     return b(tet_vert) + b(tet_adj) + b(tet_edge) + b(tet_uvw) + b(tet_gen) + b(edge_vert) + b(edge_hf) +
-           b(edge_gen) + b(vert_pos) + b(vert_hf) + b(vert_gen) + b(scratch_.tet_stamp) + b(scratch_.vert_stamp);
+           b(edge_gen) + b(vert_pos) + b(vert_hf) + b(vert_gen);
 }
 
 void TetMesh::reserve(std::size_t verts, std::size_t edges, std::size_t tets) {
@@ -155,24 +155,6 @@ void TetMesh::reserve(std::size_t verts, std::size_t edges, std::size_t tets) {
     vert_pos.reserve(verts);
     vert_hf.reserve(verts);
     vert_gen.reserve(verts);
-}
-
-std::array<Vert, 3> TetMesh::hf_verts(HalfFace h) const {
-    const Tet t = tet_of(h);
-    const auto& f = face_vert[lf_of(h)];
-    return {vert(t, f[0]), vert(t, f[1]), vert(t, f[2])};
-}
-
-int TetMesh::local_vert(Tet t, Vert v) const {
-    for (int i = 0; i < 4; ++i)
-        if (tet_vert[4 * t.v + i] == v) return i;
-    return -1;
-}
-
-int TetMesh::local_edge(Tet t, Edge e) const {
-    for (int k = 0; k < 6; ++k)
-        if (tet_edge[6 * t.v + k] == e) return k;
-    return -1;
 }
 
 double TetMesh::volume6(Tet t) const {
@@ -228,10 +210,10 @@ bool TetMesh::is_boundary(Edge e) const {
 
 void TetMesh::vert_star(Vert v, std::vector<Tet>& out) const {
     out.clear();
-    const std::uint32_t pass = scratch_.new_tet_pass(tet_gen.size());
-    auto& stamp = scratch_.tet_stamp;
+    auto& seen = scratch_.star_seen;
+    seen.begin();
     const Tet t0 = tet_of(vert_hf[v.v]);
-    stamp[t0.v] = pass;
+    seen.insert(t0.v);
     out.push_back(t0);
     for (std::size_t i = 0; i < out.size(); ++i) {
         const Tet t = out[i];
@@ -239,9 +221,7 @@ void TetMesh::vert_star(Vert v, std::vector<Tet>& out) const {
         for (int lf = 0; lf < 4; ++lf) {
             if (lf == lv) continue;
             const HalfFace n = tet_adj[4 * t.v + lf];
-            if (!n.valid() || stamp[tet_of(n).v] == pass) continue;
-            stamp[tet_of(n).v] = pass;
-            out.push_back(tet_of(n));
+            if (n.valid() && seen.insert(tet_of(n).v)) out.push_back(tet_of(n));
         }
     }
 }

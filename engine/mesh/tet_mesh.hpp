@@ -16,6 +16,7 @@
 #include "core/ids.hpp"
 #include "core/local.hpp"
 #include "core/predicates.hpp"
+#include "core/epoch_set.hpp"
 #include "core/small_map.hpp"
 #include "mesh/delta.hpp"
 
@@ -107,7 +108,7 @@ public:
     [[nodiscard]] bool alive(Tet t) const { return t.v < tet_gen.size() && !(tet_gen[t.v] & 1u); }
     [[nodiscard]] bool alive(Edge e) const { return e.v < edge_gen.size() && !(edge_gen[e.v] & 1u); }
     [[nodiscard]] bool alive(Vert v) const { return v.v < vert_gen.size() && !(vert_gen[v.v] & 1u); }
-    /// Bytes held by the store's arrays and the navigation stamps (capacity, not size).
+    /// Bytes held by the store's arrays (capacity, not size).
     [[nodiscard]] std::size_t memory_bytes() const;
     void reserve(std::size_t verts, std::size_t edges, std::size_t tets);
 
@@ -118,11 +119,22 @@ public:
     [[nodiscard]] bool is_boundary(HalfFace h) const { return !tet_adj[h.v].valid(); }
     [[nodiscard]] const Vec3& pos(Vert v) const { return vert_pos[v.v]; }
     [[nodiscard]] Vert edge_v(Edge e, int i) const { return edge_vert[2 * e.v + i]; }
-    [[nodiscard]] std::array<Vert, 3> hf_verts(HalfFace h) const;
+    [[nodiscard]] std::array<Vert, 3> hf_verts(HalfFace h) const {
+        const auto& f = local::face_vert[lf_of(h)];
+        const Vert* q = &tet_vert[4 * (h.v >> 2)];
+        return {q[f[0]], q[f[1]], q[f[2]]};
+    }
     /// Local index (0..3) of v in t, or -1.
-    [[nodiscard]] int local_vert(Tet t, Vert v) const;
+    [[nodiscard]] int local_vert(Tet t, Vert v) const {
+        const Vert* q = &tet_vert[4 * t.v];
+        return q[0] == v ? 0 : q[1] == v ? 1 : q[2] == v ? 2 : q[3] == v ? 3 : -1;
+    }
     /// Local index (0..5) of e in t, or -1.
-    [[nodiscard]] int local_edge(Tet t, Edge e) const;
+    [[nodiscard]] int local_edge(Tet t, Edge e) const {
+        for (int k = 0; k < 6; ++k)
+            if (tet_edge[6 * t.v + k] == e) return k;
+        return -1;
+    }
     /// Six times the signed volume of t, in XYZ.
     [[nodiscard]] double volume6(Tet t) const;
     /// The edge joining a and b, or NONE. O(valence of a).
@@ -155,7 +167,7 @@ public:
     /// listener. Post: capacity == count for each kind.
     Compaction compact();
 
-    /// The delta of the last committed operation.
+    /// The delta of the last committed operation (recorded only while a listener is attached).
     [[nodiscard]] const MeshDelta& last_delta() const { return delta_; }
     MeshDelta& delta_for_commit() { return delta_; }
     /// Scratch buffers reused by operations so steady-state operations never allocate.
@@ -164,21 +176,10 @@ public:
         std::vector<Tet> star_a, star_b, tets;
         std::vector<Vert> verts, verts2;
         std::vector<Edge> edges;         ///< remove_vertex's candidates
-        /// Visit stamps: element x is marked in the current pass when stamp[x] == epoch. One pass per
-        /// call; O(1) per visit with no clearing (4 bytes per tet and per vertex).
-        std::vector<std::uint32_t> tet_stamp, vert_stamp;
-        std::uint32_t tet_epoch = 0, vert_epoch = 0;
-        std::uint32_t new_tet_pass(std::size_t capacity) { return new_pass(tet_stamp, tet_epoch, capacity); }
-        std::uint32_t new_vert_pass(std::size_t capacity) { return new_pass(vert_stamp, vert_epoch, capacity); }
-        static std::uint32_t new_pass(std::vector<std::uint32_t>& stamp, std::uint32_t& epoch, std::size_t cap) {
-            if (stamp.size() < cap) stamp.resize(cap + cap / 4 + 64, 0);
-            if (++epoch == 0) {  // wrapped: forget every old mark
-                std::fill(stamp.begin(), stamp.end(), 0);
-                epoch = 1;
-            }
-            return epoch;
-        }
-        SmallMap map_a, map_b;           ///< operation-local maps (tet -> index, edge -> edge, vert -> flag)
+        std::vector<Edge> link_edges;    ///< split_edge's new edges (v, c_i)
+        EpochSet star_seen;              ///< vert_star's visited set
+        EpochSet tet_seen, vert_seen;    ///< operation-local visited sets
+        SmallMap map_a, map_b;           ///< operation-local maps (link vertex -> position, edge -> edge)
         std::vector<Tet> nav;            ///< private to navigation helpers (find_edge, is_boundary)
         std::vector<RingTet> nav_ring;   ///< private to navigation helpers (is_boundary, edge_link)
         std::vector<Vec3> uvw;

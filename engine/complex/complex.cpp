@@ -1,0 +1,82 @@
+#include "complex/complex.hpp"
+
+#include <algorithm>
+
+namespace hexc {
+
+const char* to_string(Dir d) {
+    switch (d) {
+        case Dir::pu: return "+U";
+        case Dir::mu: return "-U";
+        case Dir::pv: return "+V";
+        case Dir::mv: return "-V";
+        case Dir::pw: return "+W";
+        case Dir::mw: return "-W";
+        case Dir::none: return "none";
+    }
+    return "?";
+}
+
+Node Complex::add_node(std::uint8_t flags) {
+    node_flags.push_back(flags);
+    return Node{n_nodes() - 1};
+}
+
+Arc Complex::add_arc(Node from, Node to, std::uint8_t flags) {
+    arc_node.push_back({from, to});
+    arc_flags.push_back(flags);
+    arc_length.push_back(kUnset);
+    arc_param_length.push_back(0.0);
+    return Arc{n_arcs() - 1};
+}
+
+Patch Complex::add_patch(std::vector<HalfArc> cycle, Block b0, Block b1, std::uint8_t flags) {
+    patch_arcs.push_back(std::move(cycle));
+    patch_block.push_back({b0, b1});
+    patch_side_begin.push_back({0, 0, 0, 0});
+    patch_side_dir.push_back({Dir::none, Dir::none, Dir::none, Dir::none});
+    patch_flags.push_back(flags);
+    return Patch{n_patches() - 1};
+}
+
+Block Complex::add_block(std::uint8_t flags) {
+    block_patches.emplace_back();
+    block_frame.emplace_back();
+    block_flags.push_back(flags);
+    return Block{n_blocks() - 1};
+}
+
+std::vector<HalfArc> Complex::halfpatch_arcs(HalfPatch h) const {
+    std::vector<HalfArc> c = patch_arcs[h.patch().v];
+    if (h.side() == 1) {
+        std::reverse(c.begin(), c.end());
+        for (auto& x : c) x = x.opp();
+    }
+    return c;
+}
+
+std::vector<HalfArc> Complex::patch_side(Patch p, int k) const {
+    const auto& c = patch_arcs[p.v];
+    const auto& b = patch_side_begin[p.v];
+    std::vector<HalfArc> out;
+    const std::size_t n = c.size();
+    const std::size_t end = b[(k + 1) % 4];
+    for (std::size_t i = b[k];; i = (i + 1) % n) {
+        if (!out.empty() && i == end) break;
+        out.push_back(c[i]);
+        if (out.size() > n) break;  // NB: malformed side table; the checker reports it
+    }
+    return out;
+}
+
+std::int64_t Complex::patch_side_length(Patch p, int k) const {
+    std::int64_t s = 0;
+    for (const HalfArc h : patch_side(p, k)) {
+        const std::int32_t l = arc_length[h.arc().v];
+        if (l == kUnset) return kUnset;
+        s += l;
+    }
+    return s;
+}
+
+}  // namespace hexc
