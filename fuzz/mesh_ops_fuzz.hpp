@@ -7,7 +7,7 @@
 /// predicate passes. A refused operation is still handed to the committing function, which must return
 /// the predicate's reason, leave every array of the store and every tag bit-identical, and not call the
 /// listener. After every applied operation it checks, each against the pre-operation mesh:
-///   - check_topology (all rules);
+///   - check_topology (all rules), and vertex links: no pinched vertex, every link a sphere or a disk;
 ///   - the documented changes of V, E, F, T, hence the Euler characteristic;
 ///   - generation counters (kept while alive, +1 on free and on reuse, 0 in new slots);
 ///   - the documented shape of the result (child i of a split is its parent with one corner replaced
@@ -45,6 +45,7 @@ struct RunStats {
     std::array<std::uint64_t, 8> refusals{};  ///< by Refusal value
     std::uint32_t min_tets = std::numeric_limits<std::uint32_t>::max(), max_tets = 0;
     bool face_consistent_tags = false;        ///< the start tags agreed on both sides of every face
+    double max_volume_error = 0;              ///< worst |6V after - 6V before| / (longest edge)^3 seen
     bool failed = false;
     std::string message;  ///< on failure: "op #n (attempt a): <op>(<args>): <first violation>"
 };
@@ -53,6 +54,7 @@ struct RunOptions {
     std::uint64_t max_applied = 0;   ///< stop after this many applied operations (0: until the input ends)
     std::uint64_t max_attempts = 0;  ///< fail as "stalled" after this many decoded operations (0: no limit)
     std::uint64_t trace_from = std::numeric_limits<std::uint64_t>::max();  ///< print each attempt from here on
+    int tag_mode = -1;               ///< start tags: 0 independent per half-face, 1 face-consistent, -1 from the input
     std::uint64_t progress_every = 0;  ///< call `progress` every this many applied operations
     std::function<void(const RunStats&, const TetMesh&)> progress;
 };

@@ -89,14 +89,15 @@ const TetMesh& start_mesh(std::uint8_t selector, std::string* name) {
         std::string n;
         switch (i) {
             case 0: case 1: case 2: case 3:
-                m = synth::tetgen_shape({synth::Shape::box, 300});
+                m = synth::tetgen_shape({synth::Shape::box, 100});  // 153 tets
                 n = "tetgen box";
                 break;
-            case 4: case 5: case 6:
-                m = synth::tetgen_shape({synth::Shape::ball, 300});
+            case 4: case 5:
+                m = synth::tetgen_shape({synth::Shape::ball, 150});  // 356 tets
                 n = "tetgen ball";
                 break;
-            case 7: m = synth::tetgen_shape({synth::Shape::box, 40}); n = "tetgen box"; break;
+            case 6: m = synth::tetgen_shape({synth::Shape::ball, 20}); n = "tetgen ball"; break;  // 86 tets
+            case 7: m = synth::tetgen_shape({synth::Shape::box, 10}); n = "tetgen box"; break;    // 22 tets
             case 8: m = kuhn_grid(2); n = "kuhn grid 2"; break;
             case 9: m = kuhn_grid(3); n = "kuhn grid 3"; break;
             case 10: m = single_tet(); n = "single tet"; break;

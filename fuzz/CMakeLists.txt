@@ -1,0 +1,26 @@
+# Fuzzers (STYLE.md practice 11). With HEXC_LIBFUZZER (clang): libFuzzer targets with ASan and UBSan,
+# the engine instrumented for coverage. Otherwise the same code as seeded replay drivers, run by CTest.
+add_executable(fuzz_mesh_ops fuzz_mesh_ops.cpp mesh_ops_fuzz.cpp start_meshes.cpp)
+target_link_libraries(fuzz_mesh_ops PRIVATE hexc_engine hexc_warnings)
+target_include_directories(fuzz_mesh_ops PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+
+if(HEXC_LIBFUZZER)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "HEXC_LIBFUZZER needs clang (CXX=clang++), not ${CMAKE_CXX_COMPILER_ID}")
+  endif()
+  set(HEXC_SANITIZERS -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  target_compile_definitions(fuzz_mesh_ops PRIVATE HEXC_LIBFUZZER=1)
+  target_compile_options(fuzz_mesh_ops PRIVATE -fsanitize=fuzzer ${HEXC_SANITIZERS})
+  target_link_options(fuzz_mesh_ops PRIVATE -fsanitize=fuzzer ${HEXC_SANITIZERS})
+  # Coverage feedback and sanitizers inside the engine too: that is the code under test. Everything
+  # that links the engine (io, the cli) then needs the sanitizer and coverage runtimes as well.
+  target_compile_options(hexc_engine PRIVATE -fsanitize=fuzzer-no-link ${HEXC_SANITIZERS})
+  target_link_options(hexc_engine INTERFACE -fsanitize=fuzzer-no-link ${HEXC_SANITIZERS})
+endif()
+
+# (add_test is a no-op unless the top level called enable_testing(), i.e. HEXC_BUILD_TESTS.)
+if(NOT HEXC_LIBFUZZER)
+  add_test(NAME fuzz_mesh_ops_seeded COMMAND fuzz_mesh_ops --seed 1 --ops 100000)
+  add_test(NAME fuzz_mesh_ops_seeded_ball COMMAND fuzz_mesh_ops --seed 2 --ops 100000 --shape ball)
+  set_tests_properties(fuzz_mesh_ops_seeded fuzz_mesh_ops_seeded_ball PROPERTIES TIMEOUT 600)
+endif()
