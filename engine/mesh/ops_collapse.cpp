@@ -110,14 +110,14 @@ Refusal decide(const TetMesh& m, Edge e, Vert from, CollapseGather& g) {
     }
     // A boundary `from` may only move along the boundary.
     if (a_boundary && !g.open) return Refusal::boundary_vertex;
+    // Vertices: no vertex of lk(a) \ lk(ab) may be adjacent to b. Only these few need star(b), and
+    // they are compared against each of its tets directly (no set of b's neighbours).
     if (!off_link.empty()) {
         auto& star_b = sc.star_b;
         m.vert_star(g.b, star_b);
-        sc.vert_seen.begin();
         for (const Tet t : star_b)
-            for (int i = 0; i < 4; ++i) sc.vert_seen.insert(m.vert(t, i).v);
-        for (const Vert x : off_link)
-            if (sc.vert_seen.contains(x.v)) return Refusal::link_condition;
+            for (const Vert x : off_link)
+                if (m.local_vert(t, x) >= 0) return Refusal::link_condition;
     }
     if (g.open) {
         // Ghost edges: an inner link vertex x with boundary edges (a x) and (b x) would pinch the

@@ -39,7 +39,7 @@ struct DemoOptions {
     std::uint32_t splits = 15;          ///< insertions per kind per round (defaults: ~5 s release)
     std::uint64_t seed = 1;
     CheckMode check = CheckMode::every;
-    Derefine derefine = Derefine::remove_vertex;
+    Derefine derefine = Derefine::inverse;
     std::string output;                 ///< .vtu path for the final mesh; empty: none
 };
 
