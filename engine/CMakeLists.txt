@@ -8,6 +8,7 @@ add_library(hexc_engine
   check/check_topology.cpp
   check/checking_listener.cpp
   synth/tetgen_shapes.cpp
+  complex/complex.cpp
 )
 add_library(hexcollapse::engine ALIAS hexc_engine)
 target_include_directories(hexc_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
