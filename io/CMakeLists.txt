@@ -1,6 +1,7 @@
 # Readers and writers; cli/ is the hexcollapse program, the system's outer boundary.
 add_library(hexc_io
   atomic_file.cpp
+  hexex.cpp
   vtu.cpp
 )
 add_library(hexcollapse::io ALIAS hexc_io)

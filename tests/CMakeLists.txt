@@ -29,3 +29,8 @@ set_tests_properties(cli.bad_value_message PROPERTIES PASS_REGULAR_EXPRESSION "i
 set_tests_properties(cli.demo PROPERTIES PASS_REGULAR_EXPRESSION "check_topology +valid" TIMEOUT 300)
 set_tests_properties(cli.help cli.demo_help cli.unknown_command cli.unknown_command_message cli.bad_value
                      cli.bad_value_message cli.demo PROPERTIES LABELS cli)
+
+# io/hexex: the .hexex reader and writer; its data-driven case finds the MC3D samples via $HEXCOLLAPSE_DATA,
+# falling back to ../shared/data next to the repository.
+target_sources(hexc_tests PRIVATE test_hexex.cpp)
+set_source_files_properties(test_hexex.cpp PROPERTIES COMPILE_DEFINITIONS "HEXC_REPO_ROOT=\"${PROJECT_SOURCE_DIR}\"")

@@ -2,6 +2,11 @@
 
 #include "core/str.hpp"
 
+#ifdef __linux__
+#include <sys/mman.h>
+#endif
+#include <cstdint>
+
 #include <algorithm>
 #include <cassert>
 #include <numeric>
@@ -143,18 +148,35 @@ std::size_t TetMesh::memory_bytes() const {
            b(edge_gen) + b(vert_pos) + b(vert_hf) + b(vert_gen);
 }
 
+namespace {
+
+/// Reserves and asks the kernel for transparent huge pages on the reserved range: bulk refinement
+/// then takes ~10x fewer page faults (measured: bench/, BM_refine_derefine_cycle). Advisory only.
+template <class T>
+void reserve_huge(std::vector<T>& v, std::size_t n) {
+    v.reserve(n);
+#ifdef __linux__
+    constexpr std::uintptr_t page = 4096;
+    const auto begin = (reinterpret_cast<std::uintptr_t>(v.data()) + page - 1) & ~(page - 1);
+    const auto end = (reinterpret_cast<std::uintptr_t>(v.data() + v.capacity())) & ~(page - 1);
+    if (end > begin + (std::uintptr_t{2} << 20)) (void)madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
+#endif
+}
+
+}  // namespace
+
 void TetMesh::reserve(std::size_t verts, std::size_t edges, std::size_t tets) {
-    tet_vert.reserve(4 * tets);
-    tet_adj.reserve(4 * tets);
-    tet_edge.reserve(6 * tets);
-    tet_uvw.reserve(4 * tets);
-    tet_gen.reserve(tets);
-    edge_vert.reserve(2 * edges);
-    edge_hf.reserve(edges);
-    edge_gen.reserve(edges);
-    vert_pos.reserve(verts);
-    vert_hf.reserve(verts);
-    vert_gen.reserve(verts);
+    reserve_huge(tet_vert, 4 * tets);
+    reserve_huge(tet_adj, 4 * tets);
+    reserve_huge(tet_edge, 6 * tets);
+    reserve_huge(tet_uvw, 4 * tets);
+    reserve_huge(tet_gen, tets);
+    reserve_huge(edge_vert, 2 * edges);
+    reserve_huge(edge_hf, edges);
+    reserve_huge(edge_gen, edges);
+    reserve_huge(vert_pos, verts);
+    reserve_huge(vert_hf, verts);
+    reserve_huge(vert_gen, verts);
 }
 
 double TetMesh::volume6(Tet t) const {
