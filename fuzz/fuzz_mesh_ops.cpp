@@ -1,11 +1,14 @@
 /// fuzz_mesh_ops: the libFuzzer entry for the local mesh operations and, without HEXC_LIBFUZZER, its
 /// seeded replay driver:
 ///
-///   fuzz_mesh_ops --seed S --ops N [--tets T] [--shape box|ball|grid] [--tags independent|consistent]
-///                 [--trace-from K]
+///   fuzz_mesh_ops --seed S --ops N [--tets T] [--shape box|ball|grid | --start K]
+///                 [--tags independent|consistent] [--charts identity|rigid] [--trace-from K]
 ///       N operations, each applied and checked, on a TetGen mesh of about T tets (grid: the Kuhn cube
 ///       grid of about T tets), driven by bytes from std::mt19937_64(S). Start tags are independent per
-///       half-face for even seeds and face-consistent for odd ones unless --tags says otherwise.
+///       half-face for even seeds and face-consistent for odd ones unless --tags says otherwise. Charts
+///       are the identity (uvw = position) unless --charts rigid (assign_rigid_charts; see README.md).
+///       --start K starts instead from the libFuzzer entry's start mesh K (0..15, start_meshes.hpp: TetGen
+///       shapes, Kuhn grids, a single tet, two tets, closed edge rings, boundary fans).
 ///   fuzz_mesh_ops --corpus DIR
 ///       every file of DIR (sorted by name) through the libFuzzer entry.
 ///
@@ -55,13 +58,13 @@ struct Args {
     std::uint64_t seed = 1, ops = 10000, trace_from = ~std::uint64_t{0};
     std::uint32_t tets = 100;
     std::string shape = "box", corpus;
-    int tags = -1;
+    int tags = -1, start = -1, charts = -1;
 };
 
 [[noreturn]] void usage(const std::string& why) {
     std::cerr << "fuzz_mesh_ops: " << why << "\n"
-              << "usage: fuzz_mesh_ops --seed S --ops N [--tets T] [--shape box|ball|grid]\n"
-              << "                     [--tags independent|consistent] [--trace-from K]\n"
+              << "usage: fuzz_mesh_ops --seed S --ops N [--tets T] [--shape box|ball|grid | --start K]\n"
+              << "                     [--tags independent|consistent] [--charts identity|rigid] [--trace-from K]\n"
               << "       fuzz_mesh_ops --corpus DIR\n";
     std::exit(2);
 }
@@ -73,14 +76,29 @@ Args parse(int argc, char** argv) {
         if (i + 1 >= argc) usage(std::string("missing value for ") + argv[i]);
         const std::string v = argv[++i];
         try {
-            if (k == "--seed") a.seed = std::stoull(v), a.seeded = true;
-            else if (k == "--ops") a.ops = std::stoull(v), a.seeded = true;
-            else if (k == "--tets") a.tets = static_cast<std::uint32_t>(std::stoul(v));
-            else if (k == "--shape") a.shape = v;
-            else if (k == "--trace-from") a.trace_from = std::stoull(v);
-            else if (k == "--tags" && (v == "independent" || v == "consistent")) a.tags = v == "consistent";
-            else if (k == "--corpus") a.corpus = v;
-            else usage("unknown option " + std::string(k));
+            if (k == "--seed") {
+                a.seed = std::stoull(v);
+                a.seeded = true;
+            } else if (k == "--ops") {
+                a.ops = std::stoull(v);
+                a.seeded = true;
+            } else if (k == "--tets") {
+                a.tets = static_cast<std::uint32_t>(std::stoul(v));
+            } else if (k == "--shape") {
+                a.shape = v;
+            } else if (k == "--start") {
+                a.start = std::stoi(v) & 15;
+            } else if (k == "--tags" && (v == "independent" || v == "consistent")) {
+                a.tags = v == "consistent";
+            } else if (k == "--charts" && (v == "identity" || v == "rigid")) {
+                a.charts = v == "rigid";
+            } else if (k == "--trace-from") {
+                a.trace_from = std::stoull(v);
+            } else if (k == "--corpus") {
+                a.corpus = v;
+            } else {
+                usage("unknown option or value: " + std::string(k) + " " + v);
+            }
         } catch (const std::logic_error&) {
             usage("bad value " + v + " for " + std::string(k));
         }
@@ -92,21 +110,28 @@ Args parse(int argc, char** argv) {
 
 void print_stats(const RunStats& st, double seconds) {
     std::cout << "  " << st.attempts << " operations decoded in " << seconds << " s: " << st.applied << " applied, "
-              << st.refused << " refused (each checked bit-identical), " << st.skipped << " without a live element\n";
+              << st.refused << " refused (each checked bit-identical), " << st.skipped << " without a live element, "
+              << st.restarts << " restarts\n";
     std::cout << "  applied/refused:";
     for (int i = 0; i < n_fuzz_ops; ++i)
-        std::cout << " " << to_string(static_cast<FuzzOp>(i)) << " " << st.applied_by_op[i] << "/" << st.refused_by_op[i];
+        std::cout << " " << to_string(static_cast<FuzzOp>(i)) << " " << st.applied_by_op[i] << "/"
+                  << st.refused_by_op[i];
     std::cout << "\n  refusals:";
     for (int i = 1; i <= static_cast<int>(Refusal::vetoed); ++i)
         std::cout << " " << to_string(static_cast<Refusal>(i)) << " " << st.refusals[i] << ";";
     std::cout << "\n  tets between " << st.min_tets << " and " << st.max_tets << "; start tags "
-              << (st.face_consistent_tags ? "face-consistent" : "independent per half-face")
-              << "; worst volume error " << st.max_volume_error << " x (longest edge)^3\n";
+              << (st.face_consistent_tags ? "face-consistent" : "independent per half-face") << "; worst volume error "
+              << st.max_volume_error << " x R L^2";
+    if (st.max_chart_error > 0) std::cout << "; worst rigid-chart drift " << st.max_chart_error;
+    std::cout << "\n";
 }
 
 int run_seeded(const Args& a) {
     TetMesh m;
-    if (a.shape == "grid") {
+    std::string what = a.shape;
+    if (a.start >= 0) {
+        m = start_mesh(static_cast<std::uint8_t>(a.start), &what);
+    } else if (a.shape == "grid") {
         const int n = std::max(1, static_cast<int>(std::lround(std::cbrt(a.tets / 6.0))));
         m = kuhn_grid(n);
     } else {
@@ -120,7 +145,11 @@ int run_seeded(const Args& a) {
             if (d < best) best = d, m = std::move(c);
         }
     }
-    std::cout << "fuzz_mesh_ops: seed " << a.seed << ", " << a.ops << " ops on " << a.shape << " (" << m.n_tets()
+    if (a.charts == 1) {
+        assign_rigid_charts(m, a.seed);
+        what += ", rigid charts";
+    }
+    std::cout << "fuzz_mesh_ops: seed " << a.seed << ", " << a.ops << " ops on " << what << " (" << m.n_tets()
               << " tets, " << m.n_verts() << " verts)" << std::endl;
     ByteSource in(a.seed);
     RunOptions opt;
@@ -139,7 +168,8 @@ int run_seeded(const Args& a) {
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     print_stats(st, s);
     if (st.failed) {
-        std::cout << "FAILED: seed " << a.seed << " shape " << a.shape << " tets " << a.tets << ": " << st.message << "\n";
+        std::cout << "FAILED: seed " << a.seed << " on " << what << " (--tets " << a.tets << "): " << st.message
+                  << "\n";
         std::cout << st.applied << " passed, 1 failed" << std::endl;
         return 1;
     }

@@ -6,6 +6,7 @@
 #include <iomanip>
 #include <iostream>
 #include <limits>
+#include <memory>
 #include <random>
 #include <sstream>
 #include <vector>
@@ -19,12 +20,18 @@ namespace hexc::fuzz {
 
 const char* to_string(FuzzOp op) {
     switch (op) {
-        case FuzzOp::split_tet: return "split_tet";
-        case FuzzOp::split_face: return "split_face";
-        case FuzzOp::split_edge: return "split_edge";
-        case FuzzOp::collapse_edge: return "collapse_edge";
-        case FuzzOp::remove_vertex: return "remove_vertex";
-        case FuzzOp::compact: return "compact";
+        case FuzzOp::split_tet:
+            return "split_tet";
+        case FuzzOp::split_face:
+            return "split_face";
+        case FuzzOp::split_edge:
+            return "split_edge";
+        case FuzzOp::collapse_edge:
+            return "collapse_edge";
+        case FuzzOp::remove_vertex:
+            return "remove_vertex";
+        case FuzzOp::compact:
+            return "compact";
     }
     return "?";
 }
@@ -67,7 +74,9 @@ struct TagStr {
 std::ostream& operator<<(std::ostream& os, TagStr x) {
     return x.t == NONE ? os << "NONE" : os << x.t;
 }
-TagStr tag_str(std::uint32_t t) { return {t}; }
+TagStr tag_str(std::uint32_t t) {
+    return {t};
+}
 
 /// Forwards to TagChannels and records how the mesh used its listener; can veto collapses.
 class FuzzListener final : public MeshListener {
@@ -191,12 +200,45 @@ struct Child {
     std::array<bool, 4> v_face;
 };
 
-/// Six times the volume of the tet, and the cube of its longest edge (the scale of det3's rounding).
-double scale3(const TetMesh& m, Tet t) {
-    double l = 0;
-    for (const auto& ev : local::edge_vert)
-        l = std::max(l, (m.pos(m.vert(t, ev[0])) - m.pos(m.vert(t, ev[1]))).norm());
-    return l * l * l;
+/// The scale of the rounding in a tet's volume: R L^2, with L its longest edge and R the largest
+/// coordinate magnitude of its corners (at least L). New vertices are rounded to within eps R, and
+/// det3 subtracts coordinates of size R, so both volume errors are a small multiple of eps R L^2.
+double volume_scale(const TetMesh& m, Tet t) {
+    double l = 0, r = 0;
+    for (const auto& ev : local::edge_vert) l = std::max(l, (m.pos(m.vert(t, ev[0])) - m.pos(m.vert(t, ev[1]))).norm());
+    for (int i = 0; i < 4; ++i) r = std::max(r, m.pos(m.vert(t, i)).cwiseAbs().maxCoeff());
+    return std::max(r, l) * l * l;
+}
+
+/// A rigid chart uvw = R p + t with R a signed permutation matrix (a rotation by quarter turns), so
+/// that R p is exact.
+struct RigidChart {
+    std::array<std::array<int, 3>, 3> r;
+    std::array<double, 3> t;
+    [[nodiscard]] Vec3 operator()(const Vec3& p) const {
+        Vec3 q;
+        for (int i = 0; i < 3; ++i) q[i] = r[i][0] * p[0] + r[i][1] * p[1] + r[i][2] * p[2] + t[i];
+        return q;
+    }
+};
+
+constexpr std::array<RigidChart, 4> rigid_charts{{
+    {{{{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}}, {0, 0, 0}},     // identity
+    {{{{0, -1, 0}, {1, 0, 0}, {0, 0, 1}}}, {3, 0, 0}},    // quarter turn about z
+    {{{{1, 0, 0}, {0, -1, 0}, {0, 0, -1}}}, {0, 5, -2}},  // half turn about x
+    {{{{0, 0, 1}, {1, 0, 0}, {0, 1, 0}}}, {-1, 2, 7}},    // cyclic permutation of the axes
+}};
+
+/// The chart of tet t among rigid_charts that fits its corners best, and that fit's error.
+std::pair<int, double> best_chart(const TetMesh& m, Tet t) {
+    std::pair<int, double> best{-1, std::numeric_limits<double>::infinity()};
+    for (int k = 0; k < static_cast<int>(rigid_charts.size()); ++k) {
+        double err = 0;
+        for (int i = 0; i < 4; ++i)
+            err = std::max(err, (m.tet_uvw[4 * t.v + i] - rigid_charts[k](m.pos(m.vert(t, i)))).cwiseAbs().maxCoeff());
+        if (err < best.second) best = {k, err};
+    }
+    return best;
 }
 
 class Fuzzer {
@@ -210,16 +252,19 @@ public:
             ~Restore() { m.listener = prev; }
         } restore{m_, m_.listener};
         m_.listener = &lis_;
-        size_ref_ = std::max<std::uint32_t>(1, m_.n_tets());
+        // Tiny start meshes (one tet, a ring) may grow to a few dozen tets before collapses dominate.
+        size_ref_ = std::max<std::uint32_t>(24, m_.n_tets());
         try {
             desc_ = "start mesh";
             if (const auto v = check_topology(m_); !v.empty()) throw Failure{first_violation(v)};
             check_vertex_links();
             identity_uvw_ = has_identity_uvw();
+            rigid_charts_ = !identity_uvw_ && fits_rigid_charts();
             euler_ = euler();
             init_tags();
             check_tag_invariants();
             note_size();
+            if (in_.endless()) start_ = std::make_unique<TetMesh>(m_);
         } catch (const Failure& f) {
             fail(f);
             return st_;
@@ -251,7 +296,14 @@ private:
     FuzzListener lis_;
     RunStats st_;
     std::uint32_t size_ref_ = 1;
-    bool identity_uvw_ = false;
+    bool identity_uvw_ = false, rigid_charts_ = false;
+    std::unique_ptr<TetMesh> start_;                 ///< endless input only: for restart()
+    std::uint64_t window_ = 0, window_applied_ = 0;  ///< attempts and applied ones in the current window
+    // rigid charts: per-tet errors, and the pending operation's rewritten tets and source error
+    std::vector<double> chart_err_, chart_err_new_;
+    std::vector<Tet> chart_touched_;
+    double chart_src_err_ = 0;
+    bool chart_collapse_ = false;
     std::int64_t euler_ = 0;
     Before pre_;
     Image img_;
@@ -269,7 +321,10 @@ private:
 
     void fail(const Failure& f) {
         st_.failed = true;
-        st_.message = str("op #", st_.applied + 1, " (attempt ", st_.attempts, "): ", desc_, ": ", f.what);
+        // attempts are numbered from 0, as --trace-from counts them
+        st_.message = st_.attempts == 0
+                          ? str(desc_, ": ", f.what)
+                          : str("op #", st_.applied + 1, " (attempt ", st_.attempts - 1, "): ", desc_, ": ", f.what);
     }
 
     void note_size() {
@@ -281,6 +336,19 @@ private:
         return std::int64_t{m_.n_verts()} - m_.n_edges() + m_.n_faces() - m_.n_tets();
     }
 
+    /// Whether every tet fits one of rigid_charts to rounding; fills chart_err_.
+    [[nodiscard]] bool fits_rigid_charts() {
+        chart_err_.assign(m_.tet_capacity(), 0.0);
+        for (std::uint32_t i = 0; i < m_.tet_capacity(); ++i) {
+            if (!m_.alive(Tet{i})) continue;
+            double r = 0;
+            for (int j = 0; j < 4; ++j) r = std::max(r, m_.tet_uvw[4 * i + j].cwiseAbs().maxCoeff());
+            chart_err_[i] = best_chart(m_, Tet{i}).second;
+            if (chart_err_[i] > 1e-13 * (1 + r)) return false;
+        }
+        return true;
+    }
+
     [[nodiscard]] bool has_identity_uvw() const {
         for (std::uint32_t t = 0; t < m_.tet_capacity(); ++t)
             if (m_.alive(Tet{t}))
@@ -289,6 +357,57 @@ private:
                                     sizeof(Vec3)) != 0)
                         return false;
         return true;
+    }
+
+    /// Rigid charts. A tet's chart error is how far its corners are from their image under the best of
+    /// rigid_charts. Refinement interpolates, so a child's error is at most its parent's; a collapse fits
+    /// a rigid map to each face it crosses, which may amplify the errors already present in star(from)
+    /// by the face's conditioning (transport() prefers faces that keep this below about 1e3; we allow
+    /// 1e4), but not create error from nothing; every other tet keeps its error exactly.
+    /// Beyond that no tet may drift more than 1e-6 (times 1 + |uvw|) off its chart.
+    /// NB: the engine's fits do compound over many collapses across chart seams (see the report in
+    /// fuzz/README.md), so long --charts rigid runs fail on that bound; the seeded tests run identity
+    /// charts.
+    void check_charts() {
+        chart_err_new_.assign(m_.tet_capacity(), 0.0);
+        mark_.assign(m_.tet_capacity(), 0);
+        for (const Tet t : chart_touched_) mark_[t.v] = 1;
+        for (std::uint32_t i = 0; i < m_.tet_capacity(); ++i) {
+            const Tet t{i};
+            if (!m_.alive(t)) continue;
+            double r = 0;
+            for (int j = 0; j < 4; ++j) r = std::max(r, m_.tet_uvw[4 * i + j].cwiseAbs().maxCoeff());
+            const auto [k, err] = best_chart(m_, t);
+            chart_err_new_[i] = err;
+            st_.max_chart_error = std::max(st_.max_chart_error, err);
+            const double floor = 1e-13 * (1 + r);
+            double bound = chart_src_err_ + floor;  // a split's children
+            if (!mark_[i])
+                bound = i < chart_err_.size() ? chart_err_[i] : 0.0;
+            else if (chart_collapse_)
+                bound = 1e4 * chart_src_err_ + 1e3 * floor;
+            // and in any case a parametrization off by more than 1e-6 (of a unit cell) is broken
+            bound = std::min(bound, 1e-6 * (1 + r));
+            if (err <= bound) continue;
+            std::string corners;
+            for (int j = 0; j < 4; ++j)
+                corners += str(j ? ", " : "", "vertex ", m_.vert(t, j).v, " by ",
+                               fmt((m_.tet_uvw[4 * i + j] - rigid_charts[k](m_.pos(m_.vert(t, j)))).norm()));
+            throw Failure{str("rigid charts: tet ", i, (mark_[i] ? "" : " (untouched)"), " is off its best chart (", k,
+                              ") by ", fmt(err), ", more than the bound ", fmt(bound),
+                              " (the operation's sources were off by ", fmt(chart_src_err_), "); corners: ", corners)};
+        }
+        chart_err_.swap(chart_err_new_);
+        chart_touched_.clear();
+        chart_src_err_ = 0;
+    }
+
+    /// Before an operation: the tets it will rewrite (`touched`) get their errors bounded by those of
+    /// `sources` (the parents, or star(from)).
+    void chart_sources(std::span<const Tet> sources, bool collapse) {
+        chart_collapse_ = collapse;
+        chart_src_err_ = 0;
+        for (const Tet t : sources) chart_src_err_ = std::max(chart_src_err_, chart_err_[t.v]);
     }
 
     // ---- tags ----
@@ -332,7 +451,8 @@ private:
                     tag_str(t.tet[i]));
             for (int lf = 0; lf < 4; ++lf) {
                 const std::uint32_t h = 4 * i + lf, x = t.hf[h];
-                require(a ? tag_ok(x) : x == NONE, "tags: half-face ", h, (a ? "" : " (dead)"), " has tag ", tag_str(x));
+                require(a ? tag_ok(x) : x == NONE, "tags: half-face ", h, (a ? "" : " (dead)"), " has tag ",
+                        tag_str(x));
                 if (a && st_.face_consistent_tags && m_.tet_adj[h].valid())
                     require(x == t.hf[m_.tet_adj[h].v], "tags: the two sides of face ", h, "|", m_.tet_adj[h].v,
                             " disagree: ", tag_str(x), " vs ", tag_str(t.hf[m_.tet_adj[h].v]));
@@ -359,9 +479,12 @@ private:
         // 0.5x the start size, mostly collapses above 3x, and in between collapses gaining with the size
         // (as r^4: collapses succeed less often than splits, so they balance near r = 1.1 to 1.4)
         std::array<int, 5> row{2, 2, 2, 3, 3};
-        if (r < 0.5) row = {4, 4, 4, 1, 1};
-        else if (r > 3.0) row = {1, 1, 1, 5, 6};
-        else row[3] = row[4] = std::clamp(static_cast<int>(std::lround(3.0 * r * r * r * r)), 1, 30);
+        if (r < 0.5)
+            row = {4, 4, 4, 1, 1};
+        else if (r > 3.0)
+            row = {1, 1, 1, 5, 6};
+        else
+            row[3] = row[4] = std::clamp(static_cast<int>(std::lround(3.0 * r * r * r * r)), 1, 30);
         int total = 0;
         for (const int x : row) total += x;
         int x = code % total;
@@ -399,27 +522,49 @@ private:
         b /= b.sum();
         const int i = (kind >> 4) % N;
         switch (kind % 16) {
-            case 0: b[i] = 0.0; break;                                          // on a face: refused
-            case 1: b[i] = 1e-300; b /= b.sum(); break;                         // within rounding of a face
-            case 2: b[i] = 1e-9; b /= b.sum(); break;                           // close to a face
-            case 3: b *= 1.5; break;                                            // not summing to 1
-            case 4: b[i] = (kind & 0x80) ? -0.25 : std::numeric_limits<double>::quiet_NaN(); break;
-            default: break;
+            case 0:  // on a face: refused
+                b[i] = 0.0;
+                break;
+            case 1:  // within rounding of a face
+                b[i] = 1e-300;
+                b /= b.sum();
+                break;
+            case 2:  // close to a face
+                b[i] = 1e-9;
+                b /= b.sum();
+                break;
+            case 3:  // not summing to 1: refused
+                b *= 1.5;
+                break;
+            case 4:  // negative or NaN: refused
+                b[i] = (kind & 0x80) ? -0.25 : std::numeric_limits<double>::quiet_NaN();
+                break;
+            default:
+                break;
         }
         return b;
     }
 
+    /// The split parameter s: mostly in (0, 1) on a 1/65536 grid, sometimes at or past the ends, tiny, or NaN.
     double edge_param() {
         const std::uint8_t x = in_.u8(), y = in_.u8();
         switch (x) {
-            case 0: return 0.0;
-            case 1: return 1.0;
-            case 2: return 1e-300;
-            case 3: return std::nextafter(1.0, 0.0);
-            case 4: return y & 1 ? std::numeric_limits<double>::quiet_NaN() : -0.25;
-            case 5: return 1.5;
-            case 6: return 1e-9;
-            default: return (x + y / 256.0) / 256.0;
+            case 0:
+                return 0.0;
+            case 1:
+                return 1.0;
+            case 2:
+                return 1e-300;
+            case 3:
+                return std::nextafter(1.0, 0.0);
+            case 4:
+                return y & 1 ? std::numeric_limits<double>::quiet_NaN() : -0.25;
+            case 5:
+                return 1.5;
+            case 6:
+                return 1e-9;
+            default:
+                return (x + y / 256.0) / 256.0;
         }
     }
 
@@ -428,37 +573,77 @@ private:
     void step() {
         const std::uint8_t code = in_.u8(), flags = in_.u8();
         const FuzzOp op = choose(code);
-        const bool raw = flags < 4;          // 1 in 64: probe dead and out-of-range ids
-        lis_.veto = flags >= 240;            // 1 in 16: the listener vetoes collapses
+        const bool raw = flags < 4;  // 1 in 64: probe dead and out-of-range ids
+        lis_.veto = flags >= 240;    // 1 in 16: the listener vetoes collapses
         const bool trace = st_.attempts >= opt_.trace_from;
         ++st_.attempts;
         Outcome o = Outcome::skipped;
         desc_ = to_string(op);
         switch (op) {
-            case FuzzOp::split_tet: o = do_split_tet(raw); break;
-            case FuzzOp::split_face: o = do_split_face(raw); break;
-            case FuzzOp::split_edge: o = do_split_edge(raw); break;
-            case FuzzOp::collapse_edge: o = do_collapse(raw); break;
-            case FuzzOp::remove_vertex: o = do_remove_vertex(raw); break;
-            case FuzzOp::compact: o = do_compact(); break;
+            case FuzzOp::split_tet:
+                o = do_split_tet(raw);
+                break;
+            case FuzzOp::split_face:
+                o = do_split_face(raw);
+                break;
+            case FuzzOp::split_edge:
+                o = do_split_edge(raw);
+                break;
+            case FuzzOp::collapse_edge:
+                o = do_collapse(raw);
+                break;
+            case FuzzOp::remove_vertex:
+                o = do_remove_vertex(raw);
+                break;
+            case FuzzOp::compact:
+                o = do_compact();
+                break;
         }
         lis_.veto = false;
         if (trace)
             std::cerr << "attempt " << st_.attempts - 1 << ": " << desc_ << " -> "
-                      << (o == Outcome::applied ? "applied" : o == Outcome::refused ? "refused" : o == Outcome::skipped ? "skipped" : "input ended")
+                      << (o == Outcome::applied   ? "applied"
+                          : o == Outcome::refused ? "refused"
+                          : o == Outcome::skipped ? "skipped"
+                                                  : "input ended")
                       << " (" << m_.n_tets() << " tets)\n";
+        // stuck: fewer than 1 in 20 of the last 10000 attempts applied (compactions aside)
+        if (o == Outcome::applied && op != FuzzOp::compact) ++window_applied_;
+        if (++window_ == 10000) {
+            if (window_applied_ < 500 && start_) restart();
+            window_ = window_applied_ = 0;
+        }
         switch (o) {
             case Outcome::applied:
                 check_after();
                 ++st_.applied;
                 ++st_.applied_by_op[static_cast<int>(op)];
                 note_size();
-                if (opt_.progress && opt_.progress_every && st_.applied % opt_.progress_every == 0) opt_.progress(st_, m_);
+                if (opt_.progress && opt_.progress_every && st_.applied % opt_.progress_every == 0)
+                    opt_.progress(st_, m_);
                 break;
-            case Outcome::refused: ++st_.refused_by_op[static_cast<int>(op)]; break;
-            case Outcome::skipped: ++st_.skipped; break;
-            case Outcome::ended: --st_.attempts; break;
+            case Outcome::refused:
+                ++st_.refused_by_op[static_cast<int>(op)];
+                break;
+            case Outcome::skipped:
+                ++st_.skipped;
+                break;
+            case Outcome::ended:
+                --st_.attempts;
+                break;
         }
+    }
+
+    /// An endless run can drive a tiny mesh into a corner where nearly every operation is refused (a
+    /// couple of slivers whose splits round to flat children): start over from the start mesh, new tags.
+    void restart() {
+        m_ = *start_;
+        m_.listener = &lis_;
+        lis_.tags = TagChannels(m_);
+        init_tags();
+        if (rigid_charts_) (void)fits_rigid_charts();
+        chart_touched_.clear();
+        ++st_.restarts;
     }
 
     /// The checks every applied operation ends with.
@@ -468,6 +653,7 @@ private:
         check_tag_invariants();
         require(euler() == euler_, "Euler characteristic ", euler_, " -> ", euler());
         if (identity_uvw_) require(has_identity_uvw(), "a corner's uvw is no longer its vertex position");
+        if (rigid_charts_) check_charts();
     }
 
     /// Combinatorial manifoldness, which check_topology (faces only) does not see and the collapses' link
@@ -515,7 +701,8 @@ private:
             require(comps_[v] == 1, "vertex ", v, ": its star falls into ", comps_[v],
                     " face-connected parts (a pinched vertex)");
             require(chi_[v] == (bnd_[v] ? 1 : 2), "vertex ", v, (bnd_[v] ? " (boundary)" : " (interior)"),
-                    ": the Euler characteristic of its link is ", chi_[v], ", not ", (bnd_[v] ? "1 (a disk)" : "2 (a sphere)"));
+                    ": the Euler characteristic of its link is ", chi_[v], ", not ",
+                    (bnd_[v] ? "1 (a disk)" : "2 (a sphere)"));
         }
     }
 
@@ -538,21 +725,23 @@ private:
     void expect_notified(MeshOp op) {
         require(lis_.n_change == 1 && lis_.n_compact == 0, "the listener got ", lis_.n_change, " on_change and ",
                 lis_.n_compact, " on_compact calls, expected 1 and 0");
-        require(lis_.last_op == op, "the delta's op is ", static_cast<int>(lis_.last_op), ", expected ", static_cast<int>(op));
+        require(lis_.last_op == op, "the delta's op is ", static_cast<int>(lis_.last_op), ", expected ",
+                static_cast<int>(op));
     }
 
     void check_counts(int dv, int de, int df, int dt) {
         const std::int64_t v = m_.n_verts(), e = m_.n_edges(), f = m_.n_faces(), t = m_.n_tets();
         require(v == pre_.nv + dv && e == pre_.ne + de && f == pre_.nf + df && t == pre_.nt + dt, "counts V", pre_.nv,
-                " E", pre_.ne, " F", pre_.nf, " T", pre_.nt, " -> V", v, " E", e, " F", f, " T", t, ", expected a change of V",
-                dv, " E", de, " F", df, " T", dt);
+                " E", pre_.ne, " F", pre_.nf, " T", pre_.nt, " -> V", v, " E", e, " F", f, " T", t,
+                ", expected a change of V", dv, " E", de, " F", df, " T", dt);
     }
 
     /// Generations: kept while alive or dead, +1 on free and on reuse, 0 in new slots; splits free
     /// nothing, collapses allocate nothing.
     void check_gens(bool split) {
         auto one = [&](const char* kind, const std::vector<std::uint32_t>& b, const std::vector<std::uint32_t>& a) {
-            require(split ? a.size() >= b.size() : a.size() == b.size(), kind, " capacity ", b.size(), " -> ", a.size());
+            require(split ? a.size() >= b.size() : a.size() == b.size(), kind, " capacity ", b.size(), " -> ",
+                    a.size());
             for (std::size_t i = 0; i < a.size(); ++i) {
                 if (i >= b.size()) {
                     require(a[i] == 0, kind, " ", i, ": new slot with generation ", a[i]);
@@ -560,7 +749,8 @@ private:
                 }
                 const bool was = !(b[i] & 1u), is = !(a[i] & 1u);
                 require(a[i] == b[i] + (was != is ? 1u : 0u), kind, " ", i, ": generation ", b[i], " -> ", a[i]);
-                require(split ? (is || !was) : (was || !is), kind, " ", i, split ? " freed by a split" : " allocated by a collapse");
+                require(split ? (is || !was) : (was || !is), kind, " ", i,
+                        split ? " freed by a split" : " allocated by a collapse");
             }
         };
         one("tet", pre_.tet_gen, m_.tet_gen);
@@ -581,6 +771,14 @@ private:
     /// its upper half for split_edge, else NONE.
     void check_split(Vert v, Edge e, Edge upper, Vert a, Vert b, double vol_before, double scale) {
         const TagChannels& tg = lis_.tags;
+        if (rigid_charts_) {
+            chart_collapse_ = false;
+            chart_src_err_ = 0;
+            for (const Child& ch : children_) {
+                chart_touched_.push_back(ch.c);
+                chart_src_err_ = std::max(chart_src_err_, chart_err_[ch.parent.v]);
+            }
+        }
         require(m_.alive(v) && !pre_.alive(v), "new vertex ", v.v, " was alive before or is dead now");
         require(m_.last_delta().new_vert == v, "the delta's new_vert ", m_.last_delta().new_vert.v, " is not ", v.v);
         require(tg.vert[v.v] == NONE, "tags: new vertex ", v.v, " has tag ", tag_str(tg.vert[v.v]));
@@ -593,13 +791,13 @@ private:
             mark_[ch.c.v] = 1;
             for (int i = 0; i < 4; ++i) {
                 const Vert want = i == ch.slot ? v : pre_.tet_vert[4 * ch.parent.v + i];
-                require(m_.vert(ch.c, i) == want, "child tet ", ch.c.v, " of ", ch.parent.v, " corner ", i, " is vertex ",
-                        m_.vert(ch.c, i).v, ", expected ", want.v);
+                require(m_.vert(ch.c, i) == want, "child tet ", ch.c.v, " of ", ch.parent.v, " corner ", i,
+                        " is vertex ", m_.vert(ch.c, i).v, ", expected ", want.v);
             }
             vol_after += m_.volume6(ch.c);
             // tags: the parent's tet tag; a child face lying in a parent face takes its tag, others NONE
-            require(tg.tet[ch.c.v] == pre_.tag_tet[ch.parent.v], "tags: child tet ", ch.c.v, " has ", tag_str(tg.tet[ch.c.v]),
-                    ", its parent ", ch.parent.v, " had ", tag_str(pre_.tag_tet[ch.parent.v]));
+            require(tg.tet[ch.c.v] == pre_.tag_tet[ch.parent.v], "tags: child tet ", ch.c.v, " has ",
+                    tag_str(tg.tet[ch.c.v]), ", its parent ", ch.parent.v, " had ", tag_str(pre_.tag_tet[ch.parent.v]));
             for (int lf = 0; lf < 4; ++lf) {
                 const auto f = m_.hf_verts(hf(ch.c, lf));
                 std::uint32_t want = NONE;
@@ -617,8 +815,9 @@ private:
                     }
                 }
                 require(hits <= 1, "child tet ", ch.c.v, " face ", lf, " lies in ", hits, " faces of its parent");
-                require(tg.hf[4 * ch.c.v + lf] == want, "tags: child half-face ", 4 * ch.c.v + lf, " (tet ", ch.c.v, " lf ", lf,
-                        ", parent ", ch.parent.v, ") has ", tag_str(tg.hf[4 * ch.c.v + lf]), ", expected ", tag_str(want));
+                require(tg.hf[4 * ch.c.v + lf] == want, "tags: child half-face ", 4 * ch.c.v + lf, " (tet ", ch.c.v,
+                        " lf ", lf, ", parent ", ch.parent.v, ") has ", tag_str(tg.hf[4 * ch.c.v + lf]), ", expected ",
+                        tag_str(want));
             }
         }
         check_volume("split: children vs parents", vol_before, vol_after, scale);
@@ -654,8 +853,8 @@ private:
             require(m_.edge_v(e, 0) == a && m_.edge_v(e, 1) == v && m_.alive(upper) && m_.edge_v(upper, 0) == v &&
                         m_.edge_v(upper, 1) == b,
                     "split edge ", e.v, " is (", m_.edge_v(e, 0).v, " ", m_.edge_v(e, 1).v, ") and upper ", upper.v,
-                    " is (", m_.edge_v(upper, 0).v, " ", m_.edge_v(upper, 1).v, "), expected (", a.v, " ", v.v, ") and (",
-                    v.v, " ", b.v, ")");
+                    " is (", m_.edge_v(upper, 0).v, " ", m_.edge_v(upper, 1).v, "), expected (", a.v, " ", v.v,
+                    ") and (", v.v, " ", b.v, ")");
         for (std::uint32_t i = 0; i < m_.vert_capacity(); ++i)
             if (Vert{i} != v && pre_.alive(Vert{i}))
                 require(m_.alive(Vert{i}) && tg.vert[i] == pre_.tag_vert[i], "tags: vertex ", i, " tag ",
@@ -671,7 +870,7 @@ private:
         const Refusal why = can_split_tet(m_, t, b);
         if (why != Refusal::none) return refused(why, [&] { return split_tet(m_, t, b).why; });
         pre_.take(m_, lis_.tags);
-        const double vol = m_.volume6(t), sc = scale3(m_, t);
+        const double vol = m_.volume6(t), sc = volume_scale(m_, t);
         lis_.reset_counts();
         const SplitTetResult r = split_tet(m_, t, b);
         require(r.ok(), "the predicate passed but split_tet refused: ", to_string(r.why));
@@ -704,7 +903,7 @@ private:
             const Tet p = tet_of(side[s]);
             for (int j = 0; j < 3; ++j) slot[s][j] = m_.local_vert(p, fv[j]);
             vol += m_.volume6(p);
-            sc += scale3(m_, p);
+            sc += volume_scale(m_, p);
         }
         pre_.take(m_, lis_.tags);
         lis_.reset_counts();
@@ -712,8 +911,10 @@ private:
         require(r.ok(), "the predicate passed but split_face refused: ", to_string(r.why));
         expect_notified(MeshOp::split_face);
         require(r.n_tets == 3 * n, "n_tets ", r.n_tets, ", expected ", 3 * n);
-        if (n == 2) check_counts(1, 5, 8, 4);
-        else check_counts(1, 4, 5, 2);
+        if (n == 2)
+            check_counts(1, 5, 8, 4);
+        else
+            check_counts(1, 4, 5, 2);
         children_.clear();
         for (int s = 0; s < n; ++s) {
             const Tet p = tet_of(side[s]);
@@ -742,7 +943,7 @@ private:
         double vol = 0, sc = 0;
         for (const RingTet& rt : ring_) {
             vol += m_.volume6(rt.t);
-            sc += scale3(m_, rt.t);
+            sc += volume_scale(m_, rt.t);
         }
         pre_.take(m_, lis_.tags);
         lis_.reset_counts();
@@ -750,8 +951,10 @@ private:
         require(r.ok(), "the predicate passed but split_edge refused: ", to_string(r.why));
         expect_notified(MeshOp::split_edge);
         require(static_cast<int>(r.new_tets.size()) == k, r.new_tets.size(), " new tets for a ring of ", k);
-        if (open) check_counts(1, 2 + k, 2 * k + 1, k);
-        else check_counts(1, 1 + k, 2 * k, k);
+        if (open)
+            check_counts(1, 2 + k, 2 * k + 1, k);
+        else
+            check_counts(1, 1 + k, 2 * k, k);
         children_.clear();
         for (int i = 0; i < k; ++i) {
             const RingTet& rt = ring_[static_cast<std::size_t>(i)];
@@ -798,18 +1001,22 @@ private:
             const Vert c = i < k ? m_.vert(ring_[static_cast<std::size_t>(i)].t, ring_[static_cast<std::size_t>(i)].lc)
                                  : m_.vert(ring_.back().t, ring_.back().ld);
             const Edge gone = m_.find_edge(a, c), kept = m_.find_edge(b, c);
-            require(gone.valid() && kept.valid(), "link vertex ", c.v, " misses edge (", a.v, " ", c.v, ") or (", b.v, " ",
-                    c.v, ")");
+            require(gone.valid() && kept.valid(), "link vertex ", c.v, " misses edge (", a.v, " ", c.v, ") or (", b.v,
+                    " ", c.v, ")");
             const std::uint32_t tk = tg.edge[kept.v];
             merge.push_back({gone, kept, c, tk != NONE ? tk : tg.edge[gone.v]});
         }
         const bool interior = !m_.is_boundary(a);
         m_.vert_star(a, star_);
+        if (rigid_charts_) {
+            chart_sources(star_, true);
+            chart_touched_.assign(star_.begin(), star_.end());
+        }
         double vol = 0, sc = 0;
         if (interior)
             for (const Tet t : star_) {
                 vol += m_.volume6(t);
-                sc += scale3(m_, t);
+                sc += volume_scale(m_, t);
             }
         pre_.take(m_, lis_.tags);
         lis_.reset_counts();
@@ -819,8 +1026,10 @@ private:
         expect_notified(MeshOp::collapse_edge);
         require(m_.last_delta().removed_vert == a && m_.last_delta().kept_vert == b, "the delta names ",
                 m_.last_delta().removed_vert.v, " -> ", m_.last_delta().kept_vert.v);
-        if (open) check_counts(-1, -(k + 2), -(2 * k + 1), -k);
-        else check_counts(-1, -(k + 1), -(2 * k), -k);
+        if (open)
+            check_counts(-1, -(k + 2), -(2 * k + 1), -k);
+        else
+            check_counts(-1, -(k + 1), -(2 * k), -k);
         check_gens(false);
         // tets: the ring is gone, every other tet has b where it had a
         mark_.assign(m_.tet_capacity(), 0);
@@ -850,8 +1059,8 @@ private:
                     tag_str(tg.tet[i]));
             for (int lf = 0; lf < 4; ++lf) {
                 const std::uint32_t h = 4 * i + lf;
-                require(tg.hf[h] == exp_hf_[h], "tags: half-face ", h, " (tet ", i, " lf ", lf, ") has ", tag_str(tg.hf[h]),
-                        ", expected ", tag_str(exp_hf_[h]), " (was ", tag_str(pre_.tag_hf[h]), ")");
+                require(tg.hf[h] == exp_hf_[h], "tags: half-face ", h, " (tet ", i, " lf ", lf, ") has ",
+                        tag_str(tg.hf[h]), ", expected ", tag_str(exp_hf_[h]), " (was ", tag_str(pre_.tag_hf[h]), ")");
             }
         }
         if (interior) check_volume("interior collapse: star(from)", vol, vol_after, sc);
@@ -863,8 +1072,8 @@ private:
                                           (m_.edge_v(mg.kept, 0) == mg.c && m_.edge_v(mg.kept, 1) == b)),
                     "kept edge ", mg.kept.v, " is not (", b.v, " ", mg.c.v, ")");
             require(tg.edge[mg.kept.v] == mg.tag, "tags: kept edge ", mg.kept.v, " (", b.v, " ", mg.c.v, ") has ",
-                    tag_str(tg.edge[mg.kept.v]), ", expected ", tag_str(mg.tag), " (it had ", tag_str(pre_.tag_edge[mg.kept.v]),
-                    ", the merged edge ", tag_str(pre_.tag_edge[mg.gone.v]), ")");
+                    tag_str(tg.edge[mg.kept.v]), ", expected ", tag_str(mg.tag), " (it had ",
+                    tag_str(pre_.tag_edge[mg.kept.v]), ", the merged edge ", tag_str(pre_.tag_edge[mg.gone.v]), ")");
         }
         for (std::uint32_t i = 0; i < m_.edge_capacity(); ++i) {
             const Edge x{i};
@@ -896,13 +1105,15 @@ private:
         if (in_.exhausted()) return Outcome::ended;
         if (!raw && !e.valid()) return Outcome::skipped;
         const Vert from = which < 8 ? any : m_.alive(e) ? m_.edge_v(e, which & 1) : Vert{};
-        desc_ = str("collapse_edge(e=", e.v, m_.alive(e) ? str(" [", m_.edge_v(e, 0).v, " ", m_.edge_v(e, 1).v, "]") : "",
-                    ", from=", from.v, lis_.veto ? ", vetoed" : "", ")");
+        desc_ =
+            str("collapse_edge(e=", e.v, m_.alive(e) ? str(" [", m_.edge_v(e, 0).v, " ", m_.edge_v(e, 1).v, "]") : "",
+                ", from=", from.v, lis_.veto ? ", vetoed" : "", ")");
         lis_.reset_counts();
         const Refusal why = can_collapse_edge(m_, e, from);
         // the veto is asked last, and only when the mesh's own checks passed
         const int want_asks = why == Refusal::none || why == Refusal::vetoed ? 1 : 0;
-        require(lis_.n_allow == want_asks, "allow_collapse asked ", lis_.n_allow, " times for a '", to_string(why), "'");
+        require(lis_.n_allow == want_asks, "allow_collapse asked ", lis_.n_allow, " times for a '", to_string(why),
+                "'");
         require(why != Refusal::none || !lis_.veto, "the listener vetoed, yet the predicate passed");
         require(why != Refusal::vetoed || lis_.veto, "refused as vetoed without a veto");
         if (why != Refusal::none) return refused(why, [&] { return collapse_edge(m_, e, from).why; });
@@ -951,13 +1162,21 @@ private:
         const std::uint32_t nf = m_.n_faces();
         lis_.reset_counts();
         const Compaction c = m_.compact();
+        if (rigid_charts_) {
+            chart_err_new_.assign(m_.tet_capacity(), 0.0);
+            for (std::size_t i = 0; i < c.tet.size(); ++i)
+                if (c.tet[i].valid()) chart_err_new_[c.tet[i].v] = chart_err_[i];
+            chart_err_.swap(chart_err_new_);
+        }
         require(lis_.n_compact == 1 && lis_.n_change == 0, "the listener got ", lis_.n_compact, " on_compact and ",
                 lis_.n_change, " on_change calls, expected 1 and 0");
         require(m_.n_tets() == old.n_tets() && m_.n_edges() == old.n_edges() && m_.n_verts() == old.n_verts() &&
                     m_.n_faces() == nf,
                 "counts changed");
-        require(m_.tet_capacity() == m_.n_tets() && m_.edge_capacity() == m_.n_edges() && m_.vert_capacity() == m_.n_verts(),
-                "capacities ", m_.tet_capacity(), "/", m_.edge_capacity(), "/", m_.vert_capacity(), " are not the counts");
+        require(m_.tet_capacity() == m_.n_tets() && m_.edge_capacity() == m_.n_edges() &&
+                    m_.vert_capacity() == m_.n_verts(),
+                "capacities ", m_.tet_capacity(), "/", m_.edge_capacity(), "/", m_.vert_capacity(),
+                " are not the counts");
         require(!m_.tet_free.valid() && !m_.edge_free.valid() && !m_.vert_free.valid(), "free lists not empty");
         auto check_map = [&](const char* kind, const auto& map, std::uint32_t old_cap, std::uint32_t n, auto old_alive,
                              const std::vector<std::uint32_t>& gen) {
@@ -969,14 +1188,22 @@ private:
                     require(!x.valid(), kind, " ", i, " was dead but maps to ", x.v);
                     continue;
                 }
-                require(x.valid() && x.v < n && !hit[x.v], kind, " ", i, " maps to ", x.v, " (not a fresh id below ", n, ")");
+                require(x.valid() && x.v < n && !hit[x.v], kind, " ", i, " maps to ", x.v, " (not a fresh id below ", n,
+                        ")");
                 hit[x.v] = 1;
             }
-            for (std::uint32_t i = 0; i < n; ++i) require(gen[i] == 0, kind, " ", i, ": generation ", gen[i], " after compact");
+            for (std::uint32_t i = 0; i < n; ++i)
+                require(gen[i] == 0, kind, " ", i, ": generation ", gen[i], " after compact");
         };
-        check_map("tet", c.tet, old.tet_capacity(), m_.n_tets(), [&](std::uint32_t i) { return old.alive(Tet{i}); }, m_.tet_gen);
-        check_map("edge", c.edge, old.edge_capacity(), m_.n_edges(), [&](std::uint32_t i) { return old.alive(Edge{i}); }, m_.edge_gen);
-        check_map("vert", c.vert, old.vert_capacity(), m_.n_verts(), [&](std::uint32_t i) { return old.alive(Vert{i}); }, m_.vert_gen);
+        check_map(
+            "tet", c.tet, old.tet_capacity(), m_.n_tets(), [&](std::uint32_t i) { return old.alive(Tet{i}); },
+            m_.tet_gen);
+        check_map(
+            "edge", c.edge, old.edge_capacity(), m_.n_edges(), [&](std::uint32_t i) { return old.alive(Edge{i}); },
+            m_.edge_gen);
+        check_map(
+            "vert", c.vert, old.vert_capacity(), m_.n_verts(), [&](std::uint32_t i) { return old.alive(Vert{i}); },
+            m_.vert_gen);
         auto map_hf = [&](HalfFace h) { return h.valid() ? c.half_face(h) : HalfFace{}; };
         const TagChannels& tg = lis_.tags;
         for (std::uint32_t i = 0; i < old.tet_capacity(); ++i) {
@@ -987,8 +1214,8 @@ private:
                             m_.tet_adj[4 * n + j] == map_hf(old.tet_adj[4 * i + j]) &&
                             std::memcmp(m_.tet_uvw[4 * n + j].data(), old.tet_uvw[4 * i + j].data(), sizeof(Vec3)) == 0,
                         "tet ", i, " -> ", n, " corner/face ", j, " not carried over");
-                require(tg.hf[4 * n + j] == old_tags.hf[4 * i + j], "tags: half-face ", 4 * i + j, " -> ", 4 * n + j, ": ",
-                        tag_str(old_tags.hf[4 * i + j]), " -> ", tag_str(tg.hf[4 * n + j]));
+                require(tg.hf[4 * n + j] == old_tags.hf[4 * i + j], "tags: half-face ", 4 * i + j, " -> ", 4 * n + j,
+                        ": ", tag_str(old_tags.hf[4 * i + j]), " -> ", tag_str(tg.hf[4 * n + j]));
             }
             for (int k = 0; k < 6; ++k)
                 require(m_.tet_edge[6 * n + k] == c.edge[old.tet_edge[6 * i + k].v], "tet ", i, " -> ", n, " edge ", k,
@@ -1003,8 +1230,8 @@ private:
                         m_.edge_vert[2 * n + 1] == c.vert[old.edge_vert[2 * i + 1].v] &&
                         m_.edge_hf[n] == map_hf(old.edge_hf[i]),
                     "edge ", i, " -> ", n, " not carried over");
-            require(tg.edge[n] == old_tags.edge[i], "tags: edge ", i, " -> ", n, ": ", tag_str(old_tags.edge[i]), " -> ",
-                    tag_str(tg.edge[n]));
+            require(tg.edge[n] == old_tags.edge[i], "tags: edge ", i, " -> ", n, ": ", tag_str(old_tags.edge[i]),
+                    " -> ", tag_str(tg.edge[n]));
         }
         for (std::uint32_t i = 0; i < old.vert_capacity(); ++i) {
             if (!old.alive(Vert{i})) continue;
@@ -1012,8 +1239,8 @@ private:
             require(std::memcmp(m_.vert_pos[n].data(), old.vert_pos[i].data(), sizeof(Vec3)) == 0 &&
                         m_.vert_hf[n] == map_hf(old.vert_hf[i]),
                     "vertex ", i, " -> ", n, " not carried over");
-            require(tg.vert[n] == old_tags.vert[i], "tags: vertex ", i, " -> ", n, ": ", tag_str(old_tags.vert[i]), " -> ",
-                    tag_str(tg.vert[n]));
+            require(tg.vert[n] == old_tags.vert[i], "tags: vertex ", i, " -> ", n, ": ", tag_str(old_tags.vert[i]),
+                    " -> ", tag_str(tg.vert[n]));
         }
         return Outcome::applied;
     }
@@ -1021,12 +1248,27 @@ private:
 
 }  // namespace
 
-RunStats run_ops(TetMesh& m, ByteSource& in, const RunOptions& opt) { return Fuzzer(m, in, opt).run(); }
+void assign_rigid_charts(TetMesh& m, std::uint64_t seed) {
+    std::mt19937_64 rng(seed);
+    for (std::uint32_t t = 0; t < m.tet_capacity(); ++t)
+        if (m.alive(Tet{t})) {
+            const RigidChart& c = rigid_charts[rng() % rigid_charts.size()];
+            for (int i = 0; i < 4; ++i) m.tet_uvw[4 * t + i] = c(m.pos(m.vert(Tet{t}, i)));
+        }
+}
+
+RunStats run_ops(TetMesh& m, ByteSource& in, const RunOptions& opt) {
+    return Fuzzer(m, in, opt).run();
+}
 
 RunStats fuzz_one_input(const std::uint8_t* data, std::size_t size) {
     if (size == 0) return {};
     std::string name;
     TetMesh m = start_mesh(data[0], &name);
+    if (data[0] & 16u) {
+        assign_rigid_charts(m, data[0]);
+        name += ", rigid charts";
+    }
     ByteSource in(std::span<const std::uint8_t>(data + 1, size - 1));
     RunStats st = run_ops(m, in);
     if (st.failed) st.message = str(name, ": ", st.message);

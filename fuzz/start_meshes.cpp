@@ -60,7 +60,8 @@ TetMesh kuhn_grid(int n) {
     for (std::uint32_t z = 0; z < N; ++z)
         for (std::uint32_t y = 0; y < N; ++y)
             for (std::uint32_t x = 0; x < N; ++x) p.emplace_back(x, y, z);
-    static constexpr std::array<std::array<int, 3>, 6> perms{{{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}}};
+    static constexpr std::array<std::array<int, 3>, 6> perms{
+        {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}}};
     std::vector<Quad> t;
     for (std::uint32_t z = 0; z + 1 < N; ++z)
         for (std::uint32_t y = 0; y + 1 < N; ++y)
@@ -79,36 +80,74 @@ TetMesh kuhn_grid(int n) {
     return TetMesh::from_arrays(p, t, {}, OrientationPolicy::fix);
 }
 
+namespace {
+
+// TetGen's sizes for these bounds (its quality refinement makes small counts coarse-grained).
+TetMesh box_153() {
+    return synth::tetgen_shape({synth::Shape::box, 100});
+}
+TetMesh box_22() {
+    return synth::tetgen_shape({synth::Shape::box, 10});
+}
+TetMesh ball_356() {
+    return synth::tetgen_shape({synth::Shape::ball, 150});
+}
+TetMesh ball_86() {
+    return synth::tetgen_shape({synth::Shape::ball, 20});
+}
+TetMesh grid_2() {
+    return kuhn_grid(2);
+}
+TetMesh grid_3() {
+    return kuhn_grid(3);
+}
+TetMesh ring_3() {
+    return edge_ring(3);
+}
+TetMesh ring_6() {
+    return edge_ring(6);
+}
+TetMesh fan_2() {
+    return boundary_fan(2);
+}
+TetMesh fan_4() {
+    return boundary_fan(4);
+}
+
+struct Variant {
+    const char* name;
+    TetMesh (*make)();
+};
+
+// 16 variants, selected by the first input byte; the TetGen shapes take half of the selector space.
+constexpr std::array<Variant, 16> variants{{
+    {"tetgen box", box_153},
+    {"tetgen box", box_153},
+    {"tetgen box", box_153},
+    {"tetgen box", box_153},
+    {"tetgen ball", ball_356},
+    {"tetgen ball", ball_356},
+    {"tetgen ball", ball_86},
+    {"tetgen box", box_22},
+    {"kuhn grid 2", grid_2},
+    {"kuhn grid 3", grid_3},
+    {"single tet", single_tet},
+    {"two tets", two_tets},
+    {"edge ring 3", ring_3},
+    {"edge ring 6", ring_6},
+    {"boundary fan 2", fan_2},
+    {"boundary fan 4", fan_4},
+}};
+
+}  // namespace
+
 const TetMesh& start_mesh(std::uint8_t selector, std::string* name) {
-    // 16 variants; the TetGen shapes take half of the selector space.
-    static std::array<std::unique_ptr<TetMesh>, 16> cache;
-    static std::array<std::string, 16> names;
-    const std::size_t i = selector % 16u;
+    static std::array<std::unique_ptr<TetMesh>, variants.size()> cache;
+    static std::array<std::string, variants.size()> names;
+    const std::size_t i = selector % variants.size();
     if (!cache[i]) {
-        TetMesh m;
-        std::string n;
-        switch (i) {
-            case 0: case 1: case 2: case 3:
-                m = synth::tetgen_shape({synth::Shape::box, 100});  // 153 tets
-                n = "tetgen box";
-                break;
-            case 4: case 5:
-                m = synth::tetgen_shape({synth::Shape::ball, 150});  // 356 tets
-                n = "tetgen ball";
-                break;
-            case 6: m = synth::tetgen_shape({synth::Shape::ball, 20}); n = "tetgen ball"; break;  // 86 tets
-            case 7: m = synth::tetgen_shape({synth::Shape::box, 10}); n = "tetgen box"; break;    // 22 tets
-            case 8: m = kuhn_grid(2); n = "kuhn grid 2"; break;
-            case 9: m = kuhn_grid(3); n = "kuhn grid 3"; break;
-            case 10: m = single_tet(); n = "single tet"; break;
-            case 11: m = two_tets(); n = "two tets"; break;
-            case 12: m = edge_ring(3); n = "edge ring 3"; break;
-            case 13: m = edge_ring(6); n = "edge ring 6"; break;
-            case 14: m = boundary_fan(2); n = "boundary fan 2"; break;
-            default: m = boundary_fan(4); n = "boundary fan 4"; break;
-        }
-        names[i] = str(n, " ", m.n_tets(), " tets");
-        cache[i] = std::make_unique<TetMesh>(std::move(m));
+        cache[i] = std::make_unique<TetMesh>(variants[i].make());
+        names[i] = str(variants[i].name, " ", cache[i]->n_tets(), " tets");
     }
     if (name) *name = names[i];
     return *cache[i];

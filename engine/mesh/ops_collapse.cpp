@@ -144,9 +144,12 @@ Refusal decide(const TetMesh& m, Edge e, Vert from, CollapseGather& g) {
     return Refusal::none;
 }
 
-/// Rigid map taking the chart of tet s to the chart of its neighbour t across face lf of s: returns the
-/// image of point `p`. Charts that agree on the face (the usual case) give p unchanged.
-Vec3 transport(const TetMesh& m, Tet s, Tet t, int lf, const Vec3& p) {
+/// Rigid map taking the chart of tet s to the chart of its neighbour t across face lf of s: writes the
+/// image of point `p` to `out`. Charts that agree on the face (the usual case) give p unchanged. Where
+/// they differ, refuses (returns false) unless the face's area in s's chart is at least `min_shape` times
+/// its longest edge squared: a rigid fit to a needle or cap face amplifies rounding without bound
+/// (fuzz_mesh_ops found 2% of an edge length behind a face with singular values 0.4 and 6e-16).
+bool transport(const TetMesh& m, Tet s, Tet t, int lf, const Vec3& p, double min_shape, Vec3& out) {
     std::array<Vec3, 3> P, Q;
     bool same = true;
     for (int i = 0; i < 3; ++i) {
@@ -155,17 +158,22 @@ Vec3 transport(const TetMesh& m, Tet s, Tet t, int lf, const Vec3& p) {
         Q[i] = m.tet_uvw[4 * t.v + m.local_vert(t, m.vert(s, ls))];
         same = same && P[i] == Q[i];
     }
-    if (same) return p;
+    if (same) {
+        out = p;
+        return true;
+    }
     Eigen::Matrix3d A, B;
     A.col(0) = P[1] - P[0];
     A.col(1) = P[2] - P[0];
     A.col(2) = A.col(0).cross(A.col(1));
+    const double longest2 = std::max({A.col(0).squaredNorm(), A.col(1).squaredNorm(), (P[2] - P[1]).squaredNorm()});
+    if (!(A.col(2).norm() >= min_shape * longest2)) return false;
     B.col(0) = Q[1] - Q[0];
     B.col(1) = Q[2] - Q[0];
     B.col(2) = B.col(0).cross(B.col(1));
     const Eigen::FullPivLU<Eigen::Matrix3d> lu(A);
-    if (!lu.isInvertible()) return Q[0] + (p - P[0]);
-    return Q[0] + B * lu.solve(p - P[0]);
+    out = lu.isInvertible() ? Vec3(Q[0] + B * lu.solve(p - P[0])) : Vec3(Q[0] + (p - P[0]));
+    return true;
 }
 
 }  // namespace
@@ -198,16 +206,24 @@ CollapseEdgeResult collapse_edge(TetMesh& m, Edge e, Vert from) {
         order.push_back(r.t);
         uvw_b.push_back(m.tet_uvw[4 * r.t.v + slot_b(r)]);
     }
-    for (std::size_t qi = 0; qi < order.size(); ++qi) {
-        const Tet s = order[qi];
-        const int la = m.local_vert(s, a);
-        for (int lf = 0; lf < 4; ++lf) {
-            if (lf == la) continue;
-            const HalfFace o = m.tet_adj[4 * s.v + lf];
-            if (!o.valid() || !sc.tet_seen.insert(tet_of(o).v)) continue;
-            const Vec3 x = transport(m, s, tet_of(o), lf, uvw_b[qi]);
-            order.push_back(tet_of(o));
-            uvw_b.push_back(x);
+    // Passes of decreasing face quality: each tet takes the value carried across the best-shaped face
+    // that reaches it (roughly), as fits across thin faces amplify the rounding in the corners' charts.
+    for (const double min_shape : {1e-3, 1e-6, 0.0}) {
+        if (order.size() == sc.star_a.size()) break;
+        for (std::size_t qi = 0; qi < order.size(); ++qi) {
+            const Tet s = order[qi];
+            const int la = m.local_vert(s, a);
+            for (int lf = 0; lf < 4; ++lf) {
+                if (lf == la) continue;
+                const HalfFace o = m.tet_adj[4 * s.v + lf];
+                Vec3 x;
+                if (!o.valid() || sc.tet_seen.contains(tet_of(o).v) ||
+                    !transport(m, s, tet_of(o), lf, uvw_b[qi], min_shape, x))
+                    continue;
+                sc.tet_seen.insert(tet_of(o).v);
+                order.push_back(tet_of(o));
+                uvw_b.push_back(x);
+            }
         }
     }
     // NB: star(a) of a manifold vertex is face-connected, so the flood reached every tet.
