@@ -13,6 +13,7 @@
 #include <utility>
 
 #include "atomic_file.hpp"
+#include "text_out.hpp"
 #include "core/local.hpp"
 #include "core/predicates.hpp"
 #include "core/str.hpp"
@@ -584,43 +585,6 @@ HexexModel read_hexex(const std::filesystem::path& path) {
 
 namespace {
 
-/// Buffered text output with locale-independent number formatting (std::to_chars).
-/// NB: no flush in the destructor: during unwinding a stream with exceptions() enabled would terminate.
-class Out {
-public:
-    explicit Out(std::ostream& os) : os_(os) { buf_.reserve(1 << 16); }
-    Out(const Out&) = delete;
-    Out& operator=(const Out&) = delete;
-
-    Out& operator<<(std::string_view s) {
-        buf_.append(s);
-        if (buf_.size() >= (1 << 16)) flush();
-        return *this;
-    }
-    Out& operator<<(char c) { return *this << std::string_view(&c, 1); }
-    /// Integers exactly, doubles and floats in the shortest form that reads back to the same value.
-    template <class N>
-    requires(std::is_arithmetic_v<N> && !std::is_same_v<N, char> && !std::is_same_v<N, bool>) Out& operator<<(N x) {
-        char tmp[32];
-        const auto r = std::to_chars(tmp, tmp + sizeof tmp, x);
-        return *this << std::string_view(tmp, static_cast<std::size_t>(r.ptr - tmp));
-    }
-    /// x with 17 significant digits, like printf("%.17g"): what the reference writer emits for positions.
-    Out& digits17(double x) {
-        char tmp[32];
-        const auto r = std::to_chars(tmp, tmp + sizeof tmp, x, std::chars_format::general, 17);
-        return *this << std::string_view(tmp, static_cast<std::size_t>(r.ptr - tmp));
-    }
-    void flush() {
-        os_.write(buf_.data(), static_cast<std::streamsize>(buf_.size()));
-        buf_.clear();
-    }
-
-private:
-    std::ostream& os_;
-    std::string buf_;
-};
-
 /// Throws std::invalid_argument for a model write_hexex cannot write faithfully.
 void validate(const HexexModel& md) {
     const TetMesh& m = md.mesh;
@@ -654,7 +618,7 @@ void validate(const HexexModel& md) {
 /// Pre: validate(md) passed.
 void write_valid(std::ostream& os, const HexexModel& md) {
     const TetMesh& m = md.mesh;
-    Out out(os);
+    TextOut out(os);
     out << m.n_verts() << '\n';
     for (const Vec3& x : m.vert_pos) {
         out.digits17(x[0]) << ' ';

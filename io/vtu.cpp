@@ -9,6 +9,7 @@
 #include <type_traits>
 
 #include "atomic_file.hpp"
+#include "text_out.hpp"
 #include "core/str.hpp"
 
 namespace hexc::io {
@@ -77,37 +78,6 @@ void validate_fields(const std::vector<VtuField>& fields, const char* kind, cons
     }
 }
 
-/// Buffered text output with locale-independent number formatting (std::to_chars).
-/// NB: no flush in the destructor: during unwinding a stream with exceptions() enabled would terminate.
-class Text {
-public:
-    explicit Text(std::ostream& os) : os_(os) { buf_.reserve(1 << 16); }
-    Text(const Text&) = delete;
-    Text& operator=(const Text&) = delete;
-
-    Text& operator<<(std::string_view s) {
-        buf_.append(s);
-        if (buf_.size() >= (1 << 16)) flush();
-        return *this;
-    }
-    /// Integers exactly; doubles in the shortest form that reads back to the same value.
-    template <class N>
-        requires(std::is_arithmetic_v<N> && !std::is_same_v<N, char> && !std::is_same_v<N, bool>)
-    Text& operator<<(N x) {
-        char tmp[32];
-        const auto r = std::to_chars(tmp, tmp + sizeof tmp, x);
-        return *this << std::string_view(tmp, static_cast<std::size_t>(r.ptr - tmp));
-    }
-    void flush() {
-        os_.write(buf_.data(), static_cast<std::streamsize>(buf_.size()));
-        buf_.clear();
-    }
-
-private:
-    std::ostream& os_;
-    std::string buf_;
-};
-
 /// The name as an XML attribute value.
 std::string xml_escape(std::string_view s) {
     std::string out;
@@ -124,17 +94,17 @@ std::string xml_escape(std::string_view s) {
     return out;
 }
 
-void open_array(Text& out, std::string_view type, std::string_view name, int components) {
+void open_array(TextOut& out, std::string_view type, std::string_view name, int components) {
     out << "        <DataArray type=\"" << type << "\"";
     if (!name.empty()) out << " Name=\"" << xml_escape(name) << "\"";
     if (components != 1) out << " NumberOfComponents=\"" << components << "\"";
     out << " format=\"ascii\">\n";
 }
 
-void close_array(Text& out) { out << "        </DataArray>\n"; }
+void close_array(TextOut& out) { out << "        </DataArray>\n"; }
 
 /// One DataArray holding, for each id in `ids`, the field's components on one line.
-void write_field(Text& out, const VtuField& f, const auto& ids) {
+void write_field(TextOut& out, const VtuField& f, const auto& ids) {
     const auto nc = static_cast<std::size_t>(f.components);
     std::visit(
         [&](const auto& values) {
@@ -150,7 +120,7 @@ void write_field(Text& out, const VtuField& f, const auto& ids) {
     close_array(out);
 }
 
-void write_ids(Text& out, std::string_view name, const auto& ids) {
+void write_ids(TextOut& out, std::string_view name, const auto& ids) {
     open_array(out, "UInt32", name, 1);
     for (const auto id : ids) out << "          " << id.v << "\n";
     close_array(out);
@@ -166,7 +136,7 @@ Numbering prepare(const TetMesh& m, const VtuFields& fields) {
 
 /// Pre: n == prepare(m, fields).
 void write_numbered(std::ostream& os, const TetMesh& m, const VtuFields& fields, const Numbering& n) {
-    Text out(os);
+    TextOut out(os);
     out << "<?xml version=\"1.0\"?>\n"
         << "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n"
         << "  <UnstructuredGrid>\n"
