@@ -7,8 +7,10 @@ add_library(hexc_engine
   mesh/tags.cpp
   check/check_topology.cpp
   check/checking_listener.cpp
+  check/check_embedding.cpp
   synth/tetgen_shapes.cpp
   complex/complex.cpp
+  complex/embedding.cpp
 )
 add_library(hexcollapse::engine ALIAS hexc_engine)
 target_include_directories(hexc_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -7,6 +7,7 @@ add_executable(hexc_tests
   test_mesh_ops.cpp
   test_check_topology.cpp
   test_complex.cpp
+  test_embedding.cpp
 )
 target_link_libraries(hexc_tests PRIVATE hexc_engine doctest::doctest hexc_warnings)
 include(doctest)

@@ -35,6 +35,7 @@ struct HalfArc {
     [[nodiscard]] constexpr Arc arc() const { return Arc{v >> 1}; }
     [[nodiscard]] constexpr bool reversed() const { return v & 1u; }
     [[nodiscard]] constexpr HalfArc opp() const { return HalfArc(arc(), !reversed()); }
+    [[nodiscard]] constexpr bool valid() const { return v != NONE; }
     constexpr auto operator<=>(const HalfArc&) const = default;
 };
 
@@ -45,6 +46,7 @@ struct HalfPatch {
     [[nodiscard]] constexpr Patch patch() const { return Patch{v >> 1}; }
     [[nodiscard]] constexpr int side() const { return static_cast<int>(v & 1u); }
     [[nodiscard]] constexpr HalfPatch opp() const { return HalfPatch(patch(), 1 - side()); }
+    [[nodiscard]] constexpr bool valid() const { return v != NONE; }
     constexpr auto operator<=>(const HalfPatch&) const = default;
 };
 

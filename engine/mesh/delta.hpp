@@ -28,8 +28,19 @@ struct MeshDelta {
     /// .second the one containing `from` (moved onto it). NONE on a side marks the boundary.
     std::vector<std::pair<HalfFace, HalfFace>> hf_glued;
     std::vector<std::pair<Edge, Edge>> edge_merged;     ///< collapse: (freed edge (from,c), kept edge (to,c))
-    std::vector<Tet> tets_freed;
+    std::vector<Tet> tets_freed;                        ///< collapse: the ring tets, in ring order
     std::vector<Edge> edges_freed;                      ///< includes the collapsed edge itself
+    /// collapse: what each freed ring tet (from, to, c, d) held, in the order of tets_freed and hf_glued,
+    /// so listeners can update incidence counts. Half-face ids name the freed tet's own half-faces, whose
+    /// per-element data the listener still has (it has not processed the delta yet).
+    struct RingRecord {
+        Vert c, d;
+        HalfFace opp_c, opp_d;        ///< faces (from, to, d) and (from, to, c)
+        HalfFace opp_from, opp_to;    ///< faces (to, c, d) -> glued .first; (from, c, d) -> glued .second
+        Edge from_c, to_c, from_d, to_d, cd;
+    };
+    std::vector<RingRecord> ring;
+    bool ring_open = false;  ///< collapse: the edge was on the boundary; ring[0]'s face opp_d is a boundary face
 
     void clear(MeshOp o) {
         op = o;
@@ -43,6 +54,8 @@ struct MeshDelta {
         edge_merged.clear();
         tets_freed.clear();
         edges_freed.clear();
+        ring.clear();
+        ring_open = false;
     }
 };
 

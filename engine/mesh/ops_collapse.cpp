@@ -264,6 +264,24 @@ CollapseEdgeResult collapse_edge(TetMesh& m, Edge e, Vert from) {
             }
         }
     }
+    // record the ring for listeners before it is overwritten
+    d.ring_open = !m.tet_adj[4 * ring[0].t.v + ring[0].ld].valid();
+    for (const RingTet& r : ring) {
+        const int sa = slot_a(r), sb = slot_b(r);
+        MeshDelta::RingRecord rec;
+        rec.c = m.vert(r.t, r.lc);
+        rec.d = m.vert(r.t, r.ld);
+        rec.opp_c = hf(r.t, r.lc);
+        rec.opp_d = hf(r.t, r.ld);
+        rec.opp_from = hf(r.t, sa);
+        rec.opp_to = hf(r.t, sb);
+        rec.from_c = m.edge(r.t, edge_of[sa][r.lc]);
+        rec.to_c = m.edge(r.t, edge_of[sb][r.lc]);
+        rec.from_d = m.edge(r.t, edge_of[sa][r.ld]);
+        rec.to_d = m.edge(r.t, edge_of[sb][r.ld]);
+        rec.cd = m.edge(r.t, edge_of[r.lc][r.ld]);
+        d.ring.push_back(rec);
+    }
     // glue the outer neighbours of each ring tet, and re-anchor what pointed into the ring
     for (const RingTet& r : ring) {
         const int sa = slot_a(r), sb = slot_b(r);

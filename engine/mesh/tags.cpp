@@ -2,7 +2,7 @@
 
 namespace hexc {
 
-TagChannels::TagChannels(const TetMesh& m) { fit(m); }
+TagChannels::TagChannels(const TetMesh& m, bool paired_hf) : paired_hf_(paired_hf) { fit(m); }
 
 void TagChannels::fit(const TetMesh& m) {
     tet.resize(m.tet_capacity(), NONE);
@@ -27,11 +27,28 @@ void TagChannels::on_change(const TetMesh& m, const MeshDelta& d) {
     for (std::size_t i = 0; i < d.edge_from.size(); ++i) edge[d.edge_from[i].first.v] = tmp_[i];
     if (d.new_vert.valid()) vert[d.new_vert.v] = NONE;
 
-    for (const auto& [y, x] : d.hf_glued) {
-        const std::uint32_t ty = y.valid() ? hf[y.v] : NONE, tx = x.valid() ? hf[x.v] : NONE;
-        const std::uint32_t t = ty != NONE ? ty : tx;
-        if (y.valid()) hf[y.v] = t;
-        if (x.valid()) hf[x.v] = t;
+    for (std::size_t i = 0; i < d.hf_glued.size(); ++i) {
+        const auto& [y, x] = d.hf_glued[i];
+        if (!paired_hf_) {
+            const std::uint32_t ty = y.valid() ? hf[y.v] : NONE, tx = x.valid() ? hf[x.v] : NONE;
+            const std::uint32_t t = ty != NONE ? ty : tx;
+            if (y.valid()) hf[y.v] = t;
+            if (x.valid()) hf[x.v] = t;
+            continue;
+        }
+        // Paired: read the freed ring tet's own sides, which exist even where y or x is the boundary.
+        // x's tet now sits where the ring tet was relative to face (to c d), y's relative to (from c d).
+        const std::uint32_t s_t = hf[d.ring[i].opp_from.v], m_t = hf[d.ring[i].opp_to.v];
+        std::uint32_t tx = NONE, ty = NONE;
+        if (s_t != NONE) {
+            tx = s_t;
+            ty = s_t ^ 1u;
+        } else if (m_t != NONE) {
+            ty = m_t;
+            tx = m_t ^ 1u;
+        }
+        if (y.valid()) hf[y.v] = ty;
+        if (x.valid()) hf[x.v] = tx;
     }
     for (const auto& [gone, kept] : d.edge_merged)
         if (edge[kept.v] == NONE) edge[kept.v] = edge[gone.v];
