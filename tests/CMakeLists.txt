@@ -6,6 +6,7 @@ add_executable(hexc_tests
   test_mesh_build.cpp
   test_mesh_ops.cpp
   test_check_topology.cpp
+  test_check_tmesh.cpp
   test_complex.cpp
   test_embedding.cpp
 )

@@ -4,6 +4,7 @@
 #include <map>
 #include <utility>
 
+#include "check/report.hpp"
 #include "core/str.hpp"
 
 namespace hexc {
@@ -14,18 +15,7 @@ using local::edge_of;
 using local::face_edge;
 using local::face_vert;
 
-struct Reporter {
-    std::vector<Violation>& out;
-    bool all;
-    bool stopped = false;
-    /// Records a violation; returns true when the caller should stop.
-    template <class... A>
-    bool operator()(const char* rule, const A&... a) {
-        out.push_back({rule, str(a...)});
-        stopped = !all;
-        return stopped;
-    }
-};
+using check_detail::Reporter;
 
 /// Everything the rules share: the mesh, the embedding, the complex, and recounted incidences.
 struct Ctx {

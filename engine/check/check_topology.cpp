@@ -4,22 +4,14 @@
 #include <array>
 #include <unordered_map>
 
+#include "check/report.hpp"
 #include "core/str.hpp"
 
 namespace hexc {
 
 namespace {
 
-struct Reporter {
-    std::vector<Violation>& out;
-    bool all;
-    /// Records a violation; returns true when the caller should stop.
-    template <class... A>
-    bool operator()(const char* rule, const A&... a) {
-        out.push_back({rule, str(a...)});
-        return !all;
-    }
-};
+using check_detail::Reporter;
 
 std::uint64_t pair_key(Vert a, Vert b) {
     if (a.v > b.v) std::swap(a, b);

@@ -1,0 +1,592 @@
+#include "check/check_tmesh.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cstdint>
+#include <map>
+
+#include "check/report.hpp"
+#include "core/str.hpp"
+
+namespace hexc {
+
+namespace {
+
+constexpr const char* kRules[] = {
+    "store.size",  "arc.node",      "patch.arc",    "patch.block", "patch.sides",    "block.corner",
+    "patch.cycle", "block.patches", "patch.dirs",   "arc.used",    "node.used",      "arc.dir",
+    "block.edge",  "block.side",    "block.tiling", "quant.unset", "quant.negative", "quant.patch",
+    "quant.block", "zero.arc",      "zero.patch",   "zero.block",
+};
+
+using check_detail::Reporter;
+
+// ---------------------------------------------------------------------------------------------------
+// Directions and the block frame's geometry
+// ---------------------------------------------------------------------------------------------------
+
+[[nodiscard]] bool valid_dir(Dir d) {
+    return static_cast<int>(d) < 6;
+}
+
+/// a x b for signed axes; none when they are parallel or unset.
+[[nodiscard]] Dir cross(Dir a, Dir b) {
+    if (!valid_dir(a) || !valid_dir(b) || axis(a) == axis(b)) return Dir::none;
+    const int c = 3 - axis(a) - axis(b);
+    const bool cyclic = (axis(b) - axis(a) + 3) % 3 == 1;  // (a, b, c) is a rotation of (U, V, W)
+    return make_dir(c, negative(a) != negative(b) ? cyclic : !cyclic);
+}
+
+/// Direction d of patch_block[p][0]'s frame, in the frame of patch_block[p][1].
+/// NB: the hook for patch transitions. Blocks are transition-free for now (identical frames), so this is
+/// the identity; when the complex stores transitions, apply patch p's here and nowhere else.
+[[nodiscard]] Dir across_patch(const Complex& c, Patch p, Dir d) {
+    (void)c, (void)p;
+    return d;
+}
+
+/// Direction d (given in the frame of patch_block[p][0], as patch_side_dir is) in block patch_block[p][j]'s.
+[[nodiscard]] Dir in_frame(const Complex& c, Patch p, int j, Dir d) {
+    return j == 0 || !valid_dir(d) ? d : across_patch(c, p, d);
+}
+
+/// Outward normal of block patch_block[p][j] through p, in that block's frame; none if p's directions
+/// are malformed. Halfpatch 0's cycle is counter-clockwise about the normal out of block 0.
+[[nodiscard]] Dir outward_normal(const Complex& c, Patch p, int j) {
+    const Dir n0 = cross(c.patch_side_dir[p.v][0], c.patch_side_dir[p.v][1]);
+    if (n0 == Dir::none) return n0;
+    return j == 0 ? n0 : flip(in_frame(c, p, 1, n0));
+}
+
+/// Block edge idx (complex.hpp: 4*axis + 2*hi(lower other axis) + hi(higher other axis)).
+struct EdgeAxes {
+    int axis, lo_other, hi_other;
+    bool lo_hi, hi_hi;
+};
+[[nodiscard]] EdgeAxes edge_axes(int idx) {
+    const int a = idx / 4;
+    return {a, a == 0 ? 1 : 0, a == 2 ? 1 : 2, (idx & 2) != 0, (idx & 1) != 0};
+}
+/// The corner a block edge starts (end = false) or ends at, in + axis order.
+[[nodiscard]] int edge_corner(int idx, bool end) {
+    const EdgeAxes e = edge_axes(idx);
+    return (e.lo_hi ? 1 << e.lo_other : 0) | (e.hi_hi ? 1 << e.hi_other : 0) | (end ? 1 << e.axis : 0);
+}
+
+/// The halfarcs of the 4 edge runs bounding side n of a block, each oriented counter-clockwise about n
+/// (at the run with in-plane outward normal m, the loop runs along n x m). Unordered.
+[[nodiscard]] std::vector<HalfArc> side_boundary(const BlockFrame& f, Dir n) {
+    std::vector<HalfArc> out;
+    const int a = axis(n);
+    for (const int e : {(a + 1) % 3, (a + 2) % 3}) {
+        const int o = 3 - a - e;  // the other in-plane axis: which of the two runs along e
+        for (const bool hi_o : {false, true}) {
+            const bool hi_a = !negative(n);
+            const int idx = block_edge_index(e, std::min(a, o) == a ? hi_a : hi_o, std::max(a, o) == a ? hi_a : hi_o);
+            const bool forward = cross(n, make_dir(o, !hi_o)) == make_dir(e, false);
+            const auto& run = f.edge_arcs[static_cast<std::size_t>(idx)];
+            if (forward)
+                out.insert(out.end(), run.begin(), run.end());
+            else
+                for (auto it = run.rbegin(); it != run.rend(); ++it) out.push_back(it->opp());
+        }
+    }
+    return out;
+}
+
+[[nodiscard]] std::string name(HalfArc h) {
+    return str("arc ", h.arc().v, h.reversed() ? " (reversed)" : "");
+}
+
+template <class T>
+[[nodiscard]] std::vector<T> sorted(std::vector<T> v) {
+    std::sort(v.begin(), v.end());
+    return v;
+}
+
+template <class T>
+[[nodiscard]] std::vector<T> sorted_unique(std::vector<T> v) {
+    v = sorted(std::move(v));
+    v.erase(std::unique(v.begin(), v.end()), v.end());
+    return v;
+}
+
+// ---------------------------------------------------------------------------------------------------
+// Phase 1: ids
+// ---------------------------------------------------------------------------------------------------
+
+bool check_sizes(const Complex& c, Reporter& rep) {
+    const std::size_t A = c.n_arcs(), P = c.n_patches(), B = c.n_blocks();
+    if (c.arc_flags.size() != A || c.arc_length.size() != A || c.arc_param_length.size() != A)
+        if (rep("store.size", "arc arrays: arc_node ", A, ", arc_flags ", c.arc_flags.size(), ", arc_length ",
+                c.arc_length.size(), ", arc_param_length ", c.arc_param_length.size()))
+            return true;
+    if (c.patch_block.size() != P || c.patch_side_begin.size() != P || c.patch_side_dir.size() != P ||
+        c.patch_flags.size() != P)
+        if (rep("store.size", "patch arrays: patch_arcs ", P, ", patch_block ", c.patch_block.size(),
+                ", patch_side_begin ", c.patch_side_begin.size(), ", patch_side_dir ", c.patch_side_dir.size(),
+                ", patch_flags ", c.patch_flags.size()))
+            return true;
+    if (c.block_frame.size() != B || c.block_flags.size() != B)
+        if (rep("store.size", "block arrays: block_patches ", B, ", block_frame ", c.block_frame.size(),
+                ", block_flags ", c.block_flags.size()))
+            return true;
+    return false;
+}
+
+bool check_arc_ids(const Complex& c, Reporter& rep) {
+    for (std::uint32_t a = 0; a < c.n_arcs(); ++a)
+        for (int i = 0; i < 2; ++i)
+            if (c.arc_node[a][i].v >= c.n_nodes() &&
+                rep("arc.node", "arc ", a, ": end ", i, " is node ", c.arc_node[a][i].v, " of ", c.n_nodes()))
+                return true;
+    return false;
+}
+
+/// Pre: sizes agree.
+bool check_patch_ids(const Complex& c, Patch p, Reporter& rep) {
+    const auto& cyc = c.patch_arcs[p.v];
+    if (cyc.empty() && rep("patch.arc", "patch ", p.v, ": empty cycle")) return true;
+    for (std::size_t i = 0; i < cyc.size(); ++i)
+        if (cyc[i].arc().v >= c.n_arcs() &&
+            rep("patch.arc", "patch ", p.v, ": cycle entry ", i, " is arc ", cyc[i].arc().v, " of ", c.n_arcs()))
+            return true;
+    const auto& pb = c.patch_block[p.v];
+    for (int j = 0; j < 2; ++j)
+        if (pb[j].valid() && pb[j].v >= c.n_blocks() &&
+            rep("patch.block", "patch ", p.v, ": side ", j, " is block ", pb[j].v, " of ", c.n_blocks()))
+            return true;
+    if (!pb[0].valid() && rep("patch.block", "patch ", p.v, ": no block on side 0 (blocks {NONE, ",
+                              pb[1].valid() ? str(pb[1].v) : "NONE", "}); a boundary patch is {b, NONE}"))
+        return true;
+    // Side k starts at begin[k]; the starts must be distinct and met in order walking the cycle once.
+    const auto& b = c.patch_side_begin[p.v];
+    const std::size_t n = cyc.size();
+    bool ok = n > 0;
+    for (int k = 0; k < 4 && ok; ++k) ok = b[k] < n;
+    for (int k = 1; k < 4 && ok; ++k) ok = (b[k] + n - b[0]) % n > (b[k - 1] + n - b[0]) % n;
+    if (!ok && rep("patch.sides", "patch ", p.v, ": side begins ", int{b[0]}, " ", int{b[1]}, " ", int{b[2]}, " ",
+                   int{b[3]}, " are not 4 distinct indices in cyclic order into a cycle of ", n))
+        return true;
+    return false;
+}
+
+/// Pre: sizes agree.
+bool check_block_ids(const Complex& c, Block b, Reporter& rep) {
+    for (const HalfPatch hp : c.block_patches[b.v])
+        if (hp.patch().v >= c.n_patches() && rep("block.patches", "block ", b.v, ": halfpatch ", hp.v, " of patch ",
+                                                 hp.patch().v, " of ", c.n_patches()))
+            return true;
+    const BlockFrame& f = c.block_frame[b.v];
+    for (int k = 0; k < 8; ++k)
+        if (f.corner[k].v >= c.n_nodes() &&
+            rep("block.corner", "block ", b.v, ": corner ", k, " is node ", f.corner[k].v, " of ", c.n_nodes()))
+            return true;
+    for (int e = 0; e < 12; ++e) {
+        for (const HalfArc h : f.edge_arcs[e])
+            if (h.arc().v >= c.n_arcs() && rep("block.edge", "block ", b.v, ": edge ", e, " names arc ", h.arc().v))
+                return true;
+        for (const Node n : f.edge_nodes[e])
+            if (n.v >= c.n_nodes() && rep("block.edge", "block ", b.v, ": edge ", e, " names node ", n.v)) return true;
+    }
+    for (int s = 0; s < 6; ++s) {
+        const char* side = to_string(static_cast<Dir>(s));
+        for (const Patch p : f.side_patches[s])
+            if (p.v >= c.n_patches() && rep("block.side", "block ", b.v, ": side ", side, " names patch ", p.v))
+                return true;
+        for (const Arc a : f.side_arcs[s])
+            if (a.v >= c.n_arcs() && rep("block.tiling", "block ", b.v, ": side ", side, " names arc ", a.v))
+                return true;
+        for (const Node n : f.side_nodes[s])
+            if (n.v >= c.n_nodes() && rep("block.tiling", "block ", b.v, ": side ", side, " names node ", n.v))
+                return true;
+    }
+    return false;
+}
+
+/// Returns true when anything was found (the later phases would follow bad ids).
+bool phase_ids(const Complex& c, Reporter& rep) {
+    const std::size_t before = rep.out.size();
+    if (check_sizes(c, rep) || rep.out.size() > before) return true;
+    if (check_arc_ids(c, rep)) return true;
+    for (std::uint32_t p = 0; p < c.n_patches(); ++p)
+        if (check_patch_ids(c, Patch{p}, rep)) return true;
+    for (std::uint32_t b = 0; b < c.n_blocks(); ++b)
+        if (check_block_ids(c, Block{b}, rep)) return true;
+    return rep.out.size() > before;
+}
+
+// ---------------------------------------------------------------------------------------------------
+// Phase 2: incidence and structure
+// ---------------------------------------------------------------------------------------------------
+
+bool check_cycles(const Complex& c, Reporter& rep) {
+    for (std::uint32_t p = 0; p < c.n_patches(); ++p) {
+        const auto& cyc = c.patch_arcs[p];
+        for (std::size_t i = 0; i < cyc.size(); ++i) {
+            const HalfArc h = cyc[i], g = cyc[(i + 1) % cyc.size()];
+            if (c.halfarc_to(h) != c.halfarc_from(g) &&
+                rep("patch.cycle", "patch ", p, ": ", name(h), " ends at node ", c.halfarc_to(h).v, " but the next, ",
+                    name(g), ", starts at node ", c.halfarc_from(g).v))
+                return true;
+        }
+    }
+    return false;
+}
+
+/// block_patches against patch_block, both ways.
+bool check_block_patches(const Complex& c, Reporter& rep) {
+    std::vector<std::uint8_t> seen(2 * std::size_t{c.n_patches()}, 0);
+    for (std::uint32_t b = 0; b < c.n_blocks(); ++b)
+        for (const HalfPatch hp : c.block_patches[b]) {
+            if (c.halfpatch_block(hp) != Block{b}) {
+                const Block o = c.halfpatch_block(hp);
+                if (rep("block.patches", "block ", b, " lists halfpatch ", hp.v, " (patch ", hp.patch().v, " side ",
+                        hp.side(), "), which faces block ", o.valid() ? str(o.v) : "NONE"))
+                    return true;
+                continue;
+            }
+            if (seen[hp.v]++ && rep("block.patches", "block ", b, " lists halfpatch ", hp.v, " twice")) return true;
+        }
+    for (std::uint32_t p = 0; p < c.n_patches(); ++p)
+        for (int j = 0; j < 2; ++j) {
+            const Block b = c.patch_block[p][j];
+            if (b.valid() && !seen[2 * p + j] &&
+                rep("block.patches", "patch ", p, " side ", j, " faces block ", b.v, ", which does not list halfpatch ",
+                    2 * p + j))
+                return true;
+        }
+    return false;
+}
+
+bool check_dirs(const Complex& c, Reporter& rep) {
+    for (std::uint32_t p = 0; p < c.n_patches(); ++p) {
+        const auto& d = c.patch_side_dir[p];
+        for (int k = 0; k < 4; ++k) {
+            const Dir a = d[k], b = d[(k + 1) % 4], o = d[(k + 2) % 4];
+            if (!valid_dir(a)) {
+                if (rep("patch.dirs", "patch ", p, ": side ", k, " has no direction")) return true;
+            } else if (valid_dir(b) && axis(a) == axis(b)) {
+                if (rep("patch.dirs", "patch ", p, ": sides ", k, " and ", (k + 1) % 4, " run ", to_string(a), " and ",
+                        to_string(b), ", not perpendicular"))
+                    return true;
+            } else if (k < 2 && o != flip(a)) {
+                if (rep("patch.dirs", "patch ", p, ": side ", k, " runs ", to_string(a), " but side ", k + 2, " runs ",
+                        to_string(o), ", not ", to_string(flip(a))))
+                    return true;
+            }
+        }
+    }
+    return false;
+}
+
+bool check_used(const Complex& c, Reporter& rep) {
+    std::vector<bool> arc_used(c.n_arcs(), false), node_used(c.n_nodes(), false);
+    for (const auto& cyc : c.patch_arcs)
+        for (const HalfArc h : cyc) arc_used[h.arc().v] = true;
+    for (std::uint32_t a = 0; a < c.n_arcs(); ++a) {
+        if (!arc_used[a] && rep("arc.used", "arc ", a, " is on no patch")) return true;
+        node_used[c.arc_node[a][0].v] = node_used[c.arc_node[a][1].v] = true;
+    }
+    for (std::uint32_t n = 0; n < c.n_nodes(); ++n)
+        if (!node_used[n] && rep("node.used", "node ", n, " ends no arc")) return true;
+    return false;
+}
+
+/// Where an arc's direction in the current block came from.
+struct DirSource {
+    Dir dir = Dir::none;
+    Patch patch;
+    int side = -1;
+};
+
+/// The direction of every arc of block b's patches, in b's frame: one entry per arc (reset after use).
+class BlockDirs {
+public:
+    explicit BlockDirs(std::uint32_t n_arcs) : src_(n_arcs) {}
+    /// Fills the map for b; reports arc.dir for an arc two patches disagree on.
+    bool build(const Complex& c, Block b, Reporter& rep) {
+        for (const Arc a : touched_) src_[a.v] = {};
+        touched_.clear();
+        for (const HalfPatch hp : c.block_patches[b.v]) {
+            if (c.halfpatch_block(hp) != b) continue;  // block.patches reported it
+            const Patch p = hp.patch();
+            for (int k = 0; k < 4; ++k) {
+                const Dir d = in_frame(c, p, hp.side(), c.patch_side_dir[p.v][k]);
+                if (!valid_dir(d)) continue;  // patch.dirs reported it
+                for (const HalfArc h : c.patch_side(p, k))
+                    if (add(b, h.arc(), h.reversed() ? flip(d) : d, p, k, rep)) return true;
+            }
+        }
+        return false;
+    }
+    /// The direction of arc a's halfarc 0 in the block last built, or none if a is on none of its patches.
+    [[nodiscard]] Dir dir(Arc a) const { return src_[a.v].dir; }
+
+private:
+    bool add(Block b, Arc a, Dir d, Patch p, int k, Reporter& rep) {
+        DirSource& s = src_[a.v];
+        if (s.dir == Dir::none) {
+            s = {d, p, k};
+            touched_.push_back(a);
+            return false;
+        }
+        if (s.dir == d) return false;
+        return rep("arc.dir", "block ", b.v, ": arc ", a.v, " runs ", to_string(s.dir), " by patch ", s.patch.v,
+                   " side ", s.side, " but ", to_string(d), " by patch ", p.v, " side ", k);
+    }
+    std::vector<DirSource> src_;
+    std::vector<Arc> touched_;
+};
+
+bool check_edges(const Complex& c, Block b, const BlockDirs& dirs, Reporter& rep) {
+    const BlockFrame& f = c.block_frame[b.v];
+    for (int e = 0; e < 12; ++e) {
+        const auto& run = f.edge_arcs[e];
+        const Dir along = make_dir(edge_axes(e).axis, false);
+        if (run.empty()) {
+            if (rep("block.edge", "block ", b.v, ": edge ", e, " has no arc")) return true;
+            continue;
+        }
+        const Node lo = f.corner[edge_corner(e, false)], hi = f.corner[edge_corner(e, true)];
+        if (c.halfarc_from(run.front()) != lo &&
+            rep("block.edge", "block ", b.v, ": edge ", e, " starts at node ", c.halfarc_from(run.front()).v,
+                ", not at its corner ", edge_corner(e, false), " (node ", lo.v, ")"))
+            return true;
+        if (c.halfarc_to(run.back()) != hi &&
+            rep("block.edge", "block ", b.v, ": edge ", e, " ends at node ", c.halfarc_to(run.back()).v,
+                ", not at its corner ", edge_corner(e, true), " (node ", hi.v, ")"))
+            return true;
+        std::vector<Node> inner;
+        for (std::size_t i = 0; i < run.size(); ++i) {
+            const Dir d = dirs.dir(run[i].arc());
+            const Dir hd = !valid_dir(d) ? d : run[i].reversed() ? flip(d) : d;
+            if (hd != along &&
+                rep("block.edge", "block ", b.v, ": edge ", e, " ", name(run[i]), " runs ",
+                    valid_dir(hd) ? to_string(hd) : "nowhere (on no patch of the block)", ", not ", to_string(along)))
+                return true;
+            if (i + 1 == run.size()) break;
+            inner.push_back(c.halfarc_to(run[i]));
+            if (c.halfarc_to(run[i]) != c.halfarc_from(run[i + 1]) &&
+                rep("block.edge", "block ", b.v, ": edge ", e, " ", name(run[i]), " ends at node ",
+                    c.halfarc_to(run[i]).v, " but the next starts at node ", c.halfarc_from(run[i + 1]).v))
+                return true;
+        }
+        if (sorted(inner) != sorted(f.edge_nodes[e]) &&
+            rep("block.edge", "block ", b.v, ": edge ", e, ": edge_nodes (", f.edge_nodes[e].size(),
+                ") are not the run's ", inner.size(), " interior nodes"))
+            return true;
+    }
+    return false;
+}
+
+/// The halfpatch of p on block b's side s: p faces b there and its outward normal is s. NONE if none.
+[[nodiscard]] HalfPatch side_halfpatch(const Complex& c, Block b, int s, Patch p) {
+    for (int j = 0; j < 2; ++j)
+        if (c.patch_block[p.v][j] == b && outward_normal(c, p, j) == static_cast<Dir>(s)) return HalfPatch(p, j);
+    return HalfPatch{};
+}
+
+bool check_sides(const Complex& c, Block b, Reporter& rep) {
+    const BlockFrame& f = c.block_frame[b.v];
+    std::map<std::uint32_t, int> listed;  // halfpatch -> times listed on a matching side
+    for (int s = 0; s < 6; ++s) {
+        const char* side = to_string(static_cast<Dir>(s));
+        if (f.side_patches[s].empty() && rep("block.side", "block ", b.v, ": side ", side, " has no patch"))
+            return true;
+        for (const Patch p : f.side_patches[s]) {
+            const HalfPatch hp = side_halfpatch(c, b, s, p);
+            if (hp.v == NONE) {
+                if (rep("block.side", "block ", b.v, ": side ", side, " lists patch ", p.v,
+                        ", which does not face the block with outward normal ", side))
+                    return true;
+                continue;
+            }
+            ++listed[hp.v];
+        }
+    }
+    for (const HalfPatch hp : c.block_patches[b.v]) {
+        if (c.halfpatch_block(hp) != b) continue;
+        const int n = listed.count(hp.v) ? listed[hp.v] : 0;
+        if (n != 1) {
+            const Dir d = outward_normal(c, hp.patch(), hp.side());
+            if (rep("block.side", "block ", b.v, ": halfpatch ", hp.v, " (patch ", hp.patch().v, ", outward normal ",
+                    to_string(d), ") is listed on ", n, " sides, not once"))
+                return true;
+        }
+    }
+    return false;
+}
+
+/// One side of one block: the boundary of the union of its patches must be its 4 edge runs.
+bool check_tiling(const Complex& c, Block b, int s, Reporter& rep) {
+    const BlockFrame& f = c.block_frame[b.v];
+    const Dir n = static_cast<Dir>(s);
+    const char* side = to_string(n);
+    std::map<std::uint32_t, std::array<int, 2>> uses;  // arc -> times used forward, backward (ordered: messages)
+    std::vector<Node> nodes;
+    for (const Patch p : f.side_patches[s]) {
+        const HalfPatch hp = side_halfpatch(c, b, s, p);
+        if (hp.v == NONE) continue;                     // block.side reported it
+        for (const HalfArc h : c.halfpatch_arcs(hp)) {  // counter-clockwise about n
+            ++uses[h.arc().v][h.reversed() ? 1 : 0];
+            nodes.push_back(c.halfarc_from(h));
+        }
+    }
+    std::vector<HalfArc> boundary;
+    std::vector<Arc> interior;
+    for (const auto& [a, u] : uses) {
+        if (u[0] + u[1] == 1)
+            boundary.emplace_back(Arc{a}, u[1] == 1);
+        else if (u[0] == 1 && u[1] == 1)
+            interior.push_back(Arc{a});
+        else if (rep("block.tiling", "block ", b.v, ": side ", side, ": arc ", a, " is used ", u[0],
+                     " times forward and ", u[1], " times backward by the side's patches (overlap)"))
+            return true;
+    }
+    const std::vector<HalfArc> edges = side_boundary(f, n);
+    const auto got = sorted_unique(boundary), want = sorted_unique(edges);
+    if (got != want || want.size() != edges.size()) {
+        std::vector<HalfArc> extra, missing;
+        std::set_difference(got.begin(), got.end(), want.begin(), want.end(), std::back_inserter(extra));
+        std::set_difference(want.begin(), want.end(), got.begin(), got.end(), std::back_inserter(missing));
+        if (rep("block.tiling", "block ", b.v, ": side ", side,
+                ": the boundary of its patches is not its 4 edge runs (",
+                extra.empty() ? "" : str(name(extra.front()), " is extra"),
+                !extra.empty() && !missing.empty() ? ", " : "",
+                missing.empty() ? "" : str(name(missing.front()), " is missing"),
+                extra.empty() && missing.empty() ? "an edge arc is repeated" : "", ")"))
+            return true;
+    }
+    if (interior != sorted(f.side_arcs[s]) &&
+        rep("block.tiling", "block ", b.v, ": side ", side, ": side_arcs (", f.side_arcs[s].size(), ") are not the ",
+            interior.size(), " arcs inside the side"))
+        return true;
+    std::vector<Node> on_edges;
+    for (const HalfArc h : edges) on_edges.push_back(c.halfarc_from(h));
+    std::vector<Node> inside;
+    const auto all_nodes = sorted_unique(nodes), edge_nodes = sorted_unique(on_edges);
+    std::set_difference(all_nodes.begin(), all_nodes.end(), edge_nodes.begin(), edge_nodes.end(),
+                        std::back_inserter(inside));
+    if (inside != sorted(f.side_nodes[s]) &&
+        rep("block.tiling", "block ", b.v, ": side ", side, ": side_nodes (", f.side_nodes[s].size(), ") are not the ",
+            inside.size(), " nodes inside the side"))
+        return true;
+    return false;
+}
+
+bool phase_structure(const Complex& c, Reporter& rep) {
+    if (check_cycles(c, rep) || check_block_patches(c, rep) || check_dirs(c, rep) || check_used(c, rep)) return true;
+    BlockDirs dirs(c.n_arcs());
+    for (std::uint32_t i = 0; i < c.n_blocks(); ++i) {
+        const Block b{i};
+        if (dirs.build(c, b, rep) || check_edges(c, b, dirs, rep) || check_sides(c, b, rep)) return true;
+        for (int s = 0; s < 6; ++s)
+            if (check_tiling(c, b, s, rep)) return true;
+    }
+    return false;
+}
+
+// ---------------------------------------------------------------------------------------------------
+// Phases 3 and 4: the quantization
+// ---------------------------------------------------------------------------------------------------
+
+/// Sum of arc_length over a block edge run. Pre: every length is set.
+[[nodiscard]] std::int64_t run_sum(const Complex& c, const std::vector<HalfArc>& run) {
+    std::int64_t s = 0;
+    for (const HalfArc h : run) s += c.arc_length[h.arc().v];
+    return s;
+}
+
+/// Returns true to stop, and sets `usable` to whether every length is set and non-negative.
+bool check_lengths(const Complex& c, Reporter& rep, bool& usable) {
+    usable = true;
+    for (std::uint32_t a = 0; a < c.n_arcs(); ++a) {
+        const std::int32_t l = c.arc_length[a];
+        if (l == Complex::kUnset) {
+            usable = false;
+            if (rep("quant.unset", "arc ", a, " has no length")) return true;
+        } else if (l < 0) {
+            usable = false;
+            if (rep("quant.negative", "arc ", a, " has length ", l)) return true;
+        }
+    }
+    return false;
+}
+
+bool check_patch_sums(const Complex& c, Reporter& rep) {
+    for (std::uint32_t p = 0; p < c.n_patches(); ++p)
+        for (int k = 0; k < 2; ++k) {
+            const std::int64_t x = c.patch_side_length(Patch{p}, k), y = c.patch_side_length(Patch{p}, k + 2);
+            if (x != y && rep("quant.patch", "patch ", p, ": side ", k, " sum ", x, " != side ", k + 2, " sum ", y))
+                return true;
+        }
+    return false;
+}
+
+/// In a T-mesh a block side is tiled by several patches, so "opposite sides of a block side agree" must
+/// compare the block's edge runs (each possibly split into several arcs at T-nodes), never the sides of
+/// one patch on it (a patch may span only part of the side). The condition: the 4 edge runs parallel to
+/// each axis have equal sums. With quant.patch and a valid tiling it is implied (sum over a side's
+/// patches of (side along +e) - (side along -e) = 0; every interior arc is run once each way and cancels,
+/// leaving the two edge runs along e), so alone it fires only on a broken structure; it is still checked
+/// on its own, because the block's grid size is read from these sums.
+bool check_block_sums(const Complex& c, Reporter& rep) {
+    for (std::uint32_t b = 0; b < c.n_blocks(); ++b) {
+        const BlockFrame& f = c.block_frame[b];
+        for (int a = 0; a < 3; ++a) {
+            const std::int64_t s0 = run_sum(c, f.edge_arcs[4 * a]);
+            for (int k = 1; k < 4; ++k) {
+                const std::int64_t s = run_sum(c, f.edge_arcs[4 * a + k]);
+                if (s != s0 && rep("quant.block", "block ", b, " axis ", to_string(make_dir(a, false)), ": edge ",
+                                   4 * a, " sum ", s0, " != edge ", 4 * a + k, " sum ", s))
+                    return true;
+            }
+        }
+    }
+    return false;
+}
+
+/// Pre: every length is set and non-negative.
+bool check_zeros(const Complex& c, Reporter& rep) {
+    for (std::uint32_t a = 0; a < c.n_arcs(); ++a)
+        if (c.arc_length[a] == 0 && rep("zero.arc", "arc ", a, " has length 0")) return true;
+    for (std::uint32_t p = 0; p < c.n_patches(); ++p)
+        for (int k = 0; k < 4; ++k)
+            if (c.patch_side_length(Patch{p}, k) == 0) {
+                if (rep("zero.patch", "patch ", p, ": side ", k, " sums to 0 (zero area)")) return true;
+                break;
+            }
+    for (std::uint32_t b = 0; b < c.n_blocks(); ++b)
+        for (int e = 0; e < 12; ++e)
+            if (run_sum(c, c.block_frame[b].edge_arcs[e]) == 0) {
+                if (rep("zero.block", "block ", b, ": edge ", e, " sums to 0 (zero volume)")) return true;
+                break;
+            }
+    return false;
+}
+
+bool phase_quantization(const Complex& c, const TMeshCheckOptions& opt, Reporter& rep) {
+    bool usable = false;
+    if (check_lengths(c, rep, usable)) return true;
+    if (!usable) return false;
+    if (check_patch_sums(c, rep) || check_block_sums(c, rep)) return true;
+    return opt.after_collapse && check_zeros(c, rep);
+}
+
+}  // namespace
+
+std::span<const char* const> tmesh_rules() {
+    return kRules;
+}
+
+std::vector<Violation> check_tmesh(const Complex& c, TMeshCheckOptions opt) {
+    std::vector<Violation> out;
+    Reporter rep{out, opt.all};
+    if (phase_ids(c, rep)) return out;
+    if (phase_structure(c, rep)) return out;
+    if (opt.require_quantization || opt.after_collapse) phase_quantization(c, opt, rep);
+    return out;
+}
+
+}  // namespace hexc
