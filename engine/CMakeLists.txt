@@ -10,6 +10,7 @@ add_library(hexc_engine
   check/checking_listener.cpp
   check/check_embedding.cpp
   synth/tetgen_shapes.cpp
+  synth/tmesh_gen.cpp
   complex/complex.cpp
   complex/embedding.cpp
 )

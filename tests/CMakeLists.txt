@@ -9,6 +9,7 @@ add_executable(hexc_tests
   test_check_tmesh.cpp
   test_complex.cpp
   test_embedding.cpp
+  test_tmesh_gen.cpp
 )
 target_link_libraries(hexc_tests PRIVATE hexc_engine doctest::doctest hexc_warnings)
 include(doctest)
