@@ -13,6 +13,8 @@ add_library(hexc_engine
   synth/tmesh_gen.cpp
   complex/complex.cpp
   complex/embedding.cpp
+  build/transition.cpp
+  build/build_complex.cpp
 )
 add_library(hexcollapse::engine ALIAS hexc_engine)
 target_include_directories(hexc_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -10,8 +10,12 @@ add_executable(hexc_tests
   test_complex.cpp
   test_embedding.cpp
   test_tmesh_gen.cpp
+  test_build.cpp
+  test_build_tmesh.cpp
 )
 target_link_libraries(hexc_tests PRIVATE hexc_engine doctest::doctest hexc_warnings)
+# Suites with real inputs find them via $HEXCOLLAPSE_DATA, else <repo>/../shared/data (test_files.hpp).
+target_compile_definitions(hexc_tests PRIVATE HEXC_REPO_ROOT="${PROJECT_SOURCE_DIR}")
 include(doctest)
 doctest_discover_tests(hexc_tests)
 
@@ -33,7 +37,6 @@ set_tests_properties(cli.demo PROPERTIES PASS_REGULAR_EXPRESSION "check_topology
 set_tests_properties(cli.help cli.demo_help cli.unknown_command cli.unknown_command_message cli.bad_value
                      cli.bad_value_message cli.demo PROPERTIES LABELS cli)
 
-# io/hexex: the .hexex reader and writer; its data-driven case finds the MC3D samples via $HEXCOLLAPSE_DATA,
-# falling back to ../shared/data next to the repository.
+# io/hexex: the .hexex reader and writer; its data-driven case loads every MC3D sample.
 target_sources(hexc_tests PRIVATE test_hexex.cpp)
-set_source_files_properties(test_hexex.cpp PROPERTIES COMPILE_DEFINITIONS "HEXC_REPO_ROOT=\"${PROJECT_SOURCE_DIR}\"")
+

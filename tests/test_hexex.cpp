@@ -19,43 +19,15 @@
 #include "check/check_topology.hpp"
 #include "core/str.hpp"
 #include "io/hexex.hpp"
+#include "test_files.hpp"
 
 namespace fs = std::filesystem;
 using namespace hexc;
+using namespace hexc::test_files;
 using io::HexexModel;
 using io::ParseError;
 
 namespace {
-
-/// A fresh empty directory, removed with its content at scope exit.
-struct TempDir {
-    fs::path path;
-    TempDir() {
-        static int n = 0;
-        path =
-            fs::temp_directory_path() / ("hexc_test_hexex." + std::to_string(::getpid()) + "." + std::to_string(n++));
-        fs::remove_all(path);
-        fs::create_directories(path);
-    }
-    TempDir(const TempDir&) = delete;
-    TempDir& operator=(const TempDir&) = delete;
-    ~TempDir() {
-        std::error_code ec;
-        fs::remove_all(path, ec);
-    }
-    [[nodiscard]] fs::path file(const std::string& name, const std::string& content) const {
-        const fs::path p = path / name;
-        std::ofstream(p, std::ios::binary) << content;
-        return p;
-    }
-};
-
-std::string slurp(const fs::path& p) {
-    std::ifstream in(p, std::ios::binary);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
 
 std::string to_text(const HexexModel& m) {
     std::ostringstream os;
@@ -73,11 +45,6 @@ const std::string walls = "3\n0 2 1 0\n1 2 3 0.5\n4 3 2 1.5\n";
 const std::string features = "1 1 2\n0\n0 1\n1 0 2\n3 2 1\n";
 
 /// Where real inputs live: $HEXCOLLAPSE_DATA, else ../shared/data next to the repository.
-fs::path data_root() {
-    if (const char* e = std::getenv("HEXCOLLAPSE_DATA"); e && *e) return e;
-    return fs::path(HEXC_REPO_ROOT) / ".." / "shared" / "data";
-}
-
 bool same_cycle(const std::array<Vert, 3>& p, const std::array<Vert, 3>& q) {
     for (int r = 0; r < 3; ++r)
         if (p[0] == q[r] && p[1] == q[(r + 1) % 3] && p[2] == q[(r + 2) % 3]) return true;
@@ -445,11 +412,7 @@ TEST_CASE("hexex/write to a path is atomic and validates first") {
 
 TEST_CASE("hexex/every MC3D sample loads, is valid and round-trips") {
     const fs::path root = data_root() / "mc3d-samples";
-    std::vector<fs::path> files;
-    std::error_code ec;
-    if (fs::is_directory(root, ec))
-        for (const auto& e : fs::recursive_directory_iterator(root))
-            if (e.is_regular_file() && e.path().extension() == ".hexex") files.push_back(e.path());
+    std::vector<fs::path> files = files_under(root, ".hexex");
     if (files.empty()) {
         MESSAGE(str("no MC3D samples under ", root.string(), " (set HEXCOLLAPSE_DATA); skipping"));
         return;

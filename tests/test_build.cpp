@@ -1,0 +1,512 @@
+/// engine/build: the complex rebuilt from a tet mesh, its charts and its walls (transition-free case).
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <map>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "build/build_complex.hpp"
+#include "build/transition.hpp"
+#include "check/check_embedding.hpp"
+#include "check/check_tmesh.hpp"
+#include "check/check_topology.hpp"
+#include "core/str.hpp"
+#include "grid_fixture.hpp"
+#include "io/hexex.hpp"
+#include "mesh/ops.hpp"
+#include "test_files.hpp"
+
+namespace fs = std::filesystem;
+using namespace hexc;
+using namespace hexc::test_files;
+using fixtures::Grid;
+using fixtures::kuhn_grid;
+using fixtures::plane_faces;
+
+namespace {
+
+std::unique_ptr<Model> build(const Grid& g, const std::vector<HalfFace>& walls, BuildInput in = {}) {
+    in.walls = walls;
+    return build_complex(g.mesh, in);
+}
+
+Vec3 dir_vec(Dir d) {
+    Vec3 v = Vec3::Zero();
+    v[axis(d)] = negative(d) ? -1 : 1;
+    return v;
+}
+
+/// Both checkers and the orientation conventions of complex.hpp, from the mesh's side: halfpatch 0's
+/// half-faces lie in tets of block 0, and their XYZ normal (identity charts) is dir[0] x dir[1].
+void check_model(const Model& md, bool identity_charts = true) {
+    CHECK(first_violation(check_tmesh(md.cx)) == "");
+    CHECK(first_violation(check_embedding(md.mesh, md.emb)) == "");
+    std::vector<HalfFace> hfs;
+    for (std::uint32_t p = 0; p < md.cx.n_patches(); ++p) {
+        CAPTURE(p);
+        const auto& dir = md.cx.patch_side_dir[p];
+        const Vec3 n = dir_vec(dir[0]).cross(dir_vec(dir[1]));
+        md.emb.patch_halffaces(md.mesh, Patch{p}, hfs);
+        REQUIRE_FALSE(hfs.empty());
+        for (const HalfFace h : hfs) {
+            CHECK(md.emb.block_of(tet_of(h)) == md.cx.patch_block[p][0]);
+            if (!identity_charts) continue;
+            const auto v = md.mesh.hf_verts(h);
+            const Vec3 fn = (md.mesh.pos(v[1]) - md.mesh.pos(v[0])).cross(md.mesh.pos(v[2]) - md.mesh.pos(v[0]));
+            CHECK(fn.dot(n) > 0);
+        }
+        if (md.cx.is_boundary(Patch{p})) CHECK_FALSE(md.cx.patch_block[p][1].valid());
+    }
+}
+
+std::size_t count_flag(const std::vector<std::uint8_t>& f, std::uint8_t flag) {
+    return static_cast<std::size_t>(std::count_if(f.begin(), f.end(), [&](std::uint8_t x) { return x & flag; }));
+}
+
+/// Number of arcs on each of patch p's sides, sorted.
+std::vector<std::size_t> side_sizes(const Complex& c, Patch p) {
+    std::vector<std::size_t> s;
+    for (int k = 0; k < 4; ++k) s.push_back(c.patch_side(p, k).size());
+    std::sort(s.begin(), s.end());
+    return s;
+}
+
+Node node_at(const Model& md, const Grid& g, int i, int j, int l) { return md.emb.node_of(g.vert(i, j, l)); }
+
+Arc arc_at(const Model& md, const Grid& g, std::array<int, 3> a, std::array<int, 3> b) {
+    const Edge e = md.mesh.find_edge(g.vert(a[0], a[1], a[2]), g.vert(b[0], b[1], b[2]));
+    REQUIRE(e.valid());
+    return md.emb.arc_of(e);
+}
+
+bool same_complex(const Complex& a, const Complex& b) {
+    return a.node_flags == b.node_flags && a.arc_node == b.arc_node && a.arc_flags == b.arc_flags &&
+           a.arc_param_length == b.arc_param_length && a.patch_arcs == b.patch_arcs && a.patch_block == b.patch_block &&
+           a.patch_side_begin == b.patch_side_begin && a.patch_side_dir == b.patch_side_dir &&
+           a.patch_flags == b.patch_flags && a.block_patches == b.block_patches && a.block_flags == b.block_flags &&
+           std::equal(a.block_frame.begin(), a.block_frame.end(), b.block_frame.begin(), b.block_frame.end(),
+                      [](const BlockFrame& x, const BlockFrame& y) {
+                          return x.corner == y.corner && x.edge_arcs == y.edge_arcs && x.side_patches == y.side_patches &&
+                                 x.side_arcs == y.side_arcs && x.side_nodes == y.side_nodes && x.edge_nodes == y.edge_nodes;
+                      });
+}
+
+/// The numbering rules of build_complex.hpp, checked from the embedding.
+void check_numbering(const Model& md) {
+    for (std::uint32_t n = 1; n < md.cx.n_nodes(); ++n) CHECK(md.emb.node_vert(Node{n - 1}) < md.emb.node_vert(Node{n}));
+    std::vector<Edge> edges;
+    std::vector<Vert> verts;
+    Edge prev_min;
+    for (std::uint32_t a = 0; a < md.cx.n_arcs(); ++a) {
+        REQUIRE(md.emb.arc_path(md.mesh, Arc{a}, edges, verts));
+        const auto it = std::min_element(edges.begin(), edges.end());
+        if (a > 0) CHECK(prev_min < *it);
+        prev_min = *it;
+        const auto i = static_cast<std::size_t>(it - edges.begin());
+        CHECK(verts[i] == md.mesh.edge_v(*it, 0));  // halfarc 0 runs along its smallest edge
+    }
+    for (std::uint32_t b = 1; b < md.cx.n_blocks(); ++b)
+        CHECK(md.emb.block_anchor(Block{b - 1}) < md.emb.block_anchor(Block{b}));  // anchor = smallest tet
+    for (std::uint32_t p = 0; p < md.cx.n_patches(); ++p) {
+        if (p > 0) CHECK(md.cx.patch_block[p - 1][0] <= md.cx.patch_block[p][0]);
+        if (md.cx.patch_block[p][1].valid()) CHECK(md.cx.patch_block[p][0] < md.cx.patch_block[p][1]);
+    }
+}
+
+/// Walls of the T-junction configuration on a 4 x 4 x 2 grid: x = 2 everywhere, y = 2 only for x < 2.
+std::vector<HalfFace> t_walls(const Grid& g) {
+    return fixtures::concat(plane_faces(g.mesh, 0, 2.0), plane_faces(g.mesh, 1, 2.0, [](const Vec3& c) { return c.x() < 2; }));
+}
+
+}  // namespace
+
+TEST_CASE("build/transition table: 24 distinct rotations, identity first, all proper") {
+    const auto& r = cube_rotations();
+    std::set<std::pair<std::array<std::uint8_t, 3>, std::array<std::int8_t, 3>>> seen;
+    for (const Rotation& x : r) {
+        seen.insert({x.src, x.sign});
+        Eigen::Matrix3d m = Eigen::Matrix3d::Zero();
+        for (int i = 0; i < 3; ++i) m(i, x.src[i]) = x.sign[i];
+        CHECK(m.determinant() == 1.0);
+    }
+    CHECK(seen.size() == 24);
+    CHECK(Transition{}.is_identity());
+    CHECK(r[0].src == std::array<std::uint8_t, 3>{0, 1, 2});
+    CHECK(r[0].sign == std::array<std::int8_t, 3>{1, 1, 1});
+}
+
+TEST_CASE("build/one block: 8 nodes, 12 arcs, 6 patches, conforming frame") {
+    const Grid g = kuhn_grid(3, 2, 2);
+    const auto md = build(g, {});
+    const Complex& c = md->cx;
+    CHECK(c.n_nodes() == 8);
+    CHECK(c.n_arcs() == 12);
+    CHECK(c.n_patches() == 6);
+    CHECK(c.n_blocks() == 1);
+    check_model(*md);
+    check_numbering(*md);
+    CHECK(count_flag(c.node_flags, flag_boundary) == 8);
+    CHECK(count_flag(c.arc_flags, flag_boundary) == 12);
+    CHECK(count_flag(c.patch_flags, flag_boundary) == 6);
+    CHECK(c.block_flags[0] == flag_boundary);
+    CHECK(count_flag(c.arc_flags, flag_singular | flag_feature) == 0);
+    const BlockFrame& f = c.block_frame[0];
+    for (int cn = 0; cn < 8; ++cn) CHECK(f.corner[cn] == node_at(*md, g, cn & 1 ? 3 : 0, cn & 2 ? 2 : 0, cn & 4 ? 2 : 0));
+    for (int i = 0; i < 12; ++i) {
+        CAPTURE(i);
+        REQUIRE(f.edge_arcs[i].size() == 1);
+        CHECK(c.arc_param_length[f.edge_arcs[i][0].arc().v] == (i < 4 ? 3.0 : 2.0));
+        CHECK(f.edge_nodes[i].empty());
+    }
+    for (int s = 0; s < 6; ++s) {
+        CHECK(f.side_patches[s].size() == 1);
+        CHECK(f.side_arcs[s].empty());
+        CHECK(f.side_nodes[s].empty());
+    }
+    for (std::uint32_t p = 0; p < 6; ++p) {
+        CHECK(c.patch_arcs[p].size() == 4);
+        CHECK(c.patch_block[p] == std::array<Block, 2>{Block{0}, Block{}});
+    }
+    CHECK(c.block_patches[0].size() == 6);
+    CHECK(md->mesh.listener == &md->emb);
+}
+
+TEST_CASE("build/two blocks across one wall") {
+    const Grid g = kuhn_grid(4, 2, 2);
+    const auto md = build(g, plane_faces(g.mesh, 0, 2.0));
+    const Complex& c = md->cx;
+    CHECK(c.n_nodes() == 12);
+    CHECK(c.n_arcs() == 20);
+    CHECK(c.n_patches() == 11);
+    CHECK(c.n_blocks() == 2);
+    check_model(*md);
+    check_numbering(*md);
+    CHECK(count_flag(c.patch_flags, flag_boundary) == 10);
+    CHECK(count_flag(c.arc_flags, flag_boundary) == 20);  // every arc lies on the boundary
+    CHECK(md->emb.block_of(Tet{0}) == Block{0});            // block 0 is x < 2 (it holds tet 0)
+    // the interior patch: between blocks 0 and 1, halfpatch 0's normal +U (out of block 0)
+    std::vector<Patch> interior;
+    for (std::uint32_t p = 0; p < c.n_patches(); ++p)
+        if (!c.is_boundary(Patch{p})) interior.push_back(Patch{p});
+    REQUIRE(interior.size() == 1);
+    const Patch w = interior[0];
+    CHECK(c.patch_block[w.v] == std::array<Block, 2>{Block{0}, Block{1}});
+    CHECK(c.block_frame[0].side_patches[static_cast<int>(Dir::pu)] == std::vector<Patch>{w});
+    CHECK(c.block_frame[1].side_patches[static_cast<int>(Dir::mu)] == std::vector<Patch>{w});
+    const auto& d = c.patch_side_dir[w.v];
+    CHECK(dir_vec(d[0]).cross(dir_vec(d[1])) == dir_vec(Dir::pu));
+    CHECK(std::count(c.block_patches[0].begin(), c.block_patches[0].end(), HalfPatch(w, 0)) == 1);
+    CHECK(std::count(c.block_patches[1].begin(), c.block_patches[1].end(), HalfPatch(w, 1)) == 1);
+    // both blocks share the 4 nodes of the wall; the wall's corner arcs are block edges of both
+    CHECK(c.block_frame[0].corner[1] == c.block_frame[1].corner[0]);
+    CHECK(c.block_frame[0].corner[7] == c.block_frame[1].corner[6]);
+}
+
+TEST_CASE("build/T-junction: a wall ending on another") {
+    const Grid g = kuhn_grid(4, 4, 2);
+    const auto md = build(g, t_walls(g));
+    const Complex& c = md->cx;
+    CHECK(c.n_nodes() == 16);
+    CHECK(c.n_arcs() == 28);
+    CHECK(c.n_patches() == 16);
+    CHECK(c.n_blocks() == 3);
+    check_model(*md);
+    check_numbering(*md);
+    CHECK(count_flag(c.node_flags, flag_boundary) == 16);
+    CHECK(count_flag(c.arc_flags, flag_boundary) == 27);
+    CHECK(count_flag(c.patch_flags, flag_boundary) == 13);
+    // blocks by smallest tet: A = x<2,y<2 (cube 0), C = x>2 (cube 2), B = x<2,y>2 (cube 8)
+    const Block A{0}, C{1}, B{2};
+    CHECK(md->emb.block_of(Tet{0}) == A);
+    CHECK(md->emb.block_of(Tet{12}) == C);
+    CHECK(md->emb.block_of(Tet{6 * 8}) == B);
+    // the T-arc: vertical at (2,2), interior, inside C's -U side; its nodes are T-nodes on C's block edges
+    const Arc t_arc = arc_at(*md, g, {2, 2, 0}, {2, 2, 1});
+    REQUIRE(t_arc.valid());
+    CHECK((c.arc_flags[t_arc.v] & flag_boundary) == 0);
+    CHECK(c.arc_node[t_arc.v] == std::array<Node, 2>{node_at(*md, g, 2, 2, 0), node_at(*md, g, 2, 2, 2)});
+    CHECK(c.arc_param_length[t_arc.v] == 2.0);
+    CHECK(md->emb.arc_edges_at(g.vert(2, 2, 0)) == 4);
+    const BlockFrame& fc = c.block_frame[C.v];
+    const int mu = static_cast<int>(Dir::mu);
+    CHECK(fc.side_patches[mu].size() == 2);
+    CHECK(fc.side_arcs[mu] == std::vector<Arc>{t_arc});
+    CHECK(fc.side_nodes[mu].empty());
+    const int e_low = block_edge_index(1, false, false), e_high = block_edge_index(1, false, true);
+    CHECK(fc.edge_nodes[e_low] == std::vector<Node>{node_at(*md, g, 2, 2, 0)});
+    CHECK(fc.edge_nodes[e_high] == std::vector<Node>{node_at(*md, g, 2, 2, 2)});
+    REQUIRE(fc.edge_arcs[e_low].size() == 2);
+    CHECK(c.halfarc_from(fc.edge_arcs[e_low][0]) == node_at(*md, g, 2, 0, 0));
+    CHECK(c.halfarc_to(fc.edge_arcs[e_low][0]) == node_at(*md, g, 2, 2, 0));
+    for (int i = 0; i < 12; ++i)
+        if (i != e_low && i != e_high) CHECK(fc.edge_arcs[i].size() == 1);
+    // A and B are conforming blocks: one patch per side, one arc per edge, no T-junctions
+    for (const Block b : {A, B}) {
+        const BlockFrame& f = c.block_frame[b.v];
+        for (int i = 0; i < 12; ++i) CHECK(f.edge_arcs[i].size() == 1);
+        for (int s = 0; s < 6; ++s) {
+            CHECK(f.side_patches[s].size() == 1);
+            CHECK(f.side_arcs[s].empty());
+        }
+    }
+    // patches: C's bottom and top have 5 arcs (a T-node on one side), the others 4
+    for (const Dir d : {Dir::mw, Dir::pw}) {
+        REQUIRE(fc.side_patches[static_cast<int>(d)].size() == 1);
+        const Patch p = fc.side_patches[static_cast<int>(d)][0];
+        CHECK(c.patch_arcs[p.v].size() == 5);
+        CHECK(side_sizes(c, p) == std::vector<std::size_t>{1, 1, 1, 2});
+    }
+    std::size_t four = 0;
+    for (std::uint32_t p = 0; p < c.n_patches(); ++p) four += c.patch_arcs[p].size() == 4;
+    CHECK(four == 14);
+    // interior patches: side 0 faces the lower block; halfpatch 0's normal points out of it
+    std::map<std::array<Block, 2>, Dir> normal;
+    for (std::uint32_t p = 0; p < c.n_patches(); ++p) {
+        if (c.is_boundary(Patch{p})) continue;
+        const auto& d = c.patch_side_dir[p];
+        const Vec3 n = dir_vec(d[0]).cross(dir_vec(d[1]));
+        for (int s = 0; s < 6; ++s)
+            if (dir_vec(static_cast<Dir>(s)) == n) normal[c.patch_block[p]] = static_cast<Dir>(s);
+    }
+    CHECK(normal == std::map<std::array<Block, 2>, Dir>{{{A, C}, Dir::pu}, {{A, B}, Dir::pv}, {{C, B}, Dir::mu}});
+    // deterministic: a second build gives the same complex, cell for cell
+    const auto again = build(g, t_walls(g));
+    CHECK(same_complex(c, again->cx));
+}
+
+TEST_CASE("build/annulus cut into four blocks (pinwheel, genus 1)") {
+    // 3 x 3 x 1 cubes without the middle one; four walls make four 2 x 1 boxes around the hole.
+    const Grid g = kuhn_grid(3, 3, 1, [](int i, int j, int) { return !(i == 1 && j == 1); });
+    auto walls = plane_faces(g.mesh, 0, 2.0, [](const Vec3& c) { return c.y() < 1; });
+    walls = fixtures::concat(walls, plane_faces(g.mesh, 1, 2.0, [](const Vec3& c) { return c.x() > 2; }));
+    walls = fixtures::concat(walls, plane_faces(g.mesh, 0, 1.0, [](const Vec3& c) { return c.y() > 2; }));
+    walls = fixtures::concat(walls, plane_faces(g.mesh, 1, 1.0, [](const Vec3& c) { return c.x() < 1; }));
+    const auto md = build(g, walls);
+    const Complex& c = md->cx;
+    CHECK(c.n_blocks() == 4);
+    check_model(*md);
+    check_numbering(*md);
+    const auto euler = static_cast<int>(c.n_nodes()) - static_cast<int>(c.n_arcs()) + static_cast<int>(c.n_patches()) -
+                       static_cast<int>(c.n_blocks());
+    CHECK(euler == 0);
+    std::size_t t_arcs = 0;
+    for (const BlockFrame& f : c.block_frame)
+        for (const auto& s : f.side_arcs) t_arcs += s.size();
+    CHECK(t_arcs == 4);  // each wall ends on the next block's side: one T-arc per wall
+}
+
+TEST_CASE("build/feature marks: flags, and feature vertices become nodes") {
+    const Grid g = kuhn_grid(2, 2, 2);
+    std::vector<HalfFace> faces;
+    for (int a = 0; a < 3; ++a)
+        for (const double x : {0.0, 2.0}) faces = fixtures::concat(faces, plane_faces(g.mesh, a, x));
+    std::vector<Edge> edges;
+    for (std::uint32_t e = 0; e < g.mesh.n_edges(); ++e) {
+        const Vec3 d = g.mesh.pos(g.mesh.edge_v(Edge{e}, 1)) - g.mesh.pos(g.mesh.edge_v(Edge{e}, 0));
+        const Vec3 p = g.mesh.pos(g.mesh.edge_v(Edge{e}, 0));
+        int on = 0;
+        for (int k = 0; k < 3; ++k) on += d[k] == 0 && (p[k] == 0 || p[k] == 2);
+        if (on == 2) edges.push_back(Edge{e});  // the 12 box edges, 2 mesh edges each
+    }
+    REQUIRE(edges.size() == 24);
+    const std::vector<Vert> verts{g.vert(0, 0, 0), g.vert(1, 0, 0)};  // a corner and an edge midpoint
+    BuildInput in;
+    in.feature_faces = faces;
+    in.feature_edges = edges;
+    in.feature_verts = verts;
+    const auto md = build(g, {}, in);
+    const Complex& c = md->cx;
+    CHECK(c.n_nodes() == 9);  // the midpoint splits its arc
+    CHECK(c.n_arcs() == 13);
+    check_model(*md);
+    CHECK(count_flag(c.node_flags, flag_feature) == 2);
+    CHECK(count_flag(c.arc_flags, flag_feature) == 13);
+    CHECK(count_flag(c.patch_flags, flag_feature) == 6);
+    CHECK(md->feature_edges.size() == 24);
+    CHECK(c.patch_arcs[c.block_frame[0].side_patches[static_cast<int>(Dir::mv)][0].v].size() == 5);
+
+    SUBCASE("a feature edge off the arcs") {
+        std::vector<Edge> bad{md->mesh.find_edge(g.vert(1, 1, 1), g.vert(2, 2, 2))};
+        REQUIRE(bad[0].valid());
+        BuildInput in2;
+        in2.feature_edges = bad;
+        CHECK_THROWS_WITH_AS(build(g, {}, in2), doctest::Contains("is not on an arc"), BuildError);
+    }
+    SUBCASE("an arc with feature and non-feature edges") {
+        const std::vector<Edge> half{edges.front()};
+        BuildInput in2;
+        in2.feature_edges = half;
+        CHECK_THROWS_WITH_AS(build(g, {}, in2), doctest::Contains("is a feature edge but"), BuildError);
+    }
+}
+
+TEST_CASE("build/errors name the element and the rule") {
+    SUBCASE("a dangling wall (ends inside the block)") {
+        const Grid g = kuhn_grid(4, 4, 2);
+        const auto walls = plane_faces(g.mesh, 1, 2.0, [](const Vec3& c) { return c.x() < 2; });
+        CHECK_THROWS_WITH_AS(build(g, walls), doctest::Contains("on exactly one wall face (a wall ends inside a block: dangling wall)"),
+                             BuildError);
+    }
+    SUBCASE("an L-shaped block is not a cuboid") {
+        const Grid g = kuhn_grid(4, 4, 1);
+        const auto walls = fixtures::concat(plane_faces(g.mesh, 0, 2.0, [](const Vec3& c) { return c.y() < 2; }),
+                                            plane_faces(g.mesh, 1, 2.0, [](const Vec3& c) { return c.x() < 2; }));
+        CHECK_THROWS_WITH_AS(build(g, walls), doctest::Contains("block 1: wall tet"), BuildError);
+        CHECK_THROWS_WITH_AS(build(g, walls), doctest::Contains("(the block is not a cuboid)"), BuildError);
+    }
+    SUBCASE("an annulus without walls is not a cuboid") {
+        const Grid g = kuhn_grid(3, 3, 1, [](int i, int j, int) { return !(i == 1 && j == 1); });
+        CHECK_THROWS_WITH_AS(build(g, {}), doctest::Contains("the block is not a cuboid"), BuildError);
+    }
+    SUBCASE("a block touching itself through a wall (self-adjacent)") {
+        const Grid g = kuhn_grid(3, 3, 1, [](int i, int j, int) { return !(i == 1 && j == 1); });
+        const auto walls = plane_faces(g.mesh, 0, 1.0, [](const Vec3& c) { return c.y() < 1; });
+        CHECK_THROWS_WITH_AS(build(g, walls), doctest::Contains("block 0 on both sides"), BuildError);
+        CHECK_THROWS_WITH_AS(build(g, walls), doctest::Contains("self-adjacent blocks are not supported yet"), BuildError);
+    }
+    SUBCASE("charts differ by a translation across a face: a transition") {
+        Grid g = kuhn_grid(4, 2, 1);
+        for (std::uint32_t t = 0; t < g.mesh.n_tets(); ++t) {
+            Vec3 c = Vec3::Zero();
+            for (int i = 0; i < 4; ++i) c += g.mesh.pos(g.mesh.vert(Tet{t}, i)) / 4;
+            if (c.x() > 2)
+                for (int i = 0; i < 4; ++i) g.mesh.tet_uvw[4 * t + i] += Vec3(0, 0, 5);
+        }
+        CHECK_THROWS_WITH_AS(build(g, plane_faces(g.mesh, 0, 2.0)),
+                             doctest::Contains("charts disagree across the face (transition: rotation (+U +V +W), shift (0 0 5)); "
+                                               "transitions are not supported yet"),
+                             BuildError);
+    }
+    SUBCASE("charts differ by a quarter turn across a face: a transition") {
+        Grid g = kuhn_grid(4, 2, 1);
+        for (std::uint32_t t = 0; t < g.mesh.n_tets(); ++t) {
+            Vec3 c = Vec3::Zero();
+            for (int i = 0; i < 4; ++i) c += g.mesh.pos(g.mesh.vert(Tet{t}, i)) / 4;
+            if (c.x() > 2)
+                for (int i = 0; i < 4; ++i) {
+                    Vec3& u = g.mesh.tet_uvw[4 * t + i];
+                    u = Vec3(-u.y(), u.x(), u.z());
+                }
+        }
+        // seen from the x < 2 side the chart turns by (u, v, w) -> (-v, u, w); from the other side back
+        const HalfFace h = plane_faces(g.mesh, 0, 2.0).front();
+        const auto rel = face_chart_relation(g.mesh, h);
+        CHECK(rel.kind == ChartRelation::transition);
+        const bool from_left = g.mesh.pos(g.mesh.vert(tet_of(h), lf_of(h))).x() < 2;
+        CHECK_THROWS_WITH_AS(build(g, {}), doctest::Contains(from_left ? "rotation (-V +U +W)" : "rotation (+V -U +W)"),
+                             BuildError);
+    }
+    SUBCASE("charts that no grid transition relates") {
+        Grid g = kuhn_grid(2, 2, 2);
+        Tet inner;
+        for (std::uint32_t t = 0; t < g.mesh.n_tets() && !inner.valid(); ++t)
+            for (int i = 0; i < 4; ++i)
+                if (g.mesh.vert(Tet{t}, i) == g.vert(1, 1, 1)) inner = Tet{t};
+        g.mesh.tet_uvw[4 * inner.v + g.mesh.local_vert(inner, g.vert(1, 1, 1))] += Vec3(0.01, 0.02, 0.03);
+        CHECK_THROWS_WITH_AS(build(g, {}), doctest::Contains("no cube rotation + translation relates them"), BuildError);
+    }
+    SUBCASE("an inverted chart") {
+        Grid g = kuhn_grid(1, 1, 1);
+        std::swap(g.mesh.tet_uvw[4 * 3 + 1], g.mesh.tet_uvw[4 * 3 + 2]);
+        CHECK_THROWS_WITH_AS(build(g, {}), doctest::Contains("tet 3: its chart is inverted"), BuildError);
+    }
+    SUBCASE("a wall face that is not a mesh face") {
+        const Grid g = kuhn_grid(2, 2, 2);
+        const std::vector<std::array<Vert, 3>> tri{{g.vert(0, 0, 0), g.vert(1, 0, 0), g.vert(2, 2, 2)}};
+        BuildInput in;
+        in.wall_triangles = tri;
+        const std::string msg = str("wall face 0 (vertices 0 1 ", g.vert(2, 2, 2).v, ") is not a mesh face");
+        CHECK_THROWS_WITH_AS(build(g, {}, in), doctest::Contains(msg.c_str()), BuildError);
+    }
+    SUBCASE("a wall half-face of no live tet") {
+        const Grid g = kuhn_grid(1, 1, 1);
+        CHECK_THROWS_WITH_AS(build(g, {HalfFace{400}}), doctest::Contains("wall 0: half-face 400 is not a half-face"), BuildError);
+    }
+}
+
+TEST_CASE("build/walls given as triangles equal walls given as half-faces") {
+    const Grid g = kuhn_grid(4, 4, 2);
+    const auto walls = t_walls(g);
+    std::vector<std::array<Vert, 3>> tris;
+    for (const HalfFace h : walls) {
+        auto v = g.mesh.hf_verts(h);
+        std::swap(v[0], v[1]);  // orientation is ignored
+        tris.push_back(v);
+    }
+    BuildInput in;
+    in.wall_triangles = tris;
+    const auto a = build(g, walls), b = build(g, {}, in);
+    CHECK(same_complex(a->cx, b->cx));
+}
+
+TEST_CASE("build/a refined, partly de-refined mesh (dead ids, free lists) builds the same complex") {
+    Grid g = kuhn_grid(4, 2, 2);
+    std::vector<std::array<Vert, 3>> tris;
+    for (const HalfFace h : plane_faces(g.mesh, 0, 2.0)) tris.push_back(g.mesh.hf_verts(h));
+    std::vector<Vert> added;
+    const std::uint32_t n0 = g.mesh.n_tets();
+    for (std::uint32_t t = 0; t < n0; t += 3) {
+        const auto r = split_tet(g.mesh, Tet{t}, Eigen::Vector4d(0.25, 0.25, 0.25, 0.25));
+        REQUIRE(r.ok());
+        added.push_back(r.v);
+    }
+    for (std::size_t i = 0; i < added.size(); i += 2) REQUIRE(remove_vertex(g.mesh, added[i]).ok());
+    REQUIRE(g.mesh.n_tets() != g.mesh.tet_capacity());  // dead slots remain
+    REQUIRE(first_violation(check_topology(g.mesh)) == "");
+    BuildInput in;
+    in.wall_triangles = tris;
+    const auto md = build(g, {}, in);
+    CHECK(md->cx.n_nodes() == 12);
+    CHECK(md->cx.n_arcs() == 20);
+    CHECK(md->cx.n_patches() == 11);
+    CHECK(md->cx.n_blocks() == 2);
+    check_model(*md);
+    check_numbering(*md);
+}
+
+TEST_CASE("build/MC3D samples: transition-free ones build, the others say transitions are not supported") {
+    const fs::path root = data_root() / "mc3d-samples";
+    std::vector<fs::path> files = files_under(root, ".hexex");
+    if (files.empty()) {
+        MESSAGE(str("no MC3D samples under ", root.string(), " (set HEXCOLLAPSE_DATA); skipping"));
+        return;
+    }
+    // smallest first, so the first verdict comes fast
+    std::sort(files.begin(), files.end(), [](const fs::path& a, const fs::path& b) {
+        return std::pair(fs::file_size(a), a) < std::pair(fs::file_size(b), b);
+    });
+    std::size_t built = 0, transitions = 0;
+    for (const auto& f : files) {
+        const std::string name = f.filename().string();
+        CAPTURE(name);
+        io::HexexModel hm = io::read_hexex(f);
+        BuildInput in;
+        in.walls = hm.wall_hf;
+        in.feature_verts = hm.feature_verts;
+        in.feature_edges = hm.feature_edges;
+        in.feature_faces = hm.feature_faces;
+        try {
+            const auto md = build_complex(std::move(hm.mesh), in);
+            const Complex& c = md->cx;
+            MESSAGE(str(name, ": built ", c.n_nodes(), " nodes, ", c.n_arcs(), " arcs, ", c.n_patches(), " patches, ",
+                        c.n_blocks(), " blocks"));
+            check_model(*md, false);
+            if (name == "s01c_cube_MC.hexex") {  // REFERENCE-NOTES 1.4: 1 block, 8 nodes, 12 arcs, 6 patches
+                CHECK(c.n_blocks() == 1);
+                CHECK(c.n_nodes() == 8);
+                CHECK(c.n_arcs() == 12);
+                CHECK(c.n_patches() == 6);
+            }
+            ++built;
+        } catch (const BuildError& e) {
+            MESSAGE(str(name, ": ", e.what()));
+            CHECK(std::string(e.what()).find("transitions are not supported yet") != std::string::npos);
+            ++transitions;
+        }
+    }
+    CHECK(built + transitions == files.size());
+}
