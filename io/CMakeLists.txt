@@ -2,7 +2,9 @@
 add_library(hexc_io
   atomic_file.cpp
   hexex.cpp
+  hexq.cpp
   vtu.cpp
+  vtu_complex.cpp
 )
 add_library(hexcollapse::io ALIAS hexc_io)
 target_include_directories(hexc_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)

@@ -40,3 +40,7 @@ set_tests_properties(cli.help cli.demo_help cli.unknown_command cli.unknown_comm
 # io/hexex: the .hexex reader and writer; its data-driven case loads every MC3D sample.
 target_sources(hexc_tests PRIVATE test_hexex.cpp)
 
+# io/hexq and io/vtu_complex: quantization files and the complex as one .vtu; the data-driven case finds the
+# reference quantizations like test_hexex finds the samples.
+target_sources(hexc_tests PRIVATE test_hexq.cpp)
+
