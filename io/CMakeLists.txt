@@ -15,6 +15,7 @@ target_link_libraries(hexc_io PUBLIC hexc_engine PRIVATE hexc_warnings)
 add_library(hexc_cli
   cli/cli.cpp
   cli/demo.cpp
+  cli/model_cmds.cpp
 )
 target_include_directories(hexc_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(hexc_cli PUBLIC hexc_io hexc_engine PRIVATE hexc_warnings)

@@ -33,7 +33,7 @@ add_test(NAME cli.demo COMMAND hexcollapse demo --tets 2000 --rounds 1)
 set_tests_properties(cli.unknown_command cli.bad_value PROPERTIES WILL_FAIL TRUE)
 set_tests_properties(cli.unknown_command_message PROPERTIES PASS_REGULAR_EXPRESSION "unknown command 'frobnicate'")
 set_tests_properties(cli.bad_value_message PROPERTIES PASS_REGULAR_EXPRESSION "invalid value 'abc' for --tets")
-set_tests_properties(cli.demo PROPERTIES PASS_REGULAR_EXPRESSION "check_topology +valid" TIMEOUT 300)
+set_tests_properties(cli.demo PROPERTIES PASS_REGULAR_EXPRESSION "check_topology +\\+ check_embedding valid" TIMEOUT 300)
 set_tests_properties(cli.help cli.demo_help cli.unknown_command cli.unknown_command_message cli.bad_value
                      cli.bad_value_message cli.demo PROPERTIES LABELS cli)
 
@@ -44,3 +44,5 @@ target_sources(hexc_tests PRIVATE test_hexex.cpp)
 # reference quantizations like test_hexex finds the samples.
 target_sources(hexc_tests PRIVATE test_hexq.cpp)
 
+# hexcollapse generate / info, in-process: the generated model reads back valid; corrupted files fail.
+target_sources(hexc_tests PRIVATE test_cli_model.cpp)

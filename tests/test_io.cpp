@@ -20,42 +20,13 @@
 #include "io/atomic_file.hpp"
 #include "io/vtu.hpp"
 #include "mesh/ops.hpp"
+#include "test_files.hpp"
 
 namespace fs = std::filesystem;
 using namespace hexc;
+using namespace hexc::test_files;
 
 namespace {
-
-/// A fresh empty directory, removed with its content at scope exit.
-struct TempDir {
-    fs::path path;
-    TempDir() {
-        static int n = 0;
-        path = fs::temp_directory_path() / ("hexc_test_io." + std::to_string(::getpid()) + "." + std::to_string(n++));
-        fs::remove_all(path);
-        fs::create_directories(path);
-    }
-    TempDir(const TempDir&) = delete;
-    TempDir& operator=(const TempDir&) = delete;
-    ~TempDir() {
-        std::error_code ec;
-        fs::remove_all(path, ec);
-    }
-    /// Names of the entries, sorted.
-    [[nodiscard]] std::vector<std::string> entries() const {
-        std::vector<std::string> out;
-        for (const auto& e : fs::directory_iterator(path)) out.push_back(e.path().filename().string());
-        std::sort(out.begin(), out.end());
-        return out;
-    }
-};
-
-std::string slurp(const fs::path& p) {
-    std::ifstream in(p, std::ios::binary);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
 
 /// The minimal .vtu reader the tests need: the Piece counts and each DataArray's tokens by Name.
 struct VtuFile {
@@ -325,7 +296,7 @@ TEST_CASE("demo/remove_vertex derefinement ends valid with every vertex removed"
 
 TEST_CASE("demo/deterministic for a seed, and the seed matters") {
     cli::DemoOptions opt;
-    opt.shape = synth::Shape::ball;
+    opt.shape = cli::DemoShape::ball;
     opt.tets = 600;
     opt.rounds = 2;
     opt.splits = 15;
@@ -418,6 +389,11 @@ TEST_CASE("cli/demo runs and prints the summary") {
     CHECK(err.empty());
     CHECK(out.find("seed 9, check end, derefine inverse") != std::string::npos);
     CHECK(out.find("counts restored    yes") != std::string::npos);
+    CHECK(out.find("check_topology     + check_embedding valid (2 checks)") != std::string::npos);
+    CHECK(out.find("complex            |B| 20") != std::string::npos);
+    // the plain shapes have no complex
+    CHECK(run({"demo", "--shape", "box", "--tets=300", "--rounds", "1", "--splits", "5", "--check=end"}, out, err) ==
+          cli::exit_ok);
     CHECK(out.find("check_topology     valid (2 checks)") != std::string::npos);
 }
 

@@ -71,7 +71,7 @@ enum CellFlag : std::uint8_t {
 struct BlockFrame {
     std::array<Node, 8> corner;                          ///< corner nodes
     std::array<std::vector<HalfArc>, 12> edge_arcs;      ///< arcs along each block edge, in + axis order
-    std::array<std::vector<Patch>, 6> side_patches;      ///< patches tiling each side
+    std::array<std::vector<Patch>, 6> side_patches;      ///< patches tiling side s, whose outward normal is Dir(s)
     std::array<std::vector<Arc>, 6> side_arcs;           ///< T-junction arcs inside a side (not on its edges)
     std::array<std::vector<Node>, 6> side_nodes;         ///< nodes inside a side
     std::array<std::vector<Node>, 12> edge_nodes;        ///< T-nodes strictly inside a block edge

@@ -6,7 +6,9 @@
 #include <stdexcept>
 #include <string>
 
+#include "cli/args.hpp"
 #include "cli/demo.hpp"
+#include "cli/model_cmds.hpp"
 #include "core/str.hpp"
 
 namespace hexc::cli {
@@ -29,7 +31,7 @@ constexpr std::string_view main_usage =
     "  -h, --help    print this help and exit\n"
     "  --version     print the version and exit\n"
     "\n"
-    "Exit status: 0 success, 1 check_topology found a violation, 2 usage error, 3 runtime error.\n";
+    "Exit status: 0 success, 1 a checker found a violation, 2 usage error, 3 invalid input or runtime error.\n";
 
 /// The demo's help; defaults are read from DemoOptions{} so the text cannot drift from the code.
 std::string demo_usage() {
@@ -37,17 +39,20 @@ std::string demo_usage() {
     return str(
         "Usage: hexcollapse demo [options]\n"
         "\n"
-        "Tetrahedralize a built-in shape with TetGen, then in each round split pseudo-random tets, faces and\n"
-        "edges and remove every inserted vertex again (newest first), checking the topology as asked. Prints\n"
-        "the counts, the operations applied and refused, the volume and the check result.\n"
+        "Generate a T-mesh with its embedded complex (or tetrahedralize a plain shape) with TetGen, then in\n"
+        "each round split pseudo-random tets, faces and edges and remove every inserted vertex again (newest\n"
+        "first) under the embedding's veto, checking the topology and the embedding as asked. Prints the\n"
+        "counts, the operations applied and refused, the volume and the check result.\n"
         "\n"
         "Options:\n"
-        "  --shape box|ball        shape to mesh (default ", synth::to_string(d.shape), ")\n"
+        "  --shape tmesh|box|ball  a generated T-mesh with its complex, or a plain shape (default ",
+        to_string(d.shape), ")\n"
+        "  --blocks N              tmesh: blocks of the T-mesh, 1..100000 (default ", d.blocks, ")\n"
         "  --tets N                target tet count, 1..10000000 (default ", d.tets, ")\n"
         "  --rounds R              refine/de-refine rounds, 0..1000000 (default ", d.rounds, ")\n"
         "  --splits K              insertions of each kind per round, 1..10000000 (default ", d.splits, ")\n"
         "  --seed S                seed of every pseudo-random choice, 0..2^64-1 (default ", d.seed, ")\n"
-        "  --check every|end|off   check_topology after every operation, at the end only, or never\n"
+        "  --check every|end|off   run the checkers after every operation, at the end only, or never\n"
         "                          (default ", to_string(d.check), ")\n"
         "  --derefine remove_vertex|inverse\n"
         "                          remove a vertex with the engine's remove_vertex (first allowed edge), or\n"
@@ -56,72 +61,14 @@ std::string demo_usage() {
         "  -o, --output OUT.vtu    write the final mesh as VTK XML for ParaView (atomically)\n"
         "  -h, --help              print this help and exit\n"
         "\n"
-        "Exit status: 0 valid, 1 check_topology found a violation, 2 usage error, 3 runtime error.\n");
+        "Exit status: 0 valid, 1 a checker found a violation, 2 usage error, 3 runtime error.\n");
 }
 
-/// A command-line mistake: reported with a hint to the relevant --help, exit code 2.
-struct UsageError : std::runtime_error {
-    UsageError(std::string msg, std::string cmd) : std::runtime_error(std::move(msg)), command(std::move(cmd)) {}
-    std::string command;  ///< "" for the top level, else the subcommand whose --help to suggest
-};
-
-/// Walks the arguments of one command: "--name value", "--name=value" and "-o value".
-class ArgReader {
-public:
-    ArgReader(std::span<const std::string_view> args, std::string_view command) : args_(args), command_(command) {}
-
-    [[nodiscard]] bool done() const { return i_ >= args_.size(); }
-
-    /// The next option's name; its "=value" part, if any, is kept for value().
-    /// Throws UsageError for an argument that is not an option.
-    std::string_view next_option() {
-        std::string_view a = args_[i_++];
-        inline_value_.reset();
-        if (a.size() < 2 || a[0] != '-') fail(str("unexpected argument '", a, "'"));
-        if (a.starts_with("--")) {
-            if (const auto eq = a.find('='); eq != std::string_view::npos) {
-                inline_value_ = a.substr(eq + 1);
-                a = a.substr(0, eq);
-            }
-        }
-        return a;
-    }
-
-    /// The value of option `name`. Throws UsageError when there is none.
-    std::string_view value(std::string_view name) {
-        if (inline_value_) return *inline_value_;
-        if (done()) fail(str("option '", name, "' needs a value"));
-        return args_[i_++];
-    }
-
-    /// Throws UsageError for an option that takes no value but was given one ("--help=x").
-    void no_value(std::string_view name) const {
-        if (inline_value_) fail(str("option '", name, "' takes no value"));
-    }
-
-    [[noreturn]] void fail(const std::string& msg) const { throw UsageError(msg, std::string(command_)); }
-
-private:
-    std::span<const std::string_view> args_;
-    std::string_view command_;
-    std::size_t i_ = 0;
-    std::optional<std::string_view> inline_value_;
-};
-
-/// `text` as an integer in [lo, hi], the whole text and nothing else (no sign, no spaces, no suffix).
-template <class T>
-T parse_int(const ArgReader& r, std::string_view name, std::string_view text, T lo, T hi) {
-    T x{};
-    const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), x);
-    if (ec != std::errc{} || end != text.data() + text.size() || x < lo || x > hi)
-        r.fail(str("invalid value '", text, "' for ", name, ": expected an integer in [", lo, ", ", hi, "]"));
-    return x;
-}
-
-synth::Shape parse_shape(const ArgReader& r, std::string_view text) {
-    if (text == "box") return synth::Shape::box;
-    if (text == "ball") return synth::Shape::ball;
-    r.fail(str("invalid value '", text, "' for --shape: expected box or ball"));
+DemoShape parse_shape(const ArgReader& r, std::string_view text) {
+    if (text == "tmesh") return DemoShape::tmesh;
+    if (text == "box") return DemoShape::box;
+    if (text == "ball") return DemoShape::ball;
+    r.fail(str("invalid value '", text, "' for --shape: expected tmesh, box or ball"));
 }
 
 Derefine parse_derefine(const ArgReader& r, std::string_view text) {
@@ -150,6 +97,8 @@ std::optional<DemoOptions> parse_demo(std::span<const std::string_view> args, st
         }
         if (name == "--shape") {
             opt.shape = parse_shape(r, r.value(name));
+        } else if (name == "--blocks") {
+            opt.blocks = parse_int<std::uint32_t>(r, name, r.value(name), 1, 100'000);
         } else if (name == "--tets") {
             opt.tets = parse_int<std::uint32_t>(r, name, r.value(name), 1, 10'000'000);
         } else if (name == "--rounds") {
@@ -191,6 +140,14 @@ int run_help(std::span<const std::string_view> args, std::ostream& out) {
         out << demo_usage();
         return exit_ok;
     }
+    if (args[0] == "generate") {
+        out << generate_usage();
+        return exit_ok;
+    }
+    if (args[0] == "info") {
+        out << info_usage();
+        return exit_ok;
+    }
     throw UsageError(str("unknown command '", args[0], "'"), "");
 }
 
@@ -208,6 +165,8 @@ int dispatch(std::span<const std::string_view> args, std::ostream& out) {
     }
     if (cmd == "help") return run_help(rest, out);
     if (cmd == "demo") return run_demo_command(rest, out);
+    if (cmd == "generate") return run_generate_command(rest, out);
+    if (cmd == "info") return run_info_command(rest, out);
     if (cmd.starts_with("-")) throw UsageError(str("unknown option '", cmd, "'"), "");
     throw UsageError(str("unknown command '", cmd, "'"), "");
 }

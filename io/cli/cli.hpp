@@ -2,8 +2,9 @@
 /// The `hexcollapse` command line: subcommand dispatch, option parsing, usage texts and exit codes.
 /// main() only forwards argv here, so tests run the whole program in-process.
 ///
-/// Exit codes: 0 success; 1 check_topology found a violation; 2 usage error (unknown subcommand or
-/// option, missing or invalid value); 3 runtime error (TetGen failed, the output could not be written).
+/// Exit codes: 0 success; 1 a checker found a violation; 2 usage error (unknown subcommand or
+/// option, missing or invalid value); 3 invalid input or runtime error (a malformed or inconsistent input
+/// file, TetGen failed, the output could not be written).
 #include <ostream>
 #include <span>
 #include <string_view>

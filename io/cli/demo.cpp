@@ -7,7 +7,9 @@
 #include <utility>
 #include <vector>
 
+#include "check/check_embedding.hpp"
 #include "check/check_topology.hpp"
+#include "synth/tmesh_gen.hpp"
 #include "core/str.hpp"
 #include "io/vtu.hpp"
 
@@ -82,17 +84,18 @@ double total_volume(const TetMesh& m) {
     return v6 / 6.0;
 }
 
-/// Runs check_topology on demand, keeps the time it takes out of the operation timings, and records the
-/// first violation with the operation that preceded it.
+/// Runs check_topology (and check_embedding, when there is a complex) on demand, keeps the time it takes
+/// out of the operation timings, and records the first violation with the operation that preceded it.
 class Checker {
 public:
-    Checker(const TetMesh& m, DemoStats& s) : m_(m), s_(s) {}
+    Checker(const TetMesh& m, const Embedding* emb, DemoStats& s) : m_(m), emb_(emb), s_(s) {}
     /// `where` names the last operation; it is called only on a violation, so the happy path builds no
     /// strings. Returns false on a violation.
     template <class Where>
     bool run(Where&& where) {
         const auto t0 = Clock::now();
-        const std::vector<Violation> v = check_topology(m_);
+        std::vector<Violation> v = check_topology(m_);
+        if (v.empty() && emb_) v = check_embedding(m_, *emb_);
         s_.t_check += seconds_since(t0);
         ++s_.checks;
         s_.checked = true;
@@ -105,6 +108,7 @@ public:
 
 private:
     const TetMesh& m_;
+    const Embedding* emb_;
     DemoStats& s_;
 };
 
@@ -233,6 +237,15 @@ void print_tally(std::ostream& os, const char* label, const OpTally& t) {
 
 }  // namespace
 
+const char* to_string(DemoShape s) {
+    switch (s) {
+        case DemoShape::tmesh: return "tmesh";
+        case DemoShape::box: return "box";
+        case DemoShape::ball: return "ball";
+    }
+    return "?";
+}
+
 const char* to_string(CheckMode c) {
     switch (c) {
         case CheckMode::every: return "every";
@@ -258,12 +271,26 @@ void OpTally::add(Refusal r) {
 DemoStats run_demo(const DemoOptions& opt) {
     DemoStats s;
     auto t0 = Clock::now();
-    TetMesh m = synth::tetgen_shape({.shape = opt.shape, .target_tets = opt.tets});
+    // The T-mesh's model owns its mesh and has attached the embedding as the mesh's listener.
+    std::unique_ptr<Model> md;
+    TetMesh plain;
+    if (opt.shape == DemoShape::tmesh) {
+        md = synth::generate_tmesh({.blocks = opt.blocks, .target_tets = opt.tets, .seed = opt.seed}).model;
+        s.embedded = true;
+        s.blocks = md->cx.n_blocks();
+        s.patches = md->cx.n_patches();
+        s.arcs = md->cx.n_arcs();
+        s.nodes = md->cx.n_nodes();
+    } else {
+        plain = synth::tetgen_shape(
+            {.shape = opt.shape == DemoShape::ball ? synth::Shape::ball : synth::Shape::box, .target_tets = opt.tets});
+    }
+    TetMesh& m = md ? md->mesh : plain;
     s.t_generate = seconds_since(t0);
     s.initial = counts(m);
     s.volume_before = total_volume(m);
 
-    Checker chk(m, s);
+    Checker chk(m, md ? &md->emb : nullptr, s);
     bool ok = opt.check == CheckMode::off || chk.run([] { return std::string("mesh generation"); });
     Rng rng(opt.seed);
     std::vector<Inserted> pending;  // inserted and not yet removed, oldest first
@@ -294,9 +321,12 @@ DemoStats run_demo(const DemoOptions& opt) {
 void print_demo_summary(const DemoOptions& opt, const DemoStats& s, std::ostream& os) {
     const auto flags = os.flags();
     const auto precision = os.precision();
-    os << "hexcollapse demo: shape " << synth::to_string(opt.shape) << ", target " << opt.tets << " tets, "
+    os << "hexcollapse demo: shape " << to_string(opt.shape) << ", target " << opt.tets << " tets, "
        << opt.rounds << " rounds of " << opt.splits << " splits per kind, seed " << opt.seed << ", check "
        << to_string(opt.check) << ", derefine " << to_string(opt.derefine) << "\n";
+    if (s.embedded)
+        os << "complex            |B| " << s.blocks << "  |P| " << s.patches << "  |A| " << s.arcs << "  |N| " << s.nodes
+           << " (embedded; the embedding vetoes collapses)\n";
     print_counts(os, "initial mesh       ", s.initial);
     print_tally(os, "split_tet          ", s.split_tet);
     print_tally(os, "split_face         ", s.split_face);
@@ -309,7 +339,7 @@ void print_demo_summary(const DemoOptions& opt, const DemoStats& s, std::ostream
     os << std::setprecision(17) << "volume             before " << s.volume_before << "  after " << s.volume_after
        << std::setprecision(3) << "  (relative change "
        << (s.volume_before != 0 ? (s.volume_after - s.volume_before) / s.volume_before : 0.0) << ")\n";
-    os << "check_topology     ";
+    os << (s.embedded ? "check_topology     + check_embedding " : "check_topology     ");
     if (!s.checked)
         os << "not run (--check off)\n";
     else if (s.valid)

@@ -26,6 +26,11 @@
 
 namespace hexc::cli {
 
+/// The demo's input: a generated T-mesh with its embedded complex (the embedding rides along as the mesh's
+/// listener, vetoes collapses and is checked too), or a plain TetGen shape.
+enum class DemoShape { tmesh, box, ball };
+[[nodiscard]] const char* to_string(DemoShape s);
+
 enum class CheckMode { every, end, off };
 [[nodiscard]] const char* to_string(CheckMode c);
 
@@ -33,7 +38,8 @@ enum class Derefine { remove_vertex, inverse };
 [[nodiscard]] const char* to_string(Derefine d);
 
 struct DemoOptions {
-    synth::Shape shape = synth::Shape::box;
+    DemoShape shape = DemoShape::tmesh;
+    std::uint32_t blocks = 20;          ///< tmesh: blocks of the generated T-mesh
     std::uint32_t tets = 20000;         ///< TetGen's target tet count (approximate)
     std::uint32_t rounds = 3;
     std::uint32_t splits = 15;          ///< insertions per kind per round (defaults: ~5 s release)
@@ -64,6 +70,8 @@ struct DemoStats {
     std::uint64_t not_removed = 0;      ///< inserted vertices still in the final mesh
     double volume_before = 0, volume_after = 0;
     bool checked = false;               ///< check_topology ran at least once
+    bool embedded = false;              ///< the input had a complex; check_embedding ran with check_topology
+    std::uint32_t blocks = 0, patches = 0, arcs = 0, nodes = 0;  ///< the complex, when embedded
     bool valid = true;                  ///< no violation found (true when unchecked)
     std::string violation;              ///< "rule: detail" of the first violation
     std::string violation_at;           ///< the operation after which it was found
