@@ -4,5 +4,6 @@
 add_executable(hexcollapse_bench
   bench_main.cpp
   bench_mesh.cpp
+  bench_embedding.cpp
 )
 target_link_libraries(hexcollapse_bench PRIVATE hexc_engine benchmark::benchmark hexc_warnings)

@@ -13,6 +13,7 @@ add_library(hexc_engine
   synth/tmesh_gen.cpp
   complex/complex.cpp
   complex/embedding.cpp
+  complex/critical.cpp
   build/transition.cpp
   build/build_complex.cpp
 )

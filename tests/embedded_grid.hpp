@@ -195,6 +195,7 @@ inline std::unique_ptr<Model> grid_model(const GridSpec& g) {
         }
         cx.patch_arcs[p] = std::move(chained);
     }
+    cx.rebuild_incidence();
     return model;
 }
 

@@ -295,6 +295,9 @@ std::vector<Mutation> mutations() {
         {"patch.dirs", "unset direction", cube, [](TBuilder& t) { t.c.patch_side_dir[5][3] = Dir::none; }},
         {"arc.used", "an arc on no patch", cube, [](TBuilder& t) { t.c.add_arc(Node{0}, Node{7}); }},
         {"node.used", "a node on no arc", cube, [](TBuilder& t) { t.c.add_node(); }},
+        {"incidence.up", "a node's halfarc list loses one", cube, [](TBuilder& t) { t.c.node_halfarcs[0].pop_back(); }},
+        {"incidence.up", "a cycle edited without rebuild_incidence", cube,
+         [](TBuilder& t) { std::swap(t.c.patch_arcs[0], t.c.patch_arcs[1]); }},
         {"arc.dir", "a 5-arc patch's side shifted past its T-node", t_junction,
          [](TBuilder& t) {
              const Patch p = t.patch({0, 0, 0}, {1, 2, 0});

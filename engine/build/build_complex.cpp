@@ -1,5 +1,7 @@
 #include "build/build_complex.hpp"
 
+#include "complex/critical.hpp"
+
 #include <algorithm>
 #include <limits>
 #include <string>
@@ -817,6 +819,8 @@ private:
 
     // ---------------------------------------------------------------- step 11: embedding
     void embed() {
+        cx_.rebuild_incidence();
+        mark_critical(cx_);
         emb_.fit_cells();
         for (std::uint32_t t = 0; t < m_.tet_capacity(); ++t)
             if (m_.alive(Tet{t})) emb_.set_block(Tet{t}, tet_block_[t]);

@@ -14,7 +14,7 @@ namespace {
 
 constexpr const char* kRules[] = {
     "store.size",  "arc.node",      "patch.arc",    "patch.block", "patch.sides",    "block.corner",
-    "patch.cycle", "block.patches", "patch.dirs",   "arc.used",    "node.used",      "arc.dir",
+    "patch.cycle", "block.patches", "patch.dirs",   "arc.used",    "node.used",      "incidence.up", "arc.dir",
     "block.edge",  "block.side",    "block.tiling", "quant.unset", "quant.negative", "quant.patch",
     "quant.block", "zero.arc",      "zero.patch",   "zero.block",
 };
@@ -293,6 +293,29 @@ bool check_used(const Complex& c, Reporter& rep) {
     return false;
 }
 
+/// The derived upward incidence equals a recount from arc_node and patch_arcs.
+bool check_upward(const Complex& c, Reporter& rep) {
+    Complex fresh;
+    fresh.arc_node = c.arc_node;
+    fresh.patch_arcs = c.patch_arcs;
+    fresh.node_flags.resize(c.n_nodes());
+    fresh.rebuild_incidence();
+    if (c.node_halfarcs.size() != c.n_nodes() || c.arc_patches.size() != c.n_arcs())
+        return rep("incidence.up", "node_halfarcs has ", c.node_halfarcs.size(), " lists for ", c.n_nodes(),
+                   " nodes, arc_patches ", c.arc_patches.size(), " for ", c.n_arcs(), " arcs");
+    for (std::uint32_t n = 0; n < c.n_nodes(); ++n)
+        if (sorted(c.node_halfarcs[n]) != sorted(fresh.node_halfarcs[n]))
+            if (rep("incidence.up", "node ", n, ": node_halfarcs lists ", c.node_halfarcs[n].size(),
+                    " halfarcs, the arcs end there ", fresh.node_halfarcs[n].size(), " times (or others)"))
+                return true;
+    for (std::uint32_t a = 0; a < c.n_arcs(); ++a)
+        if (sorted(c.arc_patches[a]) != sorted(fresh.arc_patches[a]))
+            if (rep("incidence.up", "arc ", a, ": arc_patches lists ", c.arc_patches[a].size(),
+                    " patches, the cycles hold it ", fresh.arc_patches[a].size(), " times (or others)"))
+                return true;
+    return false;
+}
+
 /// Where an arc's direction in the current block came from.
 struct DirSource {
     Dir dir = Dir::none;
@@ -476,7 +499,9 @@ bool check_tiling(const Complex& c, Block b, int s, Reporter& rep) {
 }
 
 bool phase_structure(const Complex& c, Reporter& rep) {
-    if (check_cycles(c, rep) || check_block_patches(c, rep) || check_dirs(c, rep) || check_used(c, rep)) return true;
+    if (check_cycles(c, rep) || check_block_patches(c, rep) || check_dirs(c, rep) || check_used(c, rep) ||
+        check_upward(c, rep))
+        return true;
     BlockDirs dirs(c.n_arcs());
     for (std::uint32_t i = 0; i < c.n_blocks(); ++i) {
         const Block b{i};

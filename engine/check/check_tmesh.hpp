@@ -25,6 +25,7 @@
 ///                    patch has exactly 4 sides on two axes and turns exactly at its 4 corners)
 ///   arc.used         every arc is on some patch cycle
 ///   node.used        every node ends some arc
+///   incidence.up     node_halfarcs and arc_patches equal a recount from arc_node and patch_arcs
 ///   arc.dir          every patch of a block that contains an arc gives it the same direction in that
 ///                    block's frame (a patch of two blocks gives it to both, through its transition);
 ///                    with the closedness of a block's boundary this is what makes the 4 sides of every

@@ -19,6 +19,7 @@ const char* to_string(Dir d) {
 
 Node Complex::add_node(std::uint8_t flags) {
     node_flags.push_back(flags);
+    node_halfarcs.emplace_back();
     return Node{n_nodes() - 1};
 }
 
@@ -27,10 +28,16 @@ Arc Complex::add_arc(Node from, Node to, std::uint8_t flags) {
     arc_flags.push_back(flags);
     arc_length.push_back(kUnset);
     arc_param_length.push_back(0.0);
-    return Arc{n_arcs() - 1};
+    arc_patches.emplace_back();
+    const Arc a{n_arcs() - 1};
+    if (from.valid() && from.v < node_halfarcs.size()) node_halfarcs[from.v].emplace_back(a, false);
+    if (to.valid() && to.v < node_halfarcs.size()) node_halfarcs[to.v].emplace_back(a, true);
+    return a;
 }
 
 Patch Complex::add_patch(std::vector<HalfArc> cycle, Block b0, Block b1, std::uint8_t flags) {
+    for (const HalfArc h : cycle)
+        if (h.arc().v < arc_patches.size()) arc_patches[h.arc().v].push_back(Patch{n_patches()});
     patch_arcs.push_back(std::move(cycle));
     patch_block.push_back({b0, b1});
     patch_side_begin.push_back({0, 0, 0, 0});
@@ -44,6 +51,19 @@ Block Complex::add_block(std::uint8_t flags) {
     block_frame.emplace_back();
     block_flags.push_back(flags);
     return Block{n_blocks() - 1};
+}
+
+void Complex::rebuild_incidence() {
+    node_halfarcs.assign(n_nodes(), {});
+    arc_patches.assign(n_arcs(), {});
+    for (std::uint32_t a = 0; a < n_arcs(); ++a)
+        for (int end = 0; end < 2; ++end) {
+            const Node n = arc_node[a][end];
+            if (n.valid() && n.v < n_nodes()) node_halfarcs[n.v].emplace_back(Arc{a}, end == 1);
+        }
+    for (std::uint32_t p = 0; p < n_patches(); ++p)
+        for (const HalfArc h : patch_arcs[p])
+            if (h.arc().v < n_arcs()) arc_patches[h.arc().v].push_back(Patch{p});
 }
 
 std::vector<HalfArc> Complex::halfpatch_arcs(HalfPatch h) const {

@@ -99,6 +99,10 @@ public:
     std::vector<std::vector<HalfPatch>> block_patches; ///< halfpatches facing the block
     std::vector<BlockFrame> block_frame;
     std::vector<std::uint8_t> block_flags;
+    // ---- upward incidence (derived from arc_node and patch_arcs: add_* keep it, rebuild_incidence
+    //      recomputes it after direct edits; check_tmesh verifies it) ----
+    std::vector<std::vector<HalfArc>> node_halfarcs;   ///< halfarcs leaving each node (a loop: both halves)
+    std::vector<std::vector<Patch>> arc_patches;       ///< patches whose cycle holds the arc, once per occurrence
 
     static constexpr std::int32_t kUnset = -1;
 
@@ -112,6 +116,9 @@ public:
     /// Pre: `cycle` is the closed boundary of halfpatch 0 (see the orientation conventions).
     Patch add_patch(std::vector<HalfArc> cycle, Block b0, Block b1, std::uint8_t flags = 0);
     Block add_block(std::uint8_t flags = 0);
+
+    /// Recomputes node_halfarcs and arc_patches from arc_node and patch_arcs. O(cells + cycle lengths).
+    void rebuild_incidence();
 
     [[nodiscard]] Node halfarc_from(HalfArc h) const { return arc_node[h.arc().v][h.reversed() ? 1 : 0]; }
     [[nodiscard]] Node halfarc_to(HalfArc h) const { return arc_node[h.arc().v][h.reversed() ? 0 : 1]; }

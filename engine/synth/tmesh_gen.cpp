@@ -1,5 +1,7 @@
 #include "synth/tmesh_gen.hpp"
 
+#include "complex/critical.hpp"
+
 #include <tetgen.h>
 
 #include <algorithm>
@@ -811,6 +813,8 @@ std::unique_ptr<Model> embedded_model(const MeshDraft& d, Complex cx, const TMes
     }
     auto md = make_model(std::move(mesh));
     md->cx = std::move(cx);
+    md->cx.rebuild_incidence();
+    mark_critical(md->cx);
     md->emb.fit_cells();
     embed_cells(*md, d, t, step);
     embed_arcs(*md, t, step);

@@ -26,7 +26,7 @@
 ///     2, or with two non-collinear ones), plus one random interior node.
 /// Singularities (TMeshOptions::singular): 1-3 random interior arcs get flag_singular (to stay fixed).
 /// flag_boundary: patches with one block, the arcs of their cycles, those arcs' nodes, and blocks that
-/// have a boundary patch. flag_critical is not set here (the critical-entity pass owns it).
+/// have a boundary patch. flag_critical: complex/critical.hpp (mark_critical), run on the finished complex.
 #include <array>
 #include <cstdint>
 #include <memory>
