@@ -14,6 +14,7 @@ add_library(hexc_engine
   complex/complex.cpp
   complex/embedding.cpp
   complex/critical.cpp
+  shift/shift.cpp
   build/transition.cpp
   build/build_complex.cpp
 )

@@ -10,6 +10,7 @@ add_executable(hexc_tests
   test_complex.cpp
   test_embedding.cpp
   test_critical.cpp
+  test_shift.cpp
   test_tmesh_gen.cpp
   test_build.cpp
   test_build_tmesh.cpp

@@ -115,6 +115,41 @@ Edge Embedding::arc_end_edge(const TetMesh& m, Arc a, int end, Edge exclude) con
 }
 
 // ---------------------------------------------------------------------------------------------------
+// incremental edits
+
+void Embedding::assign_face(const TetMesh& m, HalfFace h, HalfPatch hp) {
+    const bool was = tags_.hf[h.v] != NONE, is = hp.valid();
+    set_halfpatch(m, h, hp);
+    if (was == is) return;
+    const std::uint32_t delta = is ? 1u : ~0u;  // +1 or -1 in modular arithmetic
+    const Tet t = tet_of(h);
+    const int lf = lf_of(h);
+    for (int i = 0; i < 3; ++i) vert_patch_faces[m.vert(t, face_vert[lf][i]).v] += delta;
+    for (int i = 0; i < 3; ++i) edge_patch_faces[m.edge(t, face_edge[lf][i]).v] += delta;
+}
+
+void Embedding::assign_edge(const TetMesh& m, Edge e, Arc a) {
+    const bool was = tags_.edge[e.v] != NONE, is = a.valid();
+    tags_.edge[e.v] = a.v;
+    if (was == is) return;
+    const std::uint32_t delta = is ? 1u : ~0u;
+    vert_arc_edges[m.edge_v(e, 0).v] += delta;
+    vert_arc_edges[m.edge_v(e, 1).v] += delta;
+}
+
+void Embedding::move_node(Node n, Vert v) {
+    const Vert old = node_vert_[n.v];
+    if (old.valid() && tags_.vert[old.v] == n.v) tags_.vert[old.v] = NONE;
+    tags_.vert[v.v] = n.v;
+    node_vert_[n.v] = v;
+}
+
+void Embedding::refresh_arc_ends(const TetMesh& m, Arc a) {
+    arc_first_[a.v] = arc_end_edge(m, a, 0, Edge{});
+    arc_last_[a.v] = arc_end_edge(m, a, 1, arc_first_[a.v]);
+}
+
+// ---------------------------------------------------------------------------------------------------
 // cells of elements
 
 CellRef Embedding::cell_of(const TetMesh& m, Vert v) const {

@@ -67,6 +67,20 @@ public:
     /// Resizes the per-cell arrays after cells were added to or removed from the complex.
     void fit_cells();
 
+    // ---- incremental edits: the shift operators' primitives (engine/shift). Each changes one element's
+    //      cell and keeps the counters exact in O(1); anchors are the caller's (it knows the replacement) ----
+    /// Moves tet t to block b.
+    void move_tet(Tet t, Block b) { tags_.tet[t.v] = b.v; }
+    /// Puts the face of h into halfpatch hp as seen from h (the opposite half-face gets hp.opp()), or into
+    /// no patch (hp invalid). Updates the patch-face counters of its 3 edges and 3 vertices.
+    void assign_face(const TetMesh& m, HalfFace h, HalfPatch hp);
+    /// Puts edge e into arc a (invalid: no arc). Updates the arc-edge counters of its 2 vertices.
+    void assign_edge(const TetMesh& m, Edge e, Arc a);
+    /// Moves node n to vertex v (the old vertex loses the node).
+    void move_node(Node n, Vert v);
+    /// Recomputes arc a's first and last edges from its end nodes' vertices. O(star of the node vertices).
+    void refresh_arc_ends(const TetMesh& m, Arc a);
+
     // ---- inverse maps ----
     [[nodiscard]] Block block_of(Tet t) const { return Block{tags_.tet[t.v]}; }
     [[nodiscard]] HalfPatch halfpatch_of(HalfFace h) const {

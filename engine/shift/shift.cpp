@@ -1,0 +1,222 @@
+#include "shift/shift.hpp"
+
+#include <algorithm>
+#include <array>
+
+#include "mesh/ops.hpp"
+
+namespace hexc {
+
+using local::edge_of;
+using local::face_edge;
+
+const char* to_string(ShiftRefusal r) {
+    switch (r) {
+        case ShiftRefusal::none: return "none";
+        case ShiftRefusal::bad_id: return "bad_id";
+        case ShiftRefusal::not_incident: return "not_incident";
+        case ShiftRefusal::boundary_cell: return "boundary_cell";
+        case ShiftRefusal::fixed_cell: return "fixed_cell";
+        case ShiftRefusal::overlap: return "overlap";
+        case ShiftRefusal::refinement_failed: return "refinement_failed";
+    }
+    return "?";
+}
+
+namespace {
+
+/// The local face of c lying in patch p, or -1; `count` gets how many faces of c are in p.
+int face_in_patch(const Embedding& emb, Tet c, Patch p, int& count) {
+    int lf_found = -1;
+    count = 0;
+    for (int lf = 0; lf < 4; ++lf)
+        if (emb.patch_of(hf(c, lf)) == p) {
+            ++count;
+            if (lf_found < 0) lf_found = lf;
+        }
+    return lf_found;
+}
+
+/// Whether vertex v lies on no cell but a block: no node, no arc edge, no patch face.
+bool free_vertex(const Embedding& emb, Vert v) {
+    return !emb.node_of(v).valid() && emb.arc_edges_at(v) == 0 && emb.patch_faces_at(v) == 0;
+}
+
+/// Whether toggling c's faces in p (k of them in p, all seen from one side) keeps the embedding valid
+/// without refinement. What joins p's closure must be free; what leaves it must have been inside p only:
+///   k = 1: the apex (the vertex off the face) joins: it must be free;
+///   k = 2: the edge shared by the two faces not in p joins: free; the edge shared by the two faces in p
+///          leaves: an interior edge of p (no arc, exactly those two patch faces);
+///   k = 3: the vertex shared by the three faces leaves: no node, no arc, exactly those three patch faces
+///          (so its three edges are interior to p too).
+bool shift_is_clean(const TetMesh& m, const Embedding& emb, Patch p, Tet c) {
+    std::array<bool, 4> in{};
+    int k = 0, side = -1;
+    for (int lf = 0; lf < 4; ++lf) {
+        const HalfPatch hp = emb.halfpatch_of(hf(c, lf));
+        in[lf] = hp.valid() && hp.patch() == p;
+        if (!in[lf]) continue;
+        ++k;
+        if (side >= 0 && hp.side() != side) return false;  // c sees p from both sides
+        side = hp.side();
+    }
+    auto edge_between = [&](int a, int b) { return m.edge(c, edge_of[a][b]); };
+    if (k == 1) {
+        for (int lf = 0; lf < 4; ++lf)
+            if (in[lf]) return free_vertex(emb, m.vert(c, lf));
+    }
+    if (k == 2) {
+        // faces lf in p are opposite vertices i, j: they share the edge of the other two vertices
+        int i = -1, j = -1, u = -1, w = -1;
+        for (int lf = 0; lf < 4; ++lf) (in[lf] ? (i < 0 ? i : j) : (u < 0 ? u : w)) = lf;
+        const Edge leaving = edge_between(u, w), joining = edge_between(i, j);
+        return !emb.arc_of(leaving).valid() && emb.patch_faces_at(leaving) == 2 && !emb.arc_of(joining).valid() &&
+               emb.patch_faces_at(joining) == 0;
+    }
+    if (k == 3) {
+        for (int lf = 0; lf < 4; ++lf)
+            if (!in[lf]) {
+                const Vert x = m.vert(c, lf);
+                return !emb.node_of(x).valid() && emb.arc_edges_at(x) == 0 && emb.patch_faces_at(x) == 3;
+            }
+    }
+    return false;
+}
+
+}  // namespace
+
+// ---- base operators ---------------------------------------------------------------------------------
+
+ShiftRefusal node_shift_base(const TetMesh& m, Embedding& emb, Node n, Edge e, ShiftStats& st) {
+    if (!n.valid() || n.v >= emb.complex().n_nodes() || !m.alive(e)) return ShiftRefusal::bad_id;
+    const Vert v = emb.node_vert(n);
+    if (m.edge_v(e, 0) != v && m.edge_v(e, 1) != v) return ShiftRefusal::not_incident;
+    const Vert w = m.edge_v(e, 0) == v ? m.edge_v(e, 1) : m.edge_v(e, 0);
+    if (emb.node_of(w).valid()) return ShiftRefusal::overlap;
+    emb.move_node(n, w);
+    const Arc a = emb.arc_of(e);
+    if (a.valid()) emb.assign_edge(m, e, Arc{});
+    ++st.node_shifts;
+    return ShiftRefusal::none;
+}
+
+ShiftRefusal arc_shift_base(const TetMesh& m, Embedding& emb, Arc a, HalfFace f, ShiftStats& st) {
+    if (!a.valid() || a.v >= emb.complex().n_arcs() || !m.alive(tet_of(f))) return ShiftRefusal::bad_id;
+    const Tet t = tet_of(f);
+    const int lf = lf_of(f);
+    int on_arc = 0;
+    for (const auto k : face_edge[lf]) {
+        const Arc x = emb.arc_of(m.edge(t, k));
+        if (x == a) ++on_arc;
+        else if (x.valid()) return ShiftRefusal::overlap;
+    }
+    if (on_arc == 0) return ShiftRefusal::not_incident;
+    for (const auto k : face_edge[lf]) {
+        const Edge e = m.edge(t, k);
+        emb.assign_edge(m, e, emb.arc_of(e) == a ? Arc{} : a);
+    }
+    if (emb.patch_of(f).valid()) emb.assign_face(m, f, HalfPatch{});
+    ++st.arc_shifts;
+    return ShiftRefusal::none;
+}
+
+ShiftRefusal patch_shift_base(const TetMesh& m, Embedding& emb, Patch p, Tet c, ShiftStats& st) {
+    const Complex& cx = emb.complex();
+    if (!p.valid() || p.v >= cx.n_patches() || !m.alive(c)) return ShiftRefusal::bad_id;
+    if (cx.is_boundary(p)) return ShiftRefusal::boundary_cell;
+    int count = 0;
+    const int lf0 = face_in_patch(emb, c, p, count);
+    if (lf0 < 0) return ShiftRefusal::not_incident;
+    for (int lf = 0; lf < 4; ++lf) {
+        const Patch q = emb.patch_of(hf(c, lf));
+        if (q.valid() && q != p) return ShiftRefusal::overlap;
+    }
+    const int s = emb.halfpatch_of(hf(c, lf0)).side();  // c sees p from side s, so c is in patch_block[p][s]
+    const Block from = cx.patch_block[p.v][s], to = cx.patch_block[p.v][1 - s];
+    HalfFace new_side0;
+    Tet from_neighbour;
+    for (int lf = 0; lf < 4; ++lf) {
+        const HalfFace h = hf(c, lf);
+        if (emb.patch_of(h) == p) {
+            emb.assign_face(m, h, HalfPatch{});
+            continue;
+        }
+        emb.assign_face(m, h, HalfPatch(p, 1 - s));  // c, now in `to`, sees p from side 1 - s
+        const HalfFace o = m.opp(h);
+        new_side0 = s == 1 ? h : o;  // the half-face facing patch_block[p][0]
+        if (o.valid()) from_neighbour = tet_of(o);
+    }
+    emb.move_tet(c, to);
+    // anchors: the block that lost c keeps a neighbour across a new patch face; p keeps a side-0 face
+    if (emb.block_anchor(from) == c && from_neighbour.valid()) emb.set_block_anchor(from, from_neighbour);
+    const HalfFace pa = emb.patch_anchor(p);
+    if ((!pa.valid() || emb.halfpatch_of(pa) != HalfPatch(p, 0)) && new_side0.valid()) emb.set_patch_anchor(p, new_side0);
+    ++st.patch_shifts;
+    return ShiftRefusal::none;
+}
+
+// ---- main operators ---------------------------------------------------------------------------------
+
+PatchShiftResult patch_shift(TetMesh& m, Embedding& emb, Patch p, Tet c, ShiftStats& st, std::vector<Vert>& dirty) {
+    PatchShiftResult r;
+    const Complex& cx = emb.complex();
+    if (!p.valid() || p.v >= cx.n_patches() || !m.alive(c)) {
+        r.why = ShiftRefusal::bad_id;
+        return r;
+    }
+    if (cx.is_boundary(p)) {
+        r.why = ShiftRefusal::boundary_cell;
+        return r;
+    }
+    if (cx.patch_flags[p.v] & flag_feature) {
+        r.why = ShiftRefusal::fixed_cell;
+        return r;
+    }
+    int count = 0;
+    const int lf = face_in_patch(emb, c, p, count);
+    if (lf < 0) {
+        r.why = ShiftRefusal::not_incident;
+        return r;
+    }
+    Tet target = c;
+    // Rule IV: when the toggle would make elements overlap another cell (or fold p onto itself), a 1:4
+    // split gives a child on the face lf whose apex is the new, free vertex: shift across that instead.
+    if (!shift_is_clean(m, emb, p, c)) {
+        const SplitTetResult sr = split_tet(m, c, Eigen::Vector4d::Constant(0.25));
+        if (!sr.ok()) {
+            r.why = ShiftRefusal::refinement_failed;
+            return r;
+        }
+        ++st.tet_splits;
+        dirty.push_back(sr.v);
+        target = sr.tets[lf];  // child lf keeps face lf (F) and has the new vertex as its apex
+        r.refined = true;
+    }
+    r.why = patch_shift_base(m, emb, p, target, st);
+    r.shifted = target;
+    return r;
+}
+
+// ---- de-refinement ----------------------------------------------------------------------------------
+
+void derefine(TetMesh& m, std::vector<Vert>& dirty, ShiftStats& st) {
+    std::vector<Vert> left;
+    for (bool progress = true; progress && !dirty.empty();) {
+        progress = false;
+        left.clear();
+        for (auto it = dirty.rbegin(); it != dirty.rend(); ++it) {  // newest first: the inverse order
+            const Vert v = *it;
+            if (!m.alive(v)) continue;
+            if (remove_vertex(m, v).ok()) {
+                ++st.collapses;
+                progress = true;
+            } else {
+                left.push_back(v);
+            }
+        }
+        std::reverse(left.begin(), left.end());
+        std::swap(dirty, left);
+    }
+}
+
+}  // namespace hexc

@@ -1,0 +1,88 @@
+#pragma once
+/// Shift operators on an embedded complex (paper Sec. 5.1-5.2, App. A.2), and de-refinement.
+///
+/// Base operators toggle exactly the elements Sec. 5.1 names and keep the embedding's counters exact, but
+/// do not keep the embedding valid on their own (they are building blocks):
+///
+///   node_shift_base(n, e)    the node moves across edge e; if e was an arc edge it leaves its arc
+///   arc_shift_base(a, f)     the edges of face f toggle in or out of arc a; f leaves its patch
+///   patch_shift_base(p, c)   the faces of tet c toggle in or out of patch p; c moves to p's other block
+///
+///          before                 after patch_shift_base(p, c)         (cross-section: c has face F in p
+///        b0    x                  b0    x                               and apex x)
+///             / \                      /.\            F leaves p, the two other faces through x join it,
+///            / c \                    /   \           and c moves from b0 to b1
+///       ----F-----  p            ----.  c  .----  p
+///        b1                       b1
+///
+/// Main operator that keeps the embedding valid on its own:
+///
+///   patch_shift(p, c)        on a non-boundary, non-feature patch p: refuses what it cannot do; when the
+///                            toggle would put an element of c on two cells or fold p (c's apex on a
+///                            node, arc or patch; for a c with 2 or 3 faces in p, an element leaving p
+///                            that is not inside p only), first splits c 1:4 (rule IV of A.2) and shifts
+///                            across the child on one of c's faces in p, whose apex is new and free.
+///
+/// ARCPATCHSHIFT and NODEARCPATCHSHIFT (Alg. 1 and 2) are not here yet (issue 4 continues).
+///
+/// Every operator takes the mesh and the embedding; the embedding must be the mesh's listener (directly
+/// or behind a CheckingListener) so refinement keeps it in sync. Refinement vertices are appended to a
+/// caller-owned dirty list; derefine() later removes those no longer needed.
+#include <cstdint>
+#include <vector>
+
+#include "complex/embedding.hpp"
+#include "mesh/tet_mesh.hpp"
+
+namespace hexc {
+
+/// What the operators did, for stats.
+struct ShiftStats {
+    std::uint64_t node_shifts = 0, arc_shifts = 0, patch_shifts = 0;
+    std::uint64_t tet_splits = 0, face_splits = 0, edge_splits = 0;
+    std::uint64_t collapses = 0;  ///< de-refinement edge collapses
+};
+
+enum class ShiftRefusal : std::uint8_t {
+    none,
+    bad_id,          ///< not a live cell or element
+    not_incident,    ///< the element does not touch the cell the way the operator needs
+    boundary_cell,   ///< a boundary patch cannot be shifted (surjectivity)
+    fixed_cell,      ///< a feature cell stays where it is (Sec. 7.3, App. B)
+    overlap,         ///< base operator: the shift would put an element into two cells
+    refinement_failed,
+};
+[[nodiscard]] const char* to_string(ShiftRefusal r);
+
+// ---- base operators (Sec. 5.1) ----------------------------------------------------------------------
+
+/// Pre (checked): n live, e a live edge at node_vert(n). Post: the node is at e's other end; e is in no arc.
+ShiftRefusal node_shift_base(const TetMesh& m, Embedding& emb, Node n, Edge e, ShiftStats& st);
+/// Pre (checked): a live, the face of f has an edge of a, and none of its other edges is in another arc.
+/// Post: each edge of the face is in a iff it was not; the face is in no patch.
+ShiftRefusal arc_shift_base(const TetMesh& m, Embedding& emb, Arc a, HalfFace f, ShiftStats& st);
+/// Pre (checked): p live and not on the boundary; c has a face in p; no face of c is in another patch.
+/// Post: every face of c is in p iff it was not (seen from c's new block), c is in p's other block.
+ShiftRefusal patch_shift_base(const TetMesh& m, Embedding& emb, Patch p, Tet c, ShiftStats& st);
+
+// ---- main operators (Sec. 5.2) ----------------------------------------------------------------------
+
+struct PatchShiftResult {
+    ShiftRefusal why = ShiftRefusal::none;
+    Tet shifted;     ///< the tet that moved (c, or its child on F after a rule-IV split)
+    bool refined = false;
+    [[nodiscard]] bool ok() const { return why == ShiftRefusal::none; }
+};
+/// Shifts non-boundary, non-feature patch p across tet c (which has a face in p), splitting c 1:4 first
+/// when the toggle alone would not keep the embedding valid (see shift_is_clean in shift.cpp). Post on success: a valid embedding stays valid. Cost O(1) (plus the split).
+PatchShiftResult patch_shift(TetMesh& m, Embedding& emb, Patch p, Tet c, ShiftStats& st, std::vector<Vert>& dirty);
+
+// ---- de-refinement (A.2, last paragraph) ------------------------------------------------------------
+
+/// Removes the vertices of `dirty` that refinement introduced and the embedding no longer needs, by edge
+/// collapses the embedding allows (nodes never move; arc vertices only along their arc, patch vertices
+/// only within their patch). Keeps the vertices it could not remove (dead ids are dropped).
+/// Cost O(sum of the stars tried).
+void derefine(TetMesh& m, std::vector<Vert>& dirty, ShiftStats& st);
+
+}  // namespace hexc
