@@ -7,6 +7,7 @@
 
 #include "check/check_topology.hpp"
 #include "fixtures.hpp"
+#include "core/str.hpp"
 #include "mesh/ops.hpp"
 #include "mesh/tags.hpp"
 
@@ -20,9 +21,8 @@ struct Counts {
 };
 Counts counts(const TetMesh& m) { return {m.n_verts(), m.n_edges(), m.n_faces(), m.n_tets()}; }
 doctest::String toString(const Counts& c) {
-    return doctest::String(("V" + std::to_string(c.v) + " E" + std::to_string(c.e) + " F" + std::to_string(c.f) + " T" +
-                            std::to_string(c.t))
-                               .c_str());
+    // NB: str() rather than "V" + std::to_string(...): GCC 12 -O3 warns falsely (-Wrestrict) on that.
+    return doctest::String(str("V", c.v, " E", c.e, " F", c.f, " T", c.t).c_str());
 }
 
 void require_valid(const TetMesh& m) { REQUIRE(first_violation(check_topology(m)) == ""); }

@@ -1,7 +1,6 @@
 #include "check/check_embedding.hpp"
 
 #include <algorithm>
-#include <map>
 #include <utility>
 
 #include "check/report.hpp"
@@ -277,9 +276,6 @@ bool check_arcs(Ctx& c) {
 
 // ---- patches ---------------------------------------------------------------------------------------
 
-/// Directed edge key: edge id and whether it runs from edge_v(e,0) to edge_v(e,1).
-using DirEdge = std::pair<std::uint32_t, bool>;
-
 bool check_patch(Ctx& c, Patch p, std::uint32_t tagged_halffaces, std::vector<HalfFace>& hfs) {
     const auto& m = c.m;
     const auto& cx = c.cx;
@@ -292,51 +288,60 @@ bool check_patch(Ctx& c, Patch p, std::uint32_t tagged_halffaces, std::vector<Ha
         if (c.rep("patch.connected", "patch ", p.v, ": flood from half-face ", h0.v, " reaches ", hfs.size(), " of ",
                   tagged_halffaces, " half-faces")) return true;
     // oriented boundary: count each directed edge of the faces; interior edges cancel in pairs
-    std::map<DirEdge, int> dir;
+    // Directed edges as sorted keys (edge << 1 | runs edge_v(0) -> edge_v(1)); counts are run lengths.
+    std::vector<std::uint64_t> dir, want;
     std::vector<Vert> verts;
     std::vector<std::uint32_t> inner_edges;
+    auto key = [&](Edge e, Vert from) { return (std::uint64_t{e.v} << 1) | (m.edge_v(e, 0) == from ? 1u : 0u); };
     for (const HalfFace h : hfs) {
         const auto vs = m.hf_verts(h);
         for (int k = 0; k < 3; ++k) {
             const Vert a = vs[k], b = vs[(k + 1) % 3];
             const Tet t = tet_of(h);
             const Edge e = m.edge(t, edge_of[m.local_vert(t, a)][m.local_vert(t, b)]);
-            dir[{e.v, m.edge_v(e, 0) == a}] += 1;
+            dir.push_back(key(e, a));
             if (c.tg.edge[e.v] == NONE) inner_edges.push_back(e.v);
             verts.push_back(a);
         }
     }
     // what the halfarc cycle demands
-    std::map<DirEdge, int> want;
     std::vector<Edge> edges;
     std::vector<Vert> path;
     for (const HalfArc ha : cx.patch_arcs[p.v]) {
         if (!c.emb.arc_path(m, ha.arc(), edges, path)) continue;  // reported by arc.path
-        for (std::size_t i = 0; i < edges.size(); ++i) {
-            const Vert from = ha.reversed() ? path[i + 1] : path[i];
-            want[{edges[i].v, m.edge_v(edges[i], 0) == from}] += 1;
-        }
+        for (std::size_t i = 0; i < edges.size(); ++i) want.push_back(key(edges[i], ha.reversed() ? path[i + 1] : path[i]));
     }
-    for (const auto& [k, n] : dir) {
-        const bool arc_edge = c.tg.edge[k.first] != NONE;
-        const int back = dir.count({k.first, !k.second}) ? dir.at({k.first, !k.second}) : 0;
-        if (!arc_edge) {
+    std::sort(dir.begin(), dir.end());
+    std::sort(want.begin(), want.end());
+    auto count_of = [](const std::vector<std::uint64_t>& v, std::uint64_t k) {
+        const auto [lo, hi] = std::equal_range(v.begin(), v.end(), k);
+        return static_cast<int>(hi - lo);
+    };
+    for (std::size_t i = 0; i < dir.size();) {
+        const std::uint64_t k = dir[i];
+        std::size_t j = i;
+        while (j < dir.size() && dir[j] == k) ++j;
+        const int n = static_cast<int>(j - i);
+        i = j;
+        const std::uint32_t e = static_cast<std::uint32_t>(k >> 1);
+        if (c.tg.edge[e] == NONE) {
+            const int back = count_of(dir, k ^ 1u);
             if (n != 1 || back != 1)
-                if (c.rep("patch.boundary", "patch ", p.v, ": edge ", k.first, " is in no arc but is used ", n, " + ",
-                          back, " times by the patch's half-faces (an open boundary or a fold)"))
+                if (c.rep("patch.boundary", "patch ", p.v, ": edge ", e, " is in no arc but is used ", n, " + ", back,
+                          " times by the patch's half-faces (an open boundary or a fold)"))
                     return true;
             continue;
         }
-        const int w = want.count(k) ? want.at(k) : 0;
+        const int w = count_of(want, k);
         if (n != w)
-            if (c.rep("patch.boundary", "patch ", p.v, ": arc edge ", k.first, " (arc ", c.tg.edge[k.first], ") is used ",
-                      n, " times in this direction by the half-faces, ", w, " times by the halfarc cycle"))
+            if (c.rep("patch.boundary", "patch ", p.v, ": arc edge ", e, " (arc ", c.tg.edge[e], ") is used ", n,
+                      " times in this direction by the half-faces, ", w, " times by the halfarc cycle"))
                 return true;
     }
-    for (const auto& [k, w] : want)
-        if (!dir.count(k))
-            if (c.rep("patch.boundary", "patch ", p.v, ": the cycle runs over edge ", k.first, " (arc ",
-                      c.tg.edge[k.first], "), which bounds none of the patch's half-faces in that direction"))
+    for (const std::uint64_t k : want)
+        if (count_of(dir, k) == 0)
+            if (c.rep("patch.boundary", "patch ", p.v, ": the cycle runs over edge ", k >> 1, " (arc ", c.tg.edge[k >> 1],
+                      "), which bounds none of the patch's half-faces in that direction"))
                 return true;
     // open-cell Euler characteristic: F - E_inner + V_inner = 1
     std::sort(verts.begin(), verts.end());
@@ -355,20 +360,25 @@ bool check_patch(Ctx& c, Patch p, std::uint32_t tagged_halffaces, std::vector<Ha
             return true;
     // interior vertex fans: faces at v = inner edges at v (each face has two edges at v; each inner
     // edge two faces), and one cycle. Closed fans are already implied by the edge rule; count them here.
-    std::map<std::uint32_t, std::pair<int, int>> fan;  // vertex -> (faces, inner edges)
+    // (vertex << 1 | 0) once per face at an interior vertex, (vertex << 1 | 1) once per interior edge
+    std::vector<std::uint64_t> fan;
+    auto interior = [&](Vert v) { return c.emb.vert_arc_edges[v.v] == 0 && c.tg.vert[v.v] == NONE; };
     for (const HalfFace h : hfs)
         for (const Vert v : m.hf_verts(h))
-            if (c.emb.vert_arc_edges[v.v] == 0 && c.tg.vert[v.v] == NONE) ++fan[v.v].first;
+            if (interior(v)) fan.push_back(std::uint64_t{v.v} << 1);
     for (const std::uint32_t e : inner_edges)
-        for (int i = 0; i < 2; ++i) {
-            const Vert v = m.edge_v(Edge{e}, i);
-            if (c.emb.vert_arc_edges[v.v] == 0 && c.tg.vert[v.v] == NONE) ++fan[v.v].second;
-        }
-    for (const auto& [v, fe] : fan)
-        if (fe.first != fe.second)
-            if (c.rep("patch.manifold", "patch ", p.v, ": interior vertex ", v, " has ", fe.first, " faces but ",
-                      fe.second, " interior edges (not one closed fan)"))
+        for (int i = 0; i < 2; ++i)
+            if (const Vert v = m.edge_v(Edge{e}, i); interior(v)) fan.push_back((std::uint64_t{v.v} << 1) | 1u);
+    std::sort(fan.begin(), fan.end());
+    for (std::size_t i = 0; i < fan.size();) {
+        const std::uint64_t v = fan[i] >> 1;
+        int faces = 0, inner = 0;
+        for (; i < fan.size() && (fan[i] >> 1) == v; ++i) ((fan[i] & 1u) ? inner : faces) += 1;
+        if (faces != inner)
+            if (c.rep("patch.manifold", "patch ", p.v, ": interior vertex ", v, " has ", faces, " faces but ", inner,
+                      " interior edges (not one closed fan)"))
                 return true;
+    }
     return false;
 }
 
