@@ -208,3 +208,17 @@ TEST_CASE("shift/random patch shifts with de-refinement keep the embedding valid
     CHECK(st.collapses > 0);
     CHECK(md->mesh.n_tets() < 2 * t0);
 }
+
+TEST_CASE("shift/a tet is not moved between blocks whose charts differ across the face") {
+    auto md = two_blocks();
+    for (std::uint32_t t = 0; t < md->mesh.n_tets(); ++t)
+        if (md->emb.block_of(Tet{t}) == Block{1})
+            for (int i = 0; i < 4; ++i) md->mesh.tet_uvw[4 * t + i] += Vec3(5, 0, 0);  // block 1: a shifted chart
+    const Patch p = wall(*md);
+    const Tet c = tet_on_wall(*md, p, Block{0}, true);
+    ShiftStats st;
+    std::vector<Vert> dirty;
+    CHECK(patch_shift(md->mesh, md->emb, p, c, st, dirty).why == ShiftRefusal::chart_change);
+    CHECK(st.patch_shifts == 0);
+    CHECK(md->emb.block_of(c) == Block{0});
+}

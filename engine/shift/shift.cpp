@@ -19,6 +19,7 @@ const char* to_string(ShiftRefusal r) {
         case ShiftRefusal::fixed_cell: return "fixed_cell";
         case ShiftRefusal::overlap: return "overlap";
         case ShiftRefusal::refinement_failed: return "refinement_failed";
+        case ShiftRefusal::chart_change: return "chart_change";
     }
     return "?";
 }
@@ -177,6 +178,18 @@ PatchShiftResult patch_shift(TetMesh& m, Embedding& emb, Patch p, Tet c, ShiftSt
     if (lf < 0) {
         r.why = ShiftRefusal::not_incident;
         return r;
+    }
+    // The tet joins the block across face lf: its chart must be that block's there (no transition).
+    if (const HalfFace o = m.opp(hf(c, lf)); o.valid()) {
+        const Tet n = tet_of(o);
+        for (int i = 0; i < 4; ++i) {
+            if (i == lf) continue;
+            const int j = m.local_vert(n, m.vert(c, i));
+            if (m.tet_uvw[4 * c.v + i] != m.tet_uvw[4 * n.v + j]) {
+                r.why = ShiftRefusal::chart_change;
+                return r;
+            }
+        }
     }
     Tet target = c;
     // Rule IV: when the toggle would make elements overlap another cell (or fold p onto itself), a 1:4

@@ -51,6 +51,8 @@ enum class ShiftRefusal : std::uint8_t {
     fixed_cell,      ///< a feature cell stays where it is (Sec. 7.3, App. B)
     overlap,         ///< base operator: the shift would put an element into two cells
     refinement_failed,
+    chart_change,    ///< the two blocks' charts differ across the face: moving the tet would need its
+                     ///< chart re-expressed by the transition (not supported yet)
 };
 [[nodiscard]] const char* to_string(ShiftRefusal r);
 
