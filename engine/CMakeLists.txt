@@ -5,6 +5,7 @@ add_library(hexc_engine
   mesh/ops_split.cpp
   mesh/ops_collapse.cpp
   mesh/tags.cpp
+  mesh/subdivide.cpp
   check/check_topology.cpp
   check/check_tmesh.cpp
   check/checking_listener.cpp

@@ -36,3 +36,18 @@ if(NOT HEXC_LIBFUZZER)
   add_test(NAME fuzz_shift_seeded COMMAND fuzz_shift --seed 1 --cases 4)
   set_tests_properties(fuzz_shift_seeded PROPERTIES TIMEOUT 600 PASS_REGULAR_EXPRESSION " 0 failed")
 endif()
+
+# fuzz_reader: the .hexex reader (io/hexex.hpp) under malformed input. With HEXC_LIBFUZZER the reader's
+# library (hexc_io) is instrumented too: it is the code under test.
+add_executable(fuzz_reader fuzz_reader.cpp)
+target_link_libraries(fuzz_reader PRIVATE hexc_io hexc_engine hexc_warnings)
+target_include_directories(fuzz_reader PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+if(HEXC_LIBFUZZER)  # fuzz_reader
+  target_compile_definitions(fuzz_reader PRIVATE HEXC_LIBFUZZER=1)
+  target_compile_options(fuzz_reader PRIVATE -fsanitize=fuzzer ${HEXC_SANITIZERS})
+  target_link_options(fuzz_reader PRIVATE -fsanitize=fuzzer ${HEXC_SANITIZERS})
+  target_compile_options(hexc_io PRIVATE -fsanitize=fuzzer-no-link ${HEXC_SANITIZERS})  # fuzz_reader
+else()  # fuzz_reader: the seeded mutation driver in CTest
+  add_test(NAME fuzz_reader_seeded COMMAND fuzz_reader --seed 1 --cases 10000)
+  set_tests_properties(fuzz_reader_seeded PROPERTIES TIMEOUT 120 PASS_REGULAR_EXPRESSION " 0 failed")
+endif()  # fuzz_reader

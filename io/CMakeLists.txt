@@ -3,6 +3,7 @@ add_library(hexc_io
   atomic_file.cpp
   hexex.cpp
   hexq.cpp
+  refine.cpp
   vtu.cpp
   vtu_complex.cpp
 )
@@ -16,6 +17,7 @@ add_library(hexc_cli
   cli/cli.cpp
   cli/demo.cpp
   cli/model_cmds.cpp
+  cli/refine_cmd.cpp
 )
 target_include_directories(hexc_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(hexc_cli PUBLIC hexc_io hexc_engine PRIVATE hexc_warnings)

@@ -67,6 +67,50 @@ double nearest_double(const mpq_class& q) {
     return s < 0 ? -x : x;
 }
 
+bool equals_double(const mpq_class& q, double d) {
+    // q = num / 2^k with num odd (or k = 0) equals d iff den is a power of two and num == d 2^k; d 2^k is
+    // exact (scaling up by a power of two never rounds) unless it overflows, and then num, an integer
+    // with at most 53 significant bits if equal, cannot match. k > 1074 is below the least subnormal.
+    const mpz_srcptr den = q.get_den_mpz_t();
+    const mp_bitcnt_t k = mpz_scan1(den, 0);
+    if (k + 1 != mpz_sizeinbase(den, 2) || k > 1074) return false;
+    const double s = std::ldexp(d, static_cast<int>(k));
+    return std::isfinite(s) && mpz_cmp_d(q.get_num_mpz_t(), s) == 0;
+}
+
+namespace {
+
+/// Sign of det(c1-c0, c2-c0, c3-c0), exactly (the UVW orientation of one tet's corners).
+int orient3d_exact_q(const std::array<const Vec3Q*, 4>& c) {
+    mpq_class m[3][3];
+    for (int r = 0; r < 3; ++r)
+        for (int i = 0; i < 3; ++i) m[r][i] = (*c[r + 1])[i] - (*c[0])[i];
+    const mpq_class det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) -
+                          m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
+                          m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
+    return sgn(det);
+}
+
+/// The sign of an exact chart's determinant from its nearest doubles c, when a filter can tell: each
+/// double is off by a relative 2^-53 at most, so a bound covering that and det3's own rounding
+/// (< 500 u M^3, M the largest |coordinate|; 1024 for margin) decides; 0 when it cannot (then GMP must).
+int orient_filter(const std::array<Vec3, 4>& c) {
+    double mx = 0;
+    for (const Vec3& x : c) mx = std::max(mx, x.cwiseAbs().maxCoeff());
+    const double d = det3(c[0], c[1], c[2], c[3]);
+    const double bound = 1024 * 0x1p-53 * mx * mx * mx;
+    if (std::isfinite(bound) && bound > 1e-280 && std::abs(d) > bound) return d > 0 ? 1 : -1;
+    return 0;
+}
+
+}  // namespace
+
+int orient3d_chart(const std::array<Vec3, 4>& d, const std::array<const Vec3Q*, 4>& q, bool exact_doubles) {
+    if (exact_doubles) return orient3d(d[0], d[1], d[2], d[3]);
+    if (const int s = orient_filter(d)) return s;
+    return orient3d_exact_q(q);
+}
+
 namespace {
 
 constexpr bool is_digit(char c) {
@@ -129,35 +173,48 @@ mpq_class mpq_from_parts(bool neg, std::string_view num, std::string_view den, s
     return q;
 }
 
-/// A parameter token as the nearest double; `rational` tells whether it had the form num/den. Fast path
-/// without GMP when numerator and denominator are below 2^53: then both are exact doubles and IEEE
-/// division rounds correctly. nullptr on success, else why not.
-const char* parse_param_double(std::string_view tok, double& out, bool& rational, std::string& scratch) {
+/// q = [-]n/d from 64-bit parts, canonical.
+void set_rational(mpq_class& q, bool neg, std::uint64_t n, std::uint64_t d) {
+    static_assert(sizeof(unsigned long) >= sizeof(std::uint64_t), "mpz_set_ui takes 64-bit parts here");
+    mpz_set_ui(q.get_num_mpz_t(), static_cast<unsigned long>(n));
+    mpz_set_ui(q.get_den_mpz_t(), static_cast<unsigned long>(d));
+    q.canonicalize();
+    if (neg) mpq_neg(q.get_mpq_t(), q.get_mpq_t());
+}
+
+/// A parameter token as the nearest double `out` and, if `exact` is given, its exact value (a decimal
+/// token's is its double: every finite double is a rational); `rational` tells whether it had the form
+/// num/den. Without GMP arithmetic for the double when numerator and denominator are below 2^53 (both are
+/// exact doubles and IEEE division rounds correctly), without a string conversion when they have at most
+/// 19 digits (< 2^64), and the exact value is computed once and rounded, not parsed twice. nullptr on
+/// success, else why not.
+const char* parse_param(std::string_view tok, double& out, bool& rational, mpq_class* exact, std::string& scratch) {
     rational = tok.find('/') != std::string_view::npos;
-    if (!rational) return parse_decimal(tok, out);
+    if (!rational) {
+        const char* why = parse_decimal(tok, out);
+        if (!why && exact) *exact = out;  // mpq_set_d: exact and canonical
+        return why;
+    }
     RationalParts r;
     if (!split_rational(tok, r)) return "is not a number (expected a decimal or [-]num/den)";
     if (all_zero(r.den)) return "has a zero denominator";
     constexpr std::uint64_t two53 = std::uint64_t{1} << 53;
-    if (r.num.size() <= 19 && r.den.size() <= 19 && r.n < two53 && r.d < two53) {
+    const bool fits64 = r.num.size() <= 19 && r.den.size() <= 19;
+    if (fits64 && r.n < two53 && r.d < two53) {
         // NB: 0/d is +0 whatever the sign, as in the exact path (rationals have no -0).
         out = r.n == 0 ? 0.0 : (r.neg ? -1.0 : 1.0) * (static_cast<double>(r.n) / static_cast<double>(r.d));
+        if (exact) set_rational(*exact, r.neg, r.n, r.d);
         return nullptr;
     }
-    out = nearest_double(mpq_from_parts(r.neg, r.num, r.den, scratch));
+    mpq_class local;
+    mpq_class& q = exact ? *exact : local;
+    if (fits64)
+        set_rational(q, r.neg, r.n, r.d);
+    else
+        q = mpq_from_parts(r.neg, r.num, r.den, scratch);
+    out = nearest_double(q);
     if (!std::isfinite(out)) return "is outside the range of double";
     return nullptr;
-}
-
-/// Sign of det(c1-c0, c2-c0, c3-c0), exactly (the UVW orientation of one tet's corners).
-int orient3d_exact_q(const std::array<std::array<mpq_class, 3>, 4>& c) {
-    mpq_class m[3][3];
-    for (int r = 0; r < 3; ++r)
-        for (int i = 0; i < 3; ++i) m[r][i] = c[r + 1][i] - c[0][i];
-    const mpq_class det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) -
-                          m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
-                          m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
-    return sgn(det);
 }
 
 }  // namespace
@@ -352,7 +409,7 @@ constexpr std::string_view more_tets = "more tet lines than the tet count says?"
 
 }  // namespace
 
-HexexModel parse_hexex(std::string_view text, const std::string& name) {
+HexexModel parse_hexex(std::string_view text, const std::string& name, const ReadOptions& options) {
     Parser p(text, name);
     Parser::Line l;
     HexexModel model;
@@ -385,6 +442,9 @@ HexexModel parse_hexex(std::string_view text, const std::string& name) {
     uvw.reserve(4 * reserve_cap(nt));
     tet_line.reserve(reserve_cap(nt));
     model.corner_rational.reserve(4 * reserve_cap(nt));
+    const bool keep = options.keep_exact;
+    if (keep) model.exact_uvw.reserve(4 * reserve_cap(nt));
+    std::array<Vec3Q, 4> cq;  // without keep: the exact chart of a tet the filter cannot decide
     std::vector<char> used(nv, 0);
     for (std::uint32_t t = 0; t < nt; ++t) {
         if (!p.next(l)) p.fail_eof(str("tet ", t, " of ", nt, " (4 vertex ids and 12 parameters)"));
@@ -400,12 +460,14 @@ HexexModel parse_hexex(std::string_view text, const std::string& name) {
         }
         std::array<Vec3, 4> c;
         bool any_rational = false;
+        const std::size_t first_corner = model.exact_uvw.size();
         for (int i = 0; i < 4; ++i) {
             std::uint8_t n_rat = 0;
+            Vec3Q* q = keep ? &model.exact_uvw.emplace_back() : nullptr;
             for (int k = 0; k < 3; ++k) {
                 const std::string_view tok = l.tok[static_cast<std::size_t>(4 + 3 * i + k)];
                 bool rational = false;
-                if (const char* why = parse_param_double(tok, c[i][k], rational, scratch))
+                if (const char* why = parse_param(tok, c[i][k], rational, q ? &(*q)[k] : nullptr, scratch))
                     p.fail(l.no, str("tet ", t, " corner ", i, " parameter ", "uvw"[k], ": '", tok, "' ", why));
                 n_rat = static_cast<std::uint8_t>(n_rat + rational);
             }
@@ -417,26 +479,23 @@ HexexModel parse_hexex(std::string_view text, const std::string& name) {
         if (ox == 0) p.fail(l.no, str("tet ", t, ": zero volume in XYZ (degenerate)"));
         if (ox < 0) p.fail(l.no, str("tet ", t, ": negative volume in XYZ (inverted)"));
         // UVW orientation of the exact chart. Decimal tokens are their doubles, so orient3d decides; with
-        // rationals the doubles are rounded (relative error <= 2^-53 each), so a filter on det3 with a
-        // bound covering that and det3's own rounding (< 500 u M^3; 1024 for margin) decides, else GMP.
+        // rationals the doubles are rounded, so a filter decides or GMP on the exact values (orient3d_chart).
         const int o = orient3d(c[0], c[1], c[2], c[3]);
         int ou = o;
-        if (any_rational) {
-            double mx = 0;
-            for (const Vec3& x : c) mx = std::max(mx, x.cwiseAbs().maxCoeff());
-            const double d = det3(c[0], c[1], c[2], c[3]);
-            const double bound = 1024 * 0x1p-53 * mx * mx * mx;
-            if (std::isfinite(bound) && bound > 1e-280 && std::abs(d) > bound) {
-                ou = d > 0 ? 1 : -1;
-            } else {
-                std::array<std::array<mpq_class, 3>, 4> cq;
+        if (any_rational && keep) {
+            const Vec3Q* e = &model.exact_uvw[first_corner];
+            ou = orient3d_chart(c, {e, e + 1, e + 2, e + 3}, false);
+        } else if (any_rational) {
+            ou = orient_filter(c);
+            if (ou == 0) {
                 for (int i = 0; i < 4; ++i)
                     for (int k = 0; k < 3; ++k) {
                         const std::string_view tok = l.tok[static_cast<std::size_t>(4 + 3 * i + k)];
-                        const ParamValue v = parse_param_token(tok);  // valid: parsed above
-                        cq[i][k] = v.index() == 0 ? mpq_class(std::get<double>(v)) : std::get<mpq_class>(v);
+                        bool rational = false;
+                        double d = 0;
+                        static_cast<void>(parse_param(tok, d, rational, &cq[i][k], scratch));  // valid: parsed above
                     }
-                ou = orient3d_exact_q(cq);
+                ou = orient3d_exact_q({&cq[0], &cq[1], &cq[2], &cq[3]});
             }
         }
         if (ou == 0) p.fail(l.no, str("tet ", t, ": zero volume in UVW (degenerate chart)"));
@@ -554,7 +613,7 @@ HexexModel parse_hexex(std::string_view text, const std::string& name) {
     return model;
 }
 
-HexexModel read_hexex(const std::filesystem::path& path) {
+HexexModel read_hexex(const std::filesystem::path& path, const ReadOptions& options) {
     std::error_code ec;
     if (std::filesystem::is_directory(path, ec))
         throw ParseError(path.string(), 0, "is a directory, not a .hexex file");
@@ -576,7 +635,7 @@ HexexModel read_hexex(const std::filesystem::path& path) {
         text = std::move(s).str();
     }
     if (in.bad()) throw ParseError(path.string(), 0, "read error");
-    return parse_hexex(text, path.string());
+    return parse_hexex(text, path.string(), options);
 }
 
 // ---------------------------------------------------------------------------------------------------
@@ -584,6 +643,13 @@ HexexModel read_hexex(const std::filesystem::path& path) {
 // ---------------------------------------------------------------------------------------------------
 
 namespace {
+
+/// x in the shortest form that reads back to it (messages: the stream default of 6 digits would hide why).
+std::string shortest(double x) {
+    char buf[32];
+    const auto r = std::to_chars(buf, buf + sizeof buf, x);
+    return std::string(buf, r.ptr);
+}
 
 /// Throws std::invalid_argument for a model write_hexex cannot write faithfully.
 void validate(const HexexModel& md) {
@@ -598,6 +664,18 @@ void validate(const HexexModel& md) {
         if (!m.vert_pos[v].allFinite()) bad(str("vertex ", v, ": non-finite position"));
     for (std::size_t c = 0; c < m.tet_uvw.size(); ++c)
         if (!m.tet_uvw[c].allFinite()) bad(str("tet ", c / 4, " corner ", c % 4, ": non-finite parameter"));
+    if (md.has_exact()) {
+        if (md.exact_uvw.size() != m.tet_uvw.size())
+            bad(str("exact_uvw has ", md.exact_uvw.size(), " corners, expected none or 4 x ", m.n_tets()));
+        for (std::size_t c = 0; c < m.tet_uvw.size(); ++c)
+            for (int k = 0; k < 3; ++k) {
+                const mpq_class& q = md.exact_uvw[c][static_cast<std::size_t>(k)];
+                const double d = m.tet_uvw[c][k];
+                if (!equals_double(q, d) && nearest_double(q) != d)
+                    bad(str("tet ", c / 4, " corner ", c % 4, " parameter ", "uvw"[k], ": tet_uvw holds ", shortest(d),
+                            ", not the nearest double ", shortest(nearest_double(q)), " of the exact value ", q));
+            }
+    }
     if (md.has_walls) {
         if (md.walls.size() != md.wall_dist.size())
             bad(str(md.walls.size(), " walls but ", md.wall_dist.size(), " wall distances"));
@@ -615,6 +693,13 @@ void validate(const HexexModel& md) {
         if (!h.valid() || !m.alive(tet_of(h))) bad(str("feature face (half-face ", h.v, ") is not on a live tet"));
 }
 
+/// z in decimal, through `buf` (no allocation once buf is large enough).
+void put_mpz(TextOut& out, mpz_srcptr z, std::string& buf) {
+    buf.resize(mpz_sizeinbase(z, 10) + 2);  // digits (maybe one too many), sign and NUL
+    mpz_get_str(buf.data(), 10, z);
+    out << std::string_view(buf.data());
+}
+
 /// Pre: validate(md) passed.
 void write_valid(std::ostream& os, const HexexModel& md) {
     const TetMesh& m = md.mesh;
@@ -626,10 +711,23 @@ void write_valid(std::ostream& os, const HexexModel& md) {
         out.digits17(x[2]) << '\n';
     }
     out << m.n_tets() << '\n';
+    const bool exact = md.has_exact();
+    std::string buf;
     for (std::uint32_t t = 0; t < m.n_tets(); ++t) {
         for (int i = 0; i < 4; ++i) out << m.vert(Tet{t}, i).v << ' ';
         for (int i = 0; i < 4; ++i)
-            for (int k = 0; k < 3; ++k) out << m.tet_uvw[4 * t + i][k] << (i == 3 && k == 2 ? '\n' : ' ');
+            for (int k = 0; k < 3; ++k) {
+                const double d = m.tet_uvw[4 * t + i][k];
+                const mpq_class* q = exact ? &md.exact_uvw[4 * t + i][static_cast<std::size_t>(k)] : nullptr;
+                if (q && !equals_double(*q, d)) {
+                    put_mpz(out, q->get_num_mpz_t(), buf);
+                    out << '/';
+                    put_mpz(out, q->get_den_mpz_t(), buf);
+                } else {
+                    out << d;
+                }
+                out << (i == 3 && k == 2 ? '\n' : ' ');
+            }
     }
     if (md.has_walls) {
         out << md.walls.size() << '\n';

@@ -48,3 +48,7 @@ target_sources(hexc_tests PRIVATE test_hexq.cpp)
 
 # hexcollapse generate / info, in-process: the generated model reads back valid; corrupted files fail.
 target_sources(hexc_tests PRIVATE test_cli_model.cpp)
+
+# engine/mesh/subdivide and io/refine: 1:8 refinement (tables, exact midpoints, walls/features, a real sample)
+# and every path of `hexcollapse refine`.
+target_sources(hexc_tests PRIVATE test_refine.cpp)

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
+#include <iostream>
 #include <limits>
 #include <random>
 #include <set>
@@ -377,15 +378,93 @@ TEST_CASE("hexex/round trip is byte-stable") {
         CHECK(b.feature_verts == a.feature_verts);
         CHECK(b.feature_edges == a.feature_edges);
         CHECK(b.feature_faces == a.feature_faces);
-        CHECK(b.n_rational_tokens == 0);  // rationals are written as doubles
+        CHECK(b.exact_uvw == a.exact_uvw);
+        // Only -1/3 is no double; the dyadic rationals are written as their (exact) decimals.
+        CHECK(b.n_rational_tokens == (text == rational + walls ? 1u : 0u));
     }
-    // The exact text of a small model: 17 digits for positions, shortest for parameters and dists.
-    const HexexModel m = io::parse_hexex(
-        "4\n0.1 0 0\n1 0 0\n0 1 0\n0 0 1\n1\n0 1 2 3  1/3 0 0  1 0 0  0 1 0  0 0 1\n1\n0 2 1 "
-        "21.632673263549805\n");
-    CHECK(to_text(m) ==
+    // The exact text of a small model: 17 digits for positions, shortest for parameters and dists, a
+    // rational where the exact value is no double — or, without exact values, its nearest double.
+    const std::string small =
+        "4\n0.1 0 0\n1 0 0\n0 1 0\n0 0 1\n1\n0 1 2 3  2/6 0 0  1/2 0 0  0 1 0  0 0 1\n1\n0 2 1 "
+        "21.632673263549805\n";
+    CHECK(to_text(io::parse_hexex(small)) ==
           "4\n0.10000000000000001 0 0\n1 0 0\n0 1 0\n0 0 1\n1\n"
-          "0 1 2 3 0.3333333333333333 0 0 1 0 0 0 1 0 0 0 1\n1\n0 2 1 21.632673\n0 0 0\n");
+          "0 1 2 3 1/3 0 0 0.5 0 0 0 1 0 0 0 1\n1\n0 2 1 21.632673\n0 0 0\n");
+    CHECK(to_text(io::parse_hexex(small, "small", {.keep_exact = false})) ==
+          "4\n0.10000000000000001 0 0\n1 0 0\n0 1 0\n0 0 1\n1\n"
+          "0 1 2 3 0.3333333333333333 0 0 0.5 0 0 0 1 0 0 0 1\n1\n0 2 1 21.632673\n0 0 0\n");
+}
+
+TEST_CASE("hexex/equals_double") {
+    using io::equals_double;
+    CHECK(equals_double(mpq_class(0), 0.0));
+    CHECK(equals_double(mpq_class(0), -0.0));
+    CHECK(equals_double(mpq_class(1, 2), 0.5));
+    CHECK(equals_double(mpq_class(-3, 1024), -3.0 / 1024));
+    CHECK_FALSE(equals_double(mpq_class(1, 3), 1.0 / 3));
+    CHECK_FALSE(equals_double(mpq_class(1, 10), 0.1));
+    CHECK(equals_double(mpq_class(0.1), 0.1));  // 0.1's double is a dyadic rational
+    CHECK_FALSE(equals_double(mpq_class(1, 2), 0.25));
+    const mpz_class two53 = mpz_class(1) << 53;
+    CHECK(equals_double(mpq_class(two53), 0x1p53));
+    CHECK_FALSE(equals_double(mpq_class(two53 + 1), 0x1p53));                        // 54 bits: no double
+    CHECK(equals_double(mpq_class(mpz_class(1) << 1000), 0x1p1000));                 // big integers with zeros
+    CHECK(equals_double(mpq_class(mpz_class(1), mpz_class(1) << 1074), 0x1p-1074));  // the least subnormal
+    CHECK_FALSE(equals_double(mpq_class(mpz_class(1), mpz_class(1) << 1075), 0.0));
+    CHECK_FALSE(equals_double(mpq_class(mpz_class(1) << 1100), std::numeric_limits<double>::infinity()));
+    std::mt19937_64 rng(7);
+    for (int i = 0; i < 2000; ++i) {
+        const double x = std::ldexp(static_cast<double>(rng() >> 11), static_cast<int>(rng() % 200) - 150);
+        REQUIRE(equals_double(mpq_class(x), x));
+        REQUIRE_FALSE(equals_double(mpq_class(x) + mpq_class(mpz_class(1), mpz_class(1) << 1100), x));
+    }
+}
+
+TEST_CASE("hexex/exact parameters are kept, and survive read -> write -> read") {
+    // Decimal tokens are their doubles exactly; rationals canonical; long ones kept whole.
+    const std::string big = "3612891060377632155569350283587121752156197/735771163762987935429711997673117191241728";
+    const std::string text = verts +
+                             "2\n"
+                             "0 1 2 3  0.1 0 0  1.1 0 0  0.1 1/3 0  0.1 0 2/6\n"
+                             "1 2 3 4  1 0 0  0 1/3 0  0 0 1/3  " +
+                             big + " 1/3 1/3\n" + walls + features;
+    const HexexModel m = io::parse_hexex(text);
+    REQUIRE(m.has_exact());
+    REQUIRE(m.exact_uvw.size() == 8);
+    CHECK(m.exact_uvw[0][0] == mpq_class(0.1));
+    CHECK(m.exact_uvw[0][0] != mpq_class(1, 10));
+    CHECK(m.exact_uvw[2][1] == mpq_class(1, 3));
+    CHECK(m.exact_uvw[3][2].get_num() == 1);  // canonical
+    CHECK(m.exact_uvw[7][0] == mpq_class(big));
+    for (std::size_t c = 0; c < 8; ++c)
+        for (int k = 0; k < 3; ++k)
+            CHECK(m.mesh.tet_uvw[c][k] == io::nearest_double(m.exact_uvw[c][static_cast<std::size_t>(k)]));
+    const std::string s1 = to_text(m);
+    CHECK(s1.find(big) != std::string::npos);
+    CHECK(s1.find(" 1/3 ") != std::string::npos);
+    const HexexModel b = io::parse_hexex(s1);
+    CHECK(b.exact_uvw == m.exact_uvw);
+    CHECK(b.mesh.tet_uvw == m.mesh.tet_uvw);
+    CHECK(to_text(b) == s1);
+    // Without keeping them: nothing kept, the same doubles, the same (exact) orientation decisions.
+    const HexexModel d = io::parse_hexex(text, "d", {.keep_exact = false});
+    CHECK_FALSE(d.has_exact());
+    CHECK(d.mesh.tet_uvw == m.mesh.tet_uvw);
+    CHECK(d.n_rational_tokens == m.n_rational_tokens);
+    CHECK(to_text(d).find('/') == std::string::npos);
+    // The writer refuses exact values that disagree with the doubles, or of the wrong count.
+    HexexModel bad = m;
+    bad.mesh.tet_uvw[2][1] = 0.5;  // exact 1/3
+    CHECK_THROWS_AS(io::write_hexex(std::cout, bad), std::invalid_argument);
+    bad = m;
+    bad.exact_uvw[0][0] = mpq_class(1, 10);  // its nearest double is 0.1, which tet_uvw holds: fine
+    CHECK(to_text(bad).find("1/10") != std::string::npos);
+    bad.exact_uvw.pop_back();
+    CHECK_THROWS_AS(io::write_hexex(std::cout, bad), std::invalid_argument);
+    // The exactly-flat chart is rejected with and without exact values kept.
+    const std::string flat = "4\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n1\n0 1 2 3  0 0 0  1 1 1  1 2 3  10/21 13/21 16/21\n";
+    for (const bool keep : {true, false})
+        CHECK_THROWS_AS(static_cast<void>(io::parse_hexex(flat, "flat", {.keep_exact = keep})), ParseError);
 }
 
 TEST_CASE("hexex/write to a path is atomic and validates first") {
@@ -492,6 +571,8 @@ TEST_CASE("hexex/every MC3D sample loads, is valid and round-trips") {
         CHECK(b.wall_dist == m.wall_dist);
         CHECK(b.feature_edges == m.feature_edges);
         CHECK(b.feature_faces == m.feature_faces);
+        CHECK(b.exact_uvw == m.exact_uvw);
+        CHECK(b.n_rational_tokens <= m.n_rational_tokens);  // dyadic rationals come back as decimals
     }
     table << "total read time " << std::setprecision(1) << total_ms << " ms for " << files.size() << " files";
     MESSAGE(table.str());

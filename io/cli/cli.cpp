@@ -9,6 +9,7 @@
 #include "cli/args.hpp"
 #include "cli/demo.hpp"
 #include "cli/model_cmds.hpp"
+#include "cli/refine_cmd.hpp"
 #include "core/str.hpp"
 
 namespace hexc::cli {
@@ -25,6 +26,7 @@ constexpr std::string_view main_usage =
     "\n"
     "Commands:\n"
     "  demo          refine/de-refine stress of the local mesh operations on a TetGen mesh\n"
+    "  refine        uniform 1:8 refinement of a .hexex model, K times (exact charts, walls, features)\n"
     "  help [CMD]    print this help, or the help of CMD\n"
     "\n"
     "Options:\n"
@@ -148,6 +150,10 @@ int run_help(std::span<const std::string_view> args, std::ostream& out) {
         out << info_usage();
         return exit_ok;
     }
+    if (args[0] == "refine") {
+        out << refine_usage();
+        return exit_ok;
+    }
     throw UsageError(str("unknown command '", args[0], "'"), "");
 }
 
@@ -167,6 +173,7 @@ int dispatch(std::span<const std::string_view> args, std::ostream& out) {
     if (cmd == "demo") return run_demo_command(rest, out);
     if (cmd == "generate") return run_generate_command(rest, out);
     if (cmd == "info") return run_info_command(rest, out);
+    if (cmd == "refine") return run_refine_command(rest, out);
     if (cmd.starts_with("-")) throw UsageError(str("unknown option '", cmd, "'"), "");
     throw UsageError(str("unknown command '", cmd, "'"), "");
 }
