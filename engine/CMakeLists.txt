@@ -16,7 +16,9 @@ add_library(hexc_engine
   complex/embedding.cpp
   complex/critical.cpp
   shift/shift.cpp
-  build/transition.cpp
+  param/transition.cpp
+  param/charts.cpp
+  param/singular.cpp
   build/build_complex.cpp
 )
 add_library(hexcollapse::engine ALIAS hexc_engine)

@@ -1,16 +1,16 @@
-/// engine/build: the complex rebuilt from a tet mesh, its charts and its walls (transition-free case).
+/// engine/build: the complex rebuilt from a tet mesh, its charts (with transitions) and its walls.
 #include <doctest/doctest.h>
 
 #include <algorithm>
 #include <cstdlib>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <set>
 #include <string>
 #include <vector>
 
 #include "build/build_complex.hpp"
-#include "build/transition.hpp"
 #include "check/check_embedding.hpp"
 #include "check/check_tmesh.hpp"
 #include "check/check_topology.hpp"
@@ -18,6 +18,8 @@
 #include "grid_fixture.hpp"
 #include "io/hexex.hpp"
 #include "mesh/ops.hpp"
+#include "param/charts.hpp"
+#include "param/singular.hpp"
 #include "test_files.hpp"
 
 namespace fs = std::filesystem;
@@ -123,21 +125,6 @@ std::vector<HalfFace> t_walls(const Grid& g) {
 }
 
 }  // namespace
-
-TEST_CASE("build/transition table: 24 distinct rotations, identity first, all proper") {
-    const auto& r = cube_rotations();
-    std::set<std::pair<std::array<std::uint8_t, 3>, std::array<std::int8_t, 3>>> seen;
-    for (const Rotation& x : r) {
-        seen.insert({x.src, x.sign});
-        Eigen::Matrix3d m = Eigen::Matrix3d::Zero();
-        for (int i = 0; i < 3; ++i) m(i, x.src[i]) = x.sign[i];
-        CHECK(m.determinant() == 1.0);
-    }
-    CHECK(seen.size() == 24);
-    CHECK(Transition{}.is_identity());
-    CHECK(r[0].src == std::array<std::uint8_t, 3>{0, 1, 2});
-    CHECK(r[0].sign == std::array<std::int8_t, 3>{1, 1, 1});
-}
 
 TEST_CASE("build/one block: 8 nodes, 12 arcs, 6 patches, conforming frame") {
     const Grid g = kuhn_grid(3, 2, 2);
@@ -368,46 +355,14 @@ TEST_CASE("build/errors name the element and the rule") {
         CHECK_THROWS_WITH_AS(build(g, walls), doctest::Contains("block 0 on both sides"), BuildError);
         CHECK_THROWS_WITH_AS(build(g, walls), doctest::Contains("self-adjacent blocks are not supported yet"), BuildError);
     }
-    SUBCASE("charts differ by a translation across a face: a transition") {
-        Grid g = kuhn_grid(4, 2, 1);
-        for (std::uint32_t t = 0; t < g.mesh.n_tets(); ++t) {
-            Vec3 c = Vec3::Zero();
-            for (int i = 0; i < 4; ++i) c += g.mesh.pos(g.mesh.vert(Tet{t}, i)) / 4;
-            if (c.x() > 2)
-                for (int i = 0; i < 4; ++i) g.mesh.tet_uvw[4 * t + i] += Vec3(0, 0, 5);
-        }
-        CHECK_THROWS_WITH_AS(build(g, plane_faces(g.mesh, 0, 2.0)),
-                             doctest::Contains("charts disagree across the face (transition: rotation (+U +V +W), shift (0 0 5)); "
-                                               "transitions are not supported yet"),
-                             BuildError);
-    }
-    SUBCASE("charts differ by a quarter turn across a face: a transition") {
-        Grid g = kuhn_grid(4, 2, 1);
-        for (std::uint32_t t = 0; t < g.mesh.n_tets(); ++t) {
-            Vec3 c = Vec3::Zero();
-            for (int i = 0; i < 4; ++i) c += g.mesh.pos(g.mesh.vert(Tet{t}, i)) / 4;
-            if (c.x() > 2)
-                for (int i = 0; i < 4; ++i) {
-                    Vec3& u = g.mesh.tet_uvw[4 * t + i];
-                    u = Vec3(-u.y(), u.x(), u.z());
-                }
-        }
-        // seen from the x < 2 side the chart turns by (u, v, w) -> (-v, u, w); from the other side back
-        const HalfFace h = plane_faces(g.mesh, 0, 2.0).front();
-        const auto rel = face_chart_relation(g.mesh, h);
-        CHECK(rel.kind == ChartRelation::transition);
-        const bool from_left = g.mesh.pos(g.mesh.vert(tet_of(h), lf_of(h))).x() < 2;
-        CHECK_THROWS_WITH_AS(build(g, {}), doctest::Contains(from_left ? "rotation (-V +U +W)" : "rotation (+V -U +W)"),
-                             BuildError);
-    }
-    SUBCASE("charts that no grid transition relates") {
+    SUBCASE("charts that no cube transition relates") {
         Grid g = kuhn_grid(2, 2, 2);
         Tet inner;
         for (std::uint32_t t = 0; t < g.mesh.n_tets() && !inner.valid(); ++t)
             for (int i = 0; i < 4; ++i)
                 if (g.mesh.vert(Tet{t}, i) == g.vert(1, 1, 1)) inner = Tet{t};
         g.mesh.tet_uvw[4 * inner.v + g.mesh.local_vert(inner, g.vert(1, 1, 1))] += Vec3(0.01, 0.02, 0.03);
-        CHECK_THROWS_WITH_AS(build(g, {}), doctest::Contains("no cube rotation + translation relates them"), BuildError);
+        CHECK_THROWS_WITH_AS(build(g, {}), doctest::Contains("no cube rotation + translation relates them exactly"), BuildError);
     }
     SUBCASE("an inverted chart") {
         Grid g = kuhn_grid(1, 1, 1);
@@ -468,7 +423,229 @@ TEST_CASE("build/a refined, partly de-refined mesh (dead ids, free lists) builds
     check_numbering(*md);
 }
 
-TEST_CASE("build/MC3D samples: transition-free ones build, the others say transitions are not supported") {
+// ---------------------------------------------------------------------------------------------------
+// Charts with transitions
+// ---------------------------------------------------------------------------------------------------
+
+namespace {
+
+/// n/d, canonical (mpq_class(n, d) is not, and GMP compares only canonical rationals correctly).
+mpq_class ratio(long n, long d) {
+    mpq_class x(n, d);
+    x.canonicalize();
+    return x;
+}
+
+/// A rational chart change per unit cube of a grid: rotation (i + 3j + 5l) mod 24 and a shift in thirds
+/// and sevenths (no double holds it), so every face between cubes with different ids has a transition.
+Transition cube_transition(int i, int j, int l) {
+    return {static_cast<RotId>((i + 3 * j + 5 * l) % 24), {ratio(i, 3), ratio(-j, 7), mpq_class(l + 1)}};
+}
+
+/// The cube (i, j, l) of a Kuhn-grid tet: the lowest corner of its box.
+std::array<int, 3> cube_of(const TetMesh& m, Tet t) {
+    Vec3 lo = m.pos(m.vert(t, 0));
+    for (int i = 1; i < 4; ++i) lo = lo.cwiseMin(m.pos(m.vert(t, i)));
+    return {static_cast<int>(lo.x()), static_cast<int>(lo.y()), static_cast<int>(lo.z())};
+}
+
+/// Maps each tet's chart by tr(t), exactly; tet_uvw gets the rounded values. Returns the exact charts.
+std::vector<Vec3Q> remap_charts(TetMesh& m, const std::function<Transition(Tet)>& tr) {
+    std::vector<Vec3Q> exact = exact_charts(m);
+    for (std::uint32_t t = 0; t < m.tet_capacity(); ++t)
+        for (int i = 0; i < 4; ++i) {
+            exact[4 * t + i] = map_point(tr(Tet{t}), exact[4 * t + i]);
+            m.tet_uvw[4 * t + i] = round_to_double(exact[4 * t + i]);
+        }
+    return exact;
+}
+
+/// Cycle `c` rotated to start at its least element (cycles equal up to their start compare equal).
+std::vector<HalfArc> canonical_cycle(std::vector<HalfArc> c) {
+    std::rotate(c.begin(), std::min_element(c.begin(), c.end()), c.end());
+    return c;
+}
+
+}  // namespace
+
+TEST_CASE("build/transitions: every cube in its own rotated, shifted chart gives the same complex") {
+    const Grid g = kuhn_grid(4, 4, 2);
+    const auto walls = t_walls(g);
+    const auto plain = build(g, walls);
+    TetMesh mesh = g.mesh;
+    const std::vector<Vec3Q> exact = remap_charts(mesh, [&](Tet t) {
+        const auto c = cube_of(g.mesh, t);
+        return cube_transition(c[0], c[1], c[2]);
+    });
+    BuildInput in;
+    in.walls = walls;
+    in.exact_uvw = exact;
+    std::vector<Vec3Q> block_uvw;
+    const auto md = build_complex(mesh, in, {.block_uvw = &block_uvw});
+    const Complex &a = plain->cx, &c = md->cx;
+    check_model(*md, false);
+    check_numbering(*md);
+    // the same cells, numbered alike, with the same flags and incidences
+    REQUIRE(c.n_blocks() == a.n_blocks());
+    REQUIRE(c.n_patches() == a.n_patches());
+    CHECK(c.arc_node == a.arc_node);
+    CHECK(c.arc_flags == a.arc_flags);
+    CHECK(c.node_flags == a.node_flags);
+    CHECK(c.patch_block == a.patch_block);
+    CHECK(c.patch_flags == a.patch_flags);
+    CHECK(c.block_patches == a.block_patches);
+    for (std::uint32_t p = 0; p < c.n_patches(); ++p)
+        CHECK(canonical_cycle(c.patch_arcs[p]) == canonical_cycle(a.patch_arcs[p]));
+    CHECK(md->emb.tags().tet == plain->emb.tags().tet);
+    CHECK(md->emb.tags().hf == plain->emb.tags().hf);
+    CHECK(md->emb.tags().edge == plain->emb.tags().edge);
+    CHECK(md->emb.tags().vert == plain->emb.tags().vert);
+    // each block lives in its smallest tet's chart: the block chart of every tet is that cube's map of XYZ
+    std::vector<Transition> block_tr;
+    for (std::uint32_t b = 0; b < c.n_blocks(); ++b) {
+        const auto s = cube_of(g.mesh, md->emb.block_anchor(Block{b}));
+        block_tr.push_back(cube_transition(s[0], s[1], s[2]));
+    }
+    for (std::uint32_t t = 0; t < md->mesh.tet_capacity(); ++t)
+        for (int i = 0; i < 4; ++i) {
+            const Vec3& x = md->mesh.pos(md->mesh.vert(Tet{t}, i));
+            const Vec3Q want = map_point(block_tr[md->emb.block_of(Tet{t}).v], {x[0], x[1], x[2]});
+            CHECK(block_uvw[4 * t + i] == want);
+            CHECK(md->mesh.tet_uvw[4 * t + i] == round_to_double(want));
+        }
+    // an interior patch's rotation maps block 0's frame to block 1's
+    std::size_t rotated = 0;
+    for (std::uint32_t p = 0; p < c.n_patches(); ++p) {
+        const auto& pb = c.patch_block[p];
+        if (!pb[1].valid()) {
+            CHECK(c.patch_rotation[p] == kRotIdentity);
+            continue;
+        }
+        CHECK(c.patch_rotation[p] == rot_chain(rot_inverse(block_tr[pb[0].v].rot), block_tr[pb[1].v].rot));
+        rotated += c.patch_rotation[p] != kRotIdentity;
+    }
+    CHECK(rotated > 0);
+}
+
+TEST_CASE("build/transitions: a quarter turn across a wall, and check_tmesh follows the patch rotation") {
+    Grid g = kuhn_grid(4, 2, 1);
+    const Transition turn{rot_id({{1, 0, 2}, {-1, 1, 1}}), {0, 0, 5}};  // (u, v, w) -> (-v, u, w + 5)
+    const std::vector<Vec3Q> exact = remap_charts(g.mesh, [&](Tet t) { return cube_of(g.mesh, t)[0] >= 2 ? turn : Transition{}; });
+    BuildInput in;
+    in.exact_uvw = exact;
+    SUBCASE("with the wall: two blocks in two charts") {
+        const auto walls = plane_faces(g.mesh, 0, 2.0);
+        in.walls = walls;
+        auto md = build_complex(g.mesh, in);
+        Complex& c = md->cx;
+        CHECK(c.n_blocks() == 2);
+        CHECK(c.n_patches() == 11);
+        check_model(*md, false);
+        std::vector<Patch> interior;
+        for (std::uint32_t p = 0; p < c.n_patches(); ++p)
+            if (!c.is_boundary(Patch{p})) interior.push_back(Patch{p});
+        REQUIRE(interior.size() == 1);
+        const Patch w = interior[0];
+        CHECK(c.patch_rotation[w.v] == turn.rot);
+        CHECK(rotate(turn.rot, Dir::pu) == Dir::pv);
+        // block 1 (x > 2) sees the wall on its -U side in its own chart: rotated, that is -V
+        CHECK(c.block_frame[1].side_patches[static_cast<int>(Dir::mv)] == std::vector<Patch>{w});
+        CHECK(md->mesh.tet_uvw == g.mesh.tet_uvw);  // each block is in its seed's chart already
+        c.patch_rotation[w.v] = kRotIdentity;      // the checker reads the rotation: without it, directions clash
+        CHECK(first_violation(check_tmesh(c)) != "");
+        c.patch_rotation[w.v] = 24;
+        CHECK(first_violation(check_tmesh(c)).find("patch.block") != std::string::npos);
+    }
+    SUBCASE("without the wall: one block, re-expressed in one chart") {
+        auto md = build_complex(g.mesh, in);
+        CHECK(md->cx.n_blocks() == 1);
+        check_model(*md);  // the block chart is tet 0's: the identity, so XYZ orientations apply
+        for (std::uint32_t t = 0; t < md->mesh.n_tets(); ++t)
+            for (int i = 0; i < 4; ++i) CHECK(md->mesh.tet_uvw[4 * t + i] == md->mesh.pos(md->mesh.vert(Tet{t}, i)));
+    }
+}
+
+TEST_CASE("build/singular arcs: valence 3 and 5 at the centre of a ring of blocks") {
+    for (const int k : {3, 4, 5}) {
+        CAPTURE(k);
+        fixtures::SectorRing r = fixtures::sector_ring(k, 2, 2);
+        const auto walls = fixtures::seam_faces(r);
+        const std::vector<Vec3Q> exact = remap_charts(r.mesh, [&](Tet t) {
+            const int i = r.tet_sector[t.v];
+            return Transition{static_cast<RotId>(5 * i % 24), {ratio(i, 3), 0, ratio(1, 7)}};
+        });
+        BuildInput in;
+        in.walls = walls;
+        in.exact_uvw = exact;
+        const auto md = build_complex(r.mesh, in);
+        const Complex& c = md->cx;
+        CHECK(c.n_blocks() == static_cast<std::uint32_t>(k));
+        CHECK(c.n_patches() == static_cast<std::uint32_t>(5 * k));
+        CHECK(c.n_arcs() == static_cast<std::uint32_t>(8 * k + 1));
+        CHECK(c.n_nodes() == static_cast<std::uint32_t>(4 * k + 2));
+        check_model(*md, false);
+        check_numbering(*md);
+        const Arc centre = md->emb.arc_of(md->mesh.find_edge(Vert{0}, Vert{1}));
+        REQUIRE(centre.valid());
+        CHECK(md->emb.arc_of(md->mesh.find_edge(Vert{1}, Vert{2})) == centre);
+        const bool singular = k != 4;
+        CHECK(count_flag(c.arc_flags, flag_singular) == (singular ? 1u : 0u));
+        CHECK(((c.arc_flags[centre.v] & flag_singular) != 0) == singular);
+        CHECK(((c.arc_flags[centre.v] & flag_critical) != 0) == singular);
+        for (const Node n : c.arc_node[centre.v]) CHECK(((c.node_flags[n.v] & flag_critical) != 0) == singular);
+        std::size_t rotated = 0;
+        for (std::uint32_t p = 0; p < c.n_patches(); ++p) rotated += c.patch_rotation[p] != kRotIdentity;
+        CHECK(rotated == static_cast<std::size_t>(k));  // each seam, between differently turned charts
+    }
+}
+
+TEST_CASE("build/singular arcs: a singular curve through a feature surface makes a critical node") {
+    // the valence-3 ring cut at height 1 by a feature wall: the centre curve crosses it at vertex 1
+    fixtures::SectorRing r = fixtures::sector_ring(3, 2, 2);
+    std::vector<HalfFace> mid;
+    for (std::uint32_t h = 0; h < 4 * r.mesh.tet_capacity(); ++h) {
+        const HalfFace x{h};
+        if (!r.mesh.opp(x).valid() || r.mesh.opp(x).v < h) continue;
+        const auto v = r.mesh.hf_verts(x);
+        if (std::all_of(v.begin(), v.end(), [&](Vert u) { return r.mesh.pos(u).z() == 1.0; })) mid.push_back(x);
+    }
+    const auto walls = fixtures::concat(fixtures::seam_faces(r), mid);
+    BuildInput in;
+    in.walls = walls;
+    in.feature_faces = mid;
+    const auto md = build_complex(r.mesh, in);
+    const Complex& c = md->cx;
+    CHECK(c.n_blocks() == 6);
+    check_model(*md, false);
+    const Node crossing = md->emb.node_of(Vert{1});
+    REQUIRE(crossing.valid());
+    int singular = 0;
+    for (const HalfArc h : c.node_halfarcs[crossing.v]) singular += (c.arc_flags[h.arc().v] & flag_singular) != 0;
+    CHECK(singular == 2);  // not a branch point: the curve goes straight through
+    CHECK((c.node_flags[crossing.v] & flag_feature) == 0);
+    CHECK((c.node_flags[crossing.v] & flag_critical) != 0);  // but it leaves the feature surface there
+}
+
+TEST_CASE("build/transitions: refused configurations say why") {
+    SUBCASE("a singular edge inside a block") {
+        const fixtures::SectorRing r = fixtures::sector_ring(3, 2, 1);
+        CHECK_THROWS_WITH_AS(build_complex(r.mesh, {}), doctest::Contains("a singular edge (valence 3) on no wall: it lies inside a block"),
+                             BuildError);
+    }
+    SUBCASE("a toroidal block: the chart turns by 90° around the hole") {
+        const fixtures::SectorRing r = fixtures::sector_ring(3, 2, 1, true);
+        CHECK_THROWS_WITH_AS(build_complex(r.mesh, {}), doctest::Contains("toroidal block 0: its chart does not close up"), BuildError);
+        CHECK_THROWS_WITH_AS(build_complex(r.mesh, {}), doctest::Contains("toroidal blocks are not supported yet"), BuildError);
+    }
+    SUBCASE("the doubles of rational charts: no exact transition") {
+        Grid g = kuhn_grid(4, 2, 1);
+        (void)remap_charts(g.mesh, [&](Tet t) { return cube_of(g.mesh, t)[0] >= 2 ? cube_transition(1, 1, 1) : Transition{}; });
+        CHECK_THROWS_WITH_AS(build(g, plane_faces(g.mesh, 0, 2.0)), doctest::Contains("no cube rotation + translation relates them exactly"),
+                             BuildError);
+    }
+}
+
+TEST_CASE("build/MC3D samples: every one builds into a valid complex, or names the unsupported block") {
     const fs::path root = data_root() / "mc3d-samples";
     std::vector<fs::path> files = files_under(root, ".hexex");
     if (files.empty()) {
@@ -479,21 +656,40 @@ TEST_CASE("build/MC3D samples: transition-free ones build, the others say transi
     std::sort(files.begin(), files.end(), [](const fs::path& a, const fs::path& b) {
         return std::pair(fs::file_size(a), a) < std::pair(fs::file_size(b), b);
     });
-    std::size_t built = 0, transitions = 0;
+    std::size_t built = 0, unsupported = 0;
     for (const auto& f : files) {
         const std::string name = f.filename().string();
         CAPTURE(name);
         io::HexexModel hm = io::read_hexex(f);
+        REQUIRE(hm.has_exact());
+        const FaceTransitions tr = face_transitions(hm.mesh, hm.exact_uvw);
+        const SingularEdges sing = find_singular_edges(hm.mesh, hm.exact_uvw, tr);
+        const std::string head = str(name, ": ", hm.mesh.n_tets(), " tets, ", hm.walls.size(), " walls, ", tr.n_faces(),
+                                     " transition faces, singular edges: ", sing.interior, " interior (", sing.valence3,
+                                     " valence 3, ", sing.valence5, " valence 5), boundary ", sing.boundary_90, " at 90°, ",
+                                     sing.boundary_270, " at 270°");
         BuildInput in;
         in.walls = hm.wall_hf;
         in.feature_verts = hm.feature_verts;
         in.feature_edges = hm.feature_edges;
         in.feature_faces = hm.feature_faces;
         try {
-            const auto md = build_complex(std::move(hm.mesh), in);
+            const auto md = build_complex(std::move(hm.mesh), std::move(hm.exact_uvw), in);  // charts moved in
             const Complex& c = md->cx;
-            MESSAGE(str(name, ": built ", c.n_nodes(), " nodes, ", c.n_arcs(), " arcs, ", c.n_patches(), " patches, ",
-                        c.n_blocks(), " blocks"));
+            std::size_t rotated = 0, t_arcs = 0, t_nodes = 0;
+            for (std::uint32_t p = 0; p < c.n_patches(); ++p) rotated += c.patch_rotation[p] != kRotIdentity;
+            std::set<Node> tn;
+            for (const BlockFrame& fr : c.block_frame) {
+                for (const auto& x : fr.side_arcs) t_arcs += x.size();
+                for (const auto& x : fr.side_nodes) tn.insert(x.begin(), x.end());
+                for (const auto& x : fr.edge_nodes) tn.insert(x.begin(), x.end());
+            }
+            t_nodes = tn.size();
+            MESSAGE(str(head, "; built |B| ", c.n_blocks(), " |P| ", c.n_patches(), " |A| ", c.n_arcs(), " |N| ", c.n_nodes(),
+                        ", singular arcs ", count_flag(c.arc_flags, flag_singular), ", T-nodes ", t_nodes, ", T-arcs ",
+                        t_arcs, ", rotated patches ", rotated, ", critical N/A/P ", count_flag(c.node_flags, flag_critical), "/",
+                        count_flag(c.arc_flags, flag_critical), "/", count_flag(c.patch_flags, flag_critical), ", feature A ",
+                        count_flag(c.arc_flags, flag_feature)));
             check_model(*md, false);
             if (name == "s01c_cube_MC.hexex") {  // REFERENCE-NOTES 1.4: 1 block, 8 nodes, 12 arcs, 6 patches
                 CHECK(c.n_blocks() == 1);
@@ -503,10 +699,10 @@ TEST_CASE("build/MC3D samples: transition-free ones build, the others say transi
             }
             ++built;
         } catch (const BuildError& e) {
-            MESSAGE(str(name, ": ", e.what()));
-            CHECK(std::string(e.what()).find("transitions are not supported yet") != std::string::npos);
-            ++transitions;
+            MESSAGE(str(head, "; ", e.what()));
+            CHECK(std::string(e.what()).find("not supported yet") != std::string::npos);
+            ++unsupported;
         }
     }
-    CHECK(built + transitions == files.size());
+    CHECK(built + unsupported == files.size());
 }

@@ -3,13 +3,16 @@
 #include "complex/critical.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
 
-#include "build/transition.hpp"
 #include "core/str.hpp"
+#include "param/charts.hpp"
+#include "param/singular.hpp"
 
 namespace hexc {
 
@@ -19,29 +22,17 @@ constexpr const char* kAxisName[3] = {"u", "v", "w"};
 
 [[noreturn]] void fail(const std::string& msg) { throw BuildError(msg); }
 
-std::string uvw_str(const Vec3& x) { return str('(', x[0], ' ', x[1], ' ', x[2], ')'); }
-
-std::string rotation_str(const Transition& tr) {
-    const Rotation& r = cube_rotations()[tr.rot];
-    std::string s = "(";
-    for (int i = 0; i < 3; ++i) s += str(i ? " " : "", r.sign[i] < 0 ? '-' : '+', "UVW"[r.src[i]]);
-    return s + ")";
-}
+std::string uvw_str(const Vec3Q& x) { return to_string(x); }
 
 /// "tet 17 face 2 (vertices 1 2 3)": names a face by the half-face the builder looked at.
-std::string face_str(const TetMesh& m, HalfFace h) {
-    const auto v = m.hf_verts(h);
-    return str("tet ", tet_of(h).v, " face ", lf_of(h), " (vertices ", v[0].v, ' ', v[1].v, ' ', v[2].v, ')');
-}
+std::string face_str(const TetMesh& m, HalfFace h) { return face_name(m, h); }
 
-std::string edge_str(const TetMesh& m, Edge e) {
-    return str("edge ", e.v, " (vertices ", m.edge_v(e, 0).v, ' ', m.edge_v(e, 1).v, ')');
-}
+std::string edge_str(const TetMesh& m, Edge e) { return edge_name(m, e); }
 
 bool live_hf(const TetMesh& m, HalfFace h) { return h.valid() && m.alive(tet_of(h)); }
 
 /// Per block axis: -1 at the box's low plane, +1 at its high plane, 0 strictly inside.
-std::array<int, 3> box_side(const Vec3& x, const Vec3& lo, const Vec3& hi) {
+std::array<int, 3> box_side(const Vec3Q& x, const Vec3Q& lo, const Vec3Q& hi) {
     std::array<int, 3> s{};
     for (int k = 0; k < 3; ++k) s[k] = x[k] == lo[k] ? -1 : x[k] == hi[k] ? 1 : 0;
     return s;
@@ -54,33 +45,57 @@ std::array<int, 2> other_axes(int a) { return {a == 0 ? 1 : 0, a == 2 ? 1 : 2}; 
 struct BoundaryEdge {
     Vert from, to;
     Edge e;
-    Vec3 from_uvw, to_uvw;
+    Vec3Q from_uvw, to_uvw;
 };
 
+Vec3Q minus(const Vec3Q& a, const Vec3Q& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
+
 /// Axis-aligned direction of d, or Dir::none when d is zero or spans more than one axis.
-Dir axis_dir(const Vec3& d) {
+Dir axis_dir(const Vec3Q& d) {
     Dir out = Dir::none;
     for (int k = 0; k < 3; ++k) {
-        if (d[k] == 0) continue;
+        if (sgn(d[k]) == 0) continue;
         if (out != Dir::none) return Dir::none;
-        out = make_dir(k, d[k] < 0);
+        out = make_dir(k, sgn(d[k]) < 0);
     }
     return out;
 }
 
+/// Sign of det(q1-q0, q2-q0, q3-q0), exact. The doubles d (q rounded) decide when the determinant is
+/// far from zero: each coordinate is off by at most half an ulp of the largest magnitude M, so the
+/// differences are off by < 3 ε M and the determinant by < ~250 ε M³; evaluating it in double adds
+/// < ~250 ε M³ more. Below the (generous) bound 4096 ε M³ the rationals decide. Cost: O(1); rational arithmetic only for near-flat tets.
+int orient_exact(const Vec3Q* q, const Vec3* d) {
+    double big = 0.0;
+    for (int i = 0; i < 4; ++i) big = std::max(big, d[i].cwiseAbs().maxCoeff());
+    const double det = det3(d[0], d[1], d[2], d[3]);
+    if (std::isfinite(det) && std::abs(det) > 4096 * std::numeric_limits<double>::epsilon() * big * big * big)
+        return det > 0 ? 1 : -1;
+    std::array<Vec3Q, 3> e;
+    for (int i = 0; i < 3; ++i) e[i] = minus(q[i + 1], q[0]);
+    const mpq_class x = e[0][0] * (e[1][1] * e[2][2] - e[1][2] * e[2][1]) -
+                        e[0][1] * (e[1][0] * e[2][2] - e[1][2] * e[2][0]) +
+                        e[0][2] * (e[1][0] * e[2][1] - e[1][1] * e[2][0]);
+    return sgn(x);
+}
+
 class Builder {
 public:
-    Builder(Model& md, const BuildInput& in) : m_(md.mesh), cx_(md.cx), emb_(md.emb), in_(in) {}
+    /// `owned`: exact charts moved in (then in.exact_uvw is ignored), or empty.
+    Builder(Model& md, const BuildInput& in, std::vector<Vec3Q> owned)
+        : md_(md), m_(md.mesh), cx_(md.cx), emb_(md.emb), in_(in), uvw_(std::move(owned)) {}
 
     void run() {
         mark_walls();
         mark_features();
+        load_charts();
         check_tet_charts();
-        check_face_charts();
-        check_vertex_charts();
+        find_transitions_and_singularities();
         count_edge_walls();
+        check_singular_edges_on_walls();
         flood_blocks();
         check_wall_sides();
+        check_vertex_charts();
         for (std::uint32_t b = 0; b < cx_.n_blocks(); ++b) classify_block(Block{b});
         mark_junction_arc_edges();
         index_vertex_arc_edges();
@@ -89,16 +104,20 @@ public:
         check_node_sectors();
         make_arcs();
         make_patches();
+        for (std::uint32_t p = 0; p < cx_.n_patches(); ++p) set_patch_transition(Patch{p});
         for (std::uint32_t p = 0; p < cx_.n_patches(); ++p) make_patch_cycle(Patch{p});
         for (std::uint32_t b = 0; b < cx_.n_blocks(); ++b) make_block_frame(Block{b});
         embed();
+        write_block_charts();
     }
+
+    /// The exact block charts (4 per tet slot), moved out after run().
+    std::vector<Vec3Q> take_block_uvw() { return std::move(uvw_); }
 
 private:
     // ---------------------------------------------------------------- charts
-    /// uvw of corner lv of t in its block's chart. Pre: transition-free, so the block chart is every tet's
-    /// own chart. NB: the one place the transition extension re-expresses a tet in its block's chart.
-    [[nodiscard]] Vec3 block_uvw(Tet t, int lv) const { return m_.tet_uvw[4 * t.v + lv]; }
+    /// uvw of corner lv of t in its block's chart (exact). Before flood_blocks: the tet's own chart.
+    [[nodiscard]] const Vec3Q& block_uvw(Tet t, int lv) const { return uvw_[4 * t.v + lv]; }
 
     // ---------------------------------------------------------------- step 1: input
     void mark_face_wall(HalfFace h) {
@@ -154,52 +173,36 @@ private:
     }
 
     // ---------------------------------------------------------------- step 2: charts
-    /// Post: every tet is strictly positive in its chart, so face normals have a well-defined outside.
+    /// Post: uvw_ holds the exact charts (moved in, given, or tet_uvw's doubles as rationals).
+    void load_charts() {
+        try {
+            exact_given_ = !uvw_.empty() || !in_.exact_uvw.empty();
+            if (uvw_.empty()) uvw_ = exact_charts(m_, in_.exact_uvw);
+            else if (uvw_.size() != 4 * std::size_t{m_.tet_capacity()})
+                fail(str("exact charts: ", uvw_.size(), " corner values for ", m_.tet_capacity(), " tet slots (4 per tet expected)"));
+        } catch (const ParamError& e) {
+            fail(e.what());
+        }
+        tet_moved_.assign(m_.tet_capacity(), 0);
+    }
+
+    /// Post: every tet is strictly positive in its exact chart, so face normals have a well-defined outside.
     void check_tet_charts() const {
         for (std::uint32_t t = 0; t < m_.tet_capacity(); ++t) {
             if (!m_.alive(Tet{t})) continue;
-            const Vec3* u = &m_.tet_uvw[4 * t];
-            const int o = orient3d(u[0], u[1], u[2], u[3]);
+            const int o = orient_exact(&uvw_[4 * t], &m_.tet_uvw[4 * t]);
             if (o <= 0) fail(str("tet ", t, ": its chart is ", o == 0 ? "flat" : "inverted", " (UVW volume ", o == 0 ? "0" : "< 0", ")"));
         }
     }
 
-    /// Post: charts are identical across every interior face (transition-free). The comparison is
-    /// face_chart_relation's; a `transition` is what the extension will accept and propagate.
-    void check_face_charts() const {
-        for (std::uint32_t h = 0; h < 4 * m_.tet_capacity(); ++h) {
-            const HalfFace x{h};
-            if (!m_.alive(tet_of(x)) || !m_.opp(x).valid() || m_.opp(x).v < h) continue;
-            const ChartRelation r = face_chart_relation(m_, x);
-            if (r.kind == ChartRelation::transition)
-                fail(str("tet ", tet_of(x).v, " face ", lf_of(x),
-                         ": charts disagree across the face (transition: rotation ", rotation_str(r.tr), ", shift ",
-                         uvw_str(r.tr.shift), "); transitions are not supported yet"));
-            if (r.kind == ChartRelation::mismatch)
-                fail(str("tet ", tet_of(x).v, " face ", lf_of(x),
-                         ": charts disagree across the face and no cube rotation + translation relates them (residual ",
-                         r.residual, ")"));
-        }
-    }
-
-    /// Post: each vertex has one uvw in all its tets. With identical charts across faces this can fail only
-    /// where a vertex star is not face-connected (a non-manifold vertex), which the block charts cannot
-    /// represent. NB: transition-free only; the extension checks this per block chart.
-    void check_vertex_charts() const {
-        std::vector<Tet> first(m_.vert_capacity());
-        for (std::uint32_t t = 0; t < m_.tet_capacity(); ++t) {
-            if (!m_.alive(Tet{t})) continue;
-            for (int i = 0; i < 4; ++i) {
-                const Vert v = m_.vert(Tet{t}, i);
-                if (!first[v.v].valid()) {
-                    first[v.v] = Tet{t};
-                    continue;
-                }
-                const Vec3 a = block_uvw(first[v.v], m_.local_vert(first[v.v], v)), b = block_uvw(Tet{t}, i);
-                if (a != b)
-                    fail(str("vertex ", v.v, ": uvw ", uvw_str(a), " in tet ", first[v.v].v, " but ", uvw_str(b), " in tet ", t,
-                             " although the charts agree across every face (a non-manifold vertex?)"));
-            }
+    /// Post: tr_ holds every face transition (exact), sing_ every singular edge (REFERENCE-NOTES §2.2, §2.3).
+    void find_transitions_and_singularities() {
+        try {
+            tr_ = face_transitions(m_, uvw_);
+            sing_ = find_singular_edges(m_, uvw_, tr_);
+        } catch (const ParamError& e) {
+            fail(str(e.what(), exact_given_ ? "" : " [no exact charts were given, so tet_uvw's doubles were taken as exact: "
+                                                   "rational charts rounded to double do not fit; pass BuildInput::exact_uvw]"));
         }
     }
 
@@ -218,6 +221,15 @@ private:
                 fail(str(edge_str(m_, Edge{e}), ": on exactly one wall face (a wall ends inside a block: dangling wall)"));
     }
 
+    /// Post: every interior singular edge lies on walls. Walls emanate from every singular edge, so one on
+    /// no wall lies inside a block, whose chart would then not close up around it.
+    void check_singular_edges_on_walls() const {
+        for (std::uint32_t e = 0; e < m_.edge_capacity(); ++e)
+            if (m_.alive(Edge{e}) && sing_.singular(Edge{e}) && edge_walls_[e] == 0)
+                fail(str(edge_str(m_, Edge{e}), ": a singular edge (valence ", sing_.index(Edge{e}) + 4,
+                         ") on no wall: it lies inside a block"));
+    }
+
     // ---------------------------------------------------------------- step 4: blocks
     /// Post: tet_block_, block_tets_ (increasing ids), block_walls_ (wall half-faces of the block's tets,
     /// increasing). Blocks are numbered by their smallest tet.
@@ -234,8 +246,12 @@ private:
                     const HalfFace h = hf(queue[i], lf);
                     if (hf_wall_[h.v]) continue;
                     const Tet u = tet_of(m_.opp(h));
-                    if (tet_block_[u.v].valid()) continue;
-                    tet_block_[u.v] = b;  // NB: the transition extension re-expresses u in b's chart here
+                    if (tet_block_[u.v].valid()) {
+                        check_block_chart_closes(b, h);
+                        continue;
+                    }
+                    tet_block_[u.v] = b;
+                    express_in_block_chart(h);
                     queue.push_back(u);
                 }
             std::sort(queue.begin(), queue.end());
@@ -248,6 +264,55 @@ private:
         }
         hf_dir_.assign(4 * std::size_t{m_.tet_capacity()}, Dir::none);
         edge_arc_mark_.assign(m_.edge_capacity(), 0);
+    }
+
+    /// Re-expresses the tet across h (just reached by the flood) in the chart of h's tet, which is already
+    /// its block's: the transition from its own chart to the block's is the one across the face, inverted
+    /// (REFERENCE-NOTES §2.4 step 2). Exact; O(1), no arithmetic across identity faces.
+    void express_in_block_chart(HalfFace h) {
+        const HalfFace o = m_.opp(h);
+        const Tet u = tet_of(o);
+        if (same_face_uvw(m_, uvw_, h, u, tet_of(h))) return;
+        const auto own = face_uvw(m_, uvw_, h, u), block = face_uvw(m_, uvw_, h, tet_of(h));
+        const auto tr = fit_transition(own, block);
+        if (!tr) fail(str(face_str(m_, o), ": no cube rotation + translation maps its chart to the block chart"));
+        for (int i = 0; i < 4; ++i) uvw_[4 * u.v + i] = map_point(*tr, uvw_[4 * u.v + i]);
+        tet_moved_[u.v] = 1;
+    }
+
+    /// Post: the block charts on both sides of the non-wall face h (both tets in block b) agree. If they do
+    /// not, the chart continued through the block does not close up: a non-trivial holonomy inside the
+    /// block, which makes it toroidal (REFERENCE-NOTES §2.4 step 3). O(1).
+    void check_block_chart_closes(Block b, HalfFace h) const {
+        const Tet t = tet_of(h), u = tet_of(m_.opp(h));
+        if (same_face_uvw(m_, uvw_, h, t, u)) return;
+        const auto x = face_uvw(m_, uvw_, h, t), y = face_uvw(m_, uvw_, h, u);
+        const auto tr = fit_transition(x, y);
+        fail(str("toroidal block ", b.v, ": its chart does not close up across ", face_str(m_, h), " (tets ", t.v, " and ",
+                 u.v, " of the block are related by ", tr ? to_string(*tr) : std::string("no cube transition"),
+                 ", not the identity): toroidal blocks are not supported yet"));
+    }
+
+    /// Post: within each block, a vertex has one uvw in the block chart. With the chart closing across
+    /// every inner face this fails only where the block reaches a vertex through two sectors that the
+    /// block's tets do not connect (a block touching itself at the vertex) or at a non-manifold vertex.
+    void check_vertex_charts() const {
+        std::vector<Tet> first(m_.vert_capacity());
+        for (std::uint32_t b = 0; b < cx_.n_blocks(); ++b)
+            for (const Tet t : block_tets_[b])
+                for (int i = 0; i < 4; ++i) {
+                    const Vert v = m_.vert(t, i);
+                    const Tet f = first[v.v];
+                    if (!f.valid() || tet_block_[f.v] != Block{b}) {
+                        first[v.v] = t;
+                        continue;
+                    }
+                    const Vec3Q &x = block_uvw(f, m_.local_vert(f, v)), &y = block_uvw(t, i);
+                    if (x != y)
+                        fail(str("block ", b, ": vertex ", v.v, " has uvw ", uvw_str(x), " in tet ", f.v, " but ", uvw_str(y),
+                                 " in tet ", t.v, " of the block chart (the block touches itself at the vertex: "
+                                 "self-adjacent blocks are not supported yet)"));
+                }
     }
 
     /// Post: every interior wall separates two different blocks. A block on both sides is a wall ending
@@ -288,7 +353,7 @@ private:
     [[nodiscard]] Dir wall_normal(Block b, HalfFace h) const {
         const Tet t = tet_of(h);
         const auto& f = local::face_vert[lf_of(h)];
-        const Vec3 p0 = block_uvw(t, f[0]), p1 = block_uvw(t, f[1]), p2 = block_uvw(t, f[2]);
+        const Vec3Q &p0 = block_uvw(t, f[0]), &p1 = block_uvw(t, f[1]), &p2 = block_uvw(t, f[2]);
         int n = 0, axis = -1;
         for (int k = 0; k < 3; ++k)
             if (p0[k] == p1[k] && p1[k] == p2[k]) ++n, axis = k;
@@ -302,9 +367,14 @@ private:
     /// edges. Refuses a block that is not a cuboid: a wall off its side of the box, a missing side, fewer
     /// than 12 block edges or 8 corners.
     void classify_block(Block b) {
-        Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+        Vec3Q lo = block_uvw(block_tets_[b.v].front(), 0), hi = lo;
         for (const Tet t : block_tets_[b.v])
-            for (int i = 0; i < 4; ++i) lo = lo.cwiseMin(block_uvw(t, i)), hi = hi.cwiseMax(block_uvw(t, i));
+            for (int i = 0; i < 4; ++i)
+                for (int k = 0; k < 3; ++k) {
+                    const mpq_class& x = block_uvw(t, i)[k];
+                    if (x < lo[k]) lo[k] = x;
+                    if (x > hi[k]) hi[k] = x;
+                }
         block_lo_.push_back(lo);
         block_hi_.push_back(hi);
         std::array<bool, 6> side{};
@@ -312,7 +382,7 @@ private:
             const Dir d = wall_normal(b, h);
             hf_dir_[h.v] = d;
             const int a = axis(d);
-            const double at = block_uvw(tet_of(h), local::face_vert[lf_of(h)][0])[a];
+            const mpq_class& at = block_uvw(tet_of(h), local::face_vert[lf_of(h)][0])[a];
             if (at != (negative(d) ? lo[a] : hi[a]))
                 fail(str("block ", b.v, ": wall ", face_str(m_, h), " with outward normal ", to_string(d), " lies at ",
                          kAxisName[a], " = ", at, ", inside the block's box ", uvw_str(lo), " - ", uvw_str(hi),
@@ -357,7 +427,7 @@ private:
     /// Post: exactly one vertex of b at each of the box's 8 corners.
     void count_block_corners(Block b) const {
         std::array<Vert, 8> corner;
-        const Vec3 &lo = block_lo_[b.v], &hi = block_hi_[b.v];
+        const Vec3Q &lo = block_lo_[b.v], &hi = block_hi_[b.v];
         for (const Tet t : block_tets_[b.v])
             for (int i = 0; i < 4; ++i) {
                 const auto s = box_side(block_uvw(t, i), lo, hi);
@@ -374,11 +444,15 @@ private:
     }
 
     // ---------------------------------------------------------------- step 6: arc edges and nodes
-    /// Post: edges on more than two wall faces (a wall ending on another: T-junction arcs) are arc edges;
-    /// every feature edge is an arc edge.
+    /// Post: edges on more than two wall faces (a wall ending on another: T-junction arcs; where several
+    /// walls meet at a singular edge) are arc edges; every feature edge and every singular edge is one.
     void mark_junction_arc_edges() {
         for (std::uint32_t e = 0; e < m_.edge_capacity(); ++e)
             if (m_.alive(Edge{e}) && edge_walls_[e] > 2) edge_arc_mark_[e] = 1;
+        for (std::uint32_t e = 0; e < m_.edge_capacity(); ++e)
+            if (m_.alive(Edge{e}) && sing_.singular(Edge{e}) && !edge_arc_mark_[e])
+                fail(str("singular ", edge_str(m_, Edge{e}), " (index ", sing_.index(Edge{e}), ") is not on an arc (on ",
+                         edge_walls_[e], " walls, and no block edge)"));
         for (std::size_t i = 0; i < in_.feature_edges.size(); ++i) {
             const Edge e = in_.feature_edges[i];
             if (!edge_arc_mark_[e.v])
@@ -402,7 +476,20 @@ private:
 
     [[nodiscard]] std::uint32_t n_arc_edges(Vert v) const { return vert_arc_begin_[v.v + 1] - vert_arc_begin_[v.v]; }
 
-    /// Post: nodes (vertices on more than two arc edges, and feature vertices) numbered by vertex id.
+    /// Interior singular edges at v (the singular arc edges through v).
+    [[nodiscard]] std::uint32_t n_singular_edges(Vert v) const {
+        std::uint32_t n = 0;
+        for (std::uint32_t i = vert_arc_begin_[v.v]; i < vert_arc_begin_[v.v + 1]; ++i)
+            n += interior_singular(vert_arc_edge_[i]);
+        return n;
+    }
+
+    /// Singular and not on the boundary: the edges whose arcs get flag_singular. Boundary edges at 90° or
+    /// 270° are creases of the domain, which mark_critical finds from the patches (complex/critical.hpp).
+    [[nodiscard]] bool interior_singular(Edge e) const { return sing_.interior_singular(e); }
+
+    /// Post: nodes (vertices on more than two arc edges, feature vertices, and singular vertices: where a
+    /// singular curve ends or branches, i.e. not 0 or 2 singular edges) numbered by vertex id.
     /// Refuses a vertex on exactly one arc edge (an arc that ends nowhere) and a feature vertex on none.
     void make_nodes() {
         vert_node_.assign(m_.vert_capacity(), Node{});
@@ -413,7 +500,8 @@ private:
                 fail(str("vertex ", v, ": one arc edge (", edge_str(m_, vert_arc_edge_[vert_arc_begin_[v]]),
                          "): an arc ends without a node (dangling wall)"));
             if (vert_feature_[v] && n == 0) fail(str("feature vertex ", v, " is on no arc"));
-            if (n <= 2 && !vert_feature_[v]) continue;
+            const std::uint32_t ns = n_singular_edges(Vert{v});
+            if (n <= 2 && !vert_feature_[v] && (ns == 0 || ns == 2)) continue;
             std::uint8_t flags = vert_feature_[v] ? flag_feature : 0;
             if (m_.is_boundary(Vert{v})) flags |= flag_boundary;
             vert_node_[v] = cx_.add_node(flags);
@@ -536,20 +624,29 @@ private:
         }
     }
 
-    /// Length of e in the chart of a tet containing it (charts differ by rigid maps at most).
+    /// Length of e in the chart of a tet containing it (charts differ by rigid maps at most; a measurement,
+    /// so the doubles of tet_uvw, which still hold the input charts).
     [[nodiscard]] double edge_uvw_length(Edge e) const {
         const Tet t = tet_of(m_.edge_hf[e.v]);
-        return (block_uvw(t, m_.local_vert(t, m_.edge_v(e, 1))) - block_uvw(t, m_.local_vert(t, m_.edge_v(e, 0)))).norm();
+        const Vec3* u = &m_.tet_uvw[4 * t.v];
+        return (u[m_.local_vert(t, m_.edge_v(e, 1))] - u[m_.local_vert(t, m_.edge_v(e, 0))]).norm();
     }
 
-    /// boundary: the arc lies on the mesh boundary; feature: its edges are feature edges (all or none).
+    /// boundary: the arc lies on the mesh boundary; feature: its edges are feature edges (all or none);
+    /// singular: its edges are interior singular edges (all or none).
     [[nodiscard]] std::uint8_t arc_flags(Arc a, const std::vector<Edge>& chain) const {
-        std::uint8_t f = m_.is_boundary(chain.front()) ? flag_boundary : 0;
-        for (const Edge x : chain)
-            if (edge_feature_[x.v] != edge_feature_[chain.front().v])
-                fail(str("arc ", a.v, ": ", edge_str(m_, edge_feature_[x.v] ? x : chain.front()), " is a feature edge but ",
-                         edge_str(m_, edge_feature_[x.v] ? chain.front() : x), " is not"));
-        if (edge_feature_[chain.front().v]) f |= flag_feature;
+        const Edge e0 = chain.front();
+        std::uint8_t f = m_.is_boundary(e0) ? flag_boundary : 0;
+        for (const Edge x : chain) {
+            if (edge_feature_[x.v] != edge_feature_[e0.v])
+                fail(str("arc ", a.v, ": ", edge_str(m_, edge_feature_[x.v] ? x : e0), " is a feature edge but ",
+                         edge_str(m_, edge_feature_[x.v] ? e0 : x), " is not"));
+            if (interior_singular(x) != interior_singular(e0) || (interior_singular(x) && sing_.index(x) != sing_.index(e0)))
+                fail(str("arc ", a.v, ": ", edge_str(m_, x), " has singularity index ", sing_.index(x), " but ",
+                         edge_str(m_, e0), " has ", sing_.index(e0), " (a singular curve changes without a node)"));
+        }
+        if (edge_feature_[e0.v]) f |= flag_feature;
+        if (interior_singular(e0)) f |= flag_singular;
         return f;
     }
 
@@ -621,6 +718,27 @@ private:
         return out;
     }
 
+    /// Post: patch_rotation[p] is the rotation of the transition from block 0's chart to block 1's, the
+    /// same at every face of the patch (exact, on the block charts). Refuses faces that disagree: then the
+    /// charts around a non-arc edge of the patch do not close up (a singular edge inside the patch).
+    void set_patch_transition(Patch p) {
+        if (!cx_.patch_block[p.v][1].valid()) return;
+        const auto& hfs = patch_hfs_[p.v];
+        std::optional<Transition> first;
+        for (const HalfFace h : hfs) {
+            const Tet t = tet_of(h), u = tet_of(m_.opp(h));
+            if (first && first->is_identity() && same_face_uvw(m_, uvw_, h, t, u)) continue;
+            const auto x = face_uvw(m_, uvw_, h, t), y = face_uvw(m_, uvw_, h, u);
+            const auto tr = fit_transition(x, y);
+            if (!tr) fail(str("patch ", p.v, ": no cube rotation + translation relates the block charts at ", face_str(m_, h)));
+            if (!first) first = tr;
+            else if (*tr != *first)
+                fail(str("patch ", p.v, ": the block charts are related by ", to_string(*first), " at ", face_str(m_, hfs.front()),
+                         " but by ", to_string(*tr), " at ", face_str(m_, h), " (the charts do not close up inside the patch)"));
+        }
+        cx_.patch_rotation[p.v] = first->rot;
+    }
+
     /// Post: patch_arcs[p] (halfpatch 0's cycle, starting at the corner with the least in-plane
     /// coordinates), patch_side_begin/dir (4 runs of equal direction in block 0's chart).
     void make_patch_cycle(Patch p) {
@@ -632,7 +750,7 @@ private:
         const auto oth = other_axes(axis(hf_dir_[patch_hfs_[p.v].front().v]));
         std::size_t start = 0;
         for (std::size_t i = 1; i < be.size(); ++i) {
-            const Vec3 &x = be[i].from_uvw, &y = be[start].from_uvw;
+            const Vec3Q &x = be[i].from_uvw, &y = be[start].from_uvw;
             if (std::pair(x[oth[0]], x[oth[1]]) < std::pair(y[oth[0]], y[oth[1]])) start = i;
         }
         std::vector<BoundaryEdge> loop;
@@ -662,7 +780,7 @@ private:
             fail(str("patch ", p.v, ": corner vertex ", loop.front().from.v, " is not a node"));
         for (std::size_t i = 0; i < loop.size(); ++i) {
             const BoundaryEdge& x = loop[i];
-            const Dir d = axis_dir(x.to_uvw - x.from_uvw);
+            const Dir d = axis_dir(minus(x.to_uvw, x.from_uvw));
             const HalfArc ha(edge_arc_[x.e.v], (m_.edge_v(x.e, 0) == x.from) != static_cast<bool>(edge_fwd_[x.e.v]));
             if (d == Dir::none)
                 fail(str("patch ", p.v, ": arc edge ", edge_str(m_, x.e), " is not axis-aligned in block ",
@@ -700,8 +818,8 @@ private:
         Edge e;  ///< for arcs: an edge of the arc in t
         bool operator<(const Seen& o) const { return cell < o.cell; }
     };
-    using EdgeArcs = std::array<std::vector<std::pair<double, HalfArc>>, 12>;
-    using EdgeNodes = std::array<std::vector<std::pair<double, Node>>, 12>;
+    using EdgeArcs = std::array<std::vector<std::pair<mpq_class, HalfArc>>, 12>;
+    using EdgeNodes = std::array<std::vector<std::pair<mpq_class, Node>>, 12>;
 
     /// Post: block_patches, block_frame and block_flags of b, from b's wall half-faces in b's chart.
     void make_block_frame(Block b) {
@@ -749,7 +867,7 @@ private:
         xs.erase(std::unique(xs.begin(), xs.end()), xs.end());
     }
 
-    [[nodiscard]] Vec3 uvw_at(Tet t, Vert v) const { return block_uvw(t, m_.local_vert(t, v)); }
+    [[nodiscard]] const Vec3Q& uvw_at(Tet t, Vert v) const { return block_uvw(t, m_.local_vert(t, v)); }
 
     /// Files arc a of b's boundary under the block edge it runs along (with its position and direction
     /// along the edge's axis) or under the side it lies inside (a T-junction arc). Pre: a.e is an edge of
@@ -757,8 +875,8 @@ private:
     void place_arc(Block b, const Seen<Arc>& a, EdgeArcs& edge_arcs) {
         const Edge e = a.e;
         const bool fwd = edge_fwd_[e.v];
-        const Vec3 p0 = uvw_at(a.t, m_.edge_v(e, fwd ? 0 : 1)), p1 = uvw_at(a.t, m_.edge_v(e, fwd ? 1 : 0));
-        const Dir d = axis_dir(p1 - p0);
+        const Vec3Q &p0 = uvw_at(a.t, m_.edge_v(e, fwd ? 0 : 1)), &p1 = uvw_at(a.t, m_.edge_v(e, fwd ? 1 : 0));
+        const Dir d = axis_dir(minus(p1, p0));
         if (d == Dir::none)
             fail(str("arc ", a.cell.v, ": ", edge_str(m_, e), " is not axis-aligned in block ", b.v, "'s chart"));
         const int ax = axis(d);
@@ -779,7 +897,7 @@ private:
     /// Files node n of b's boundary as a corner (by bits), a T-node inside a block edge (with its position
     /// along the edge), or a node inside a side.
     void place_node(Block b, const Seen<Node>& n, EdgeNodes& edge_nodes) {
-        const Vec3 x = uvw_at(n.t, node_vert_[n.cell.v]);
+        const Vec3Q& x = uvw_at(n.t, node_vert_[n.cell.v]);
         const auto s = box_side(x, block_lo_[b.v], block_hi_[b.v]);
         BlockFrame& f = cx_.block_frame[b.v];
         const int n_ext = (s[0] != 0) + (s[1] != 0) + (s[2] != 0);
@@ -832,6 +950,15 @@ private:
         emb_.rebuild(m_);
     }
 
+    /// Post: tet_uvw holds each tet's block chart (the exact values rounded to nearest), so every block
+    /// lives in one chart in the model too; tets already in their block's chart keep their doubles.
+    void write_block_charts() {
+        for (std::uint32_t t = 0; t < m_.tet_capacity(); ++t)
+            if (tet_moved_[t])
+                for (int i = 0; i < 4; ++i) md_.mesh.tet_uvw[4 * t + i] = round_to_double(uvw_[4 * t + i]);
+    }
+
+    Model& md_;
     const TetMesh& m_;
     Complex& cx_;
     Embedding& emb_;
@@ -842,7 +969,7 @@ private:
     std::vector<Block> tet_block_;
     std::vector<std::vector<Tet>> block_tets_;
     std::vector<std::vector<HalfFace>> block_walls_;  // wall half-faces of the block's tets, increasing
-    std::vector<Vec3> block_lo_, block_hi_;            // the block's UVW box
+    std::vector<Vec3Q> block_lo_, block_hi_;           // the block's UVW box (block chart)
     std::vector<Dir> hf_dir_;                          // outward normal of a wall half-face in its block
     std::vector<std::uint8_t> edge_arc_mark_;
     std::vector<std::uint32_t> vert_arc_begin_;        // CSR: arc edges per vertex
@@ -856,6 +983,11 @@ private:
     std::vector<std::vector<HalfFace>> patch_hfs_;     // halfpatch 0's half-faces, increasing
     std::vector<RingTet> ring_;
     std::vector<Block> sector_blocks_;
+    std::vector<Vec3Q> uvw_;              // 4 per tet: the exact chart; the block chart after flood_blocks
+    std::vector<std::uint8_t> tet_moved_;  // the tet's block chart is not its own chart
+    bool exact_given_ = false;
+    FaceTransitions tr_;
+    SingularEdges sing_;
 };
 
 }  // namespace
@@ -875,8 +1007,14 @@ HalfFace find_face(const TetMesh& m, Vert a, Vert b, Vert c) {
 }
 
 std::unique_ptr<Model> build_complex(TetMesh mesh, const BuildInput& in, const BuildOptions& opt) {
+    return build_complex(std::move(mesh), {}, in, opt);
+}
+
+std::unique_ptr<Model> build_complex(TetMesh mesh, std::vector<Vec3Q> exact_uvw, const BuildInput& in, const BuildOptions& opt) {
     auto md = make_model(std::move(mesh));
-    Builder(*md, in).run();
+    Builder builder(*md, in, std::move(exact_uvw));
+    builder.run();
+    if (opt.block_uvw) *opt.block_uvw = builder.take_block_uvw();
     md->feature_verts.assign(in.feature_verts.begin(), in.feature_verts.end());
     md->feature_edges.assign(in.feature_edges.begin(), in.feature_edges.end());
     md->feature_faces.assign(in.feature_faces.begin(), in.feature_faces.end());

@@ -37,12 +37,11 @@ using check_detail::Reporter;
     return make_dir(c, negative(a) != negative(b) ? cyclic : !cyclic);
 }
 
-/// Direction d of patch_block[p][0]'s frame, in the frame of patch_block[p][1].
-/// NB: the hook for patch transitions. Blocks are transition-free for now (identical frames), so this is
-/// the identity; when the complex stores transitions, apply patch p's here and nowhere else.
+/// Direction d of patch_block[p][0]'s frame, in the frame of patch_block[p][1]: the patch's transition
+/// rotation (Complex::patch_rotation; the identity where both blocks share a chart). The one place
+/// transitions enter the checker. Pre: phase 1 validated the rotation id.
 [[nodiscard]] Dir across_patch(const Complex& c, Patch p, Dir d) {
-    (void)c, (void)p;
-    return d;
+    return rotate(c.patch_rotation[p.v], d);
 }
 
 /// Direction d (given in the frame of patch_block[p][0], as patch_side_dir is) in block patch_block[p][j]'s.
@@ -122,10 +121,10 @@ bool check_sizes(const Complex& c, Reporter& rep) {
                 c.arc_length.size(), ", arc_param_length ", c.arc_param_length.size()))
             return true;
     if (c.patch_block.size() != P || c.patch_side_begin.size() != P || c.patch_side_dir.size() != P ||
-        c.patch_flags.size() != P)
+        c.patch_flags.size() != P || c.patch_rotation.size() != P)
         if (rep("store.size", "patch arrays: patch_arcs ", P, ", patch_block ", c.patch_block.size(),
                 ", patch_side_begin ", c.patch_side_begin.size(), ", patch_side_dir ", c.patch_side_dir.size(),
-                ", patch_flags ", c.patch_flags.size()))
+                ", patch_flags ", c.patch_flags.size(), ", patch_rotation ", c.patch_rotation.size()))
             return true;
     if (c.block_frame.size() != B || c.block_flags.size() != B)
         if (rep("store.size", "block arrays: block_patches ", B, ", block_frame ", c.block_frame.size(),
@@ -158,6 +157,13 @@ bool check_patch_ids(const Complex& c, Patch p, Reporter& rep) {
             return true;
     if (!pb[0].valid() && rep("patch.block", "patch ", p.v, ": no block on side 0 (blocks {NONE, ",
                               pb[1].valid() ? str(pb[1].v) : "NONE", "}); a boundary patch is {b, NONE}"))
+        return true;
+    // The transition between the two blocks' frames: a cube rotation, the identity when there is no block 1.
+    const RotId r = c.patch_rotation[p.v];
+    if (r >= 24 && rep("patch.block", "patch ", p.v, ": transition rotation ", int{r}, " is not one of the 24 cube rotations"))
+        return true;
+    if (r < 24 && r != kRotIdentity && !pb[1].valid() &&
+        rep("patch.block", "patch ", p.v, ": boundary patch with transition rotation ", rot_name(r), " (no block 1 to map to)"))
         return true;
     // Side k starts at begin[k]; the starts must be distinct and met in order walking the cycle once.
     const auto& b = c.patch_side_begin[p.v];

@@ -6,8 +6,9 @@
 /// Conventions it checks against (complex/complex.hpp): halfpatch 2p+0's cycle has its right-hand normal
 /// pointing out of patch_block[p][0]; patch_side_dir is in that block's frame, so a patch's outward
 /// normal from block 0 is dir[0] x dir[1]. BlockFrame::side_patches[s] is the side whose outward normal
-/// is Dir(s) (+U -U +V -V +W -W); edge runs are halfarcs in + axis order. Frames are transition-free for
-/// now: a direction means the same in both blocks of a patch (one hook in check_tmesh.cpp).
+/// is Dir(s) (+U -U +V -V +W -W); edge runs are halfarcs in + axis order. Each block has its own frame:
+/// a direction d of patch_block[p][0] is rotate(patch_rotation[p], d) in patch_block[p][1] (one hook,
+/// across_patch in check_tmesh.cpp).
 ///
 /// Rules (each violation names the rule and the cells). Phase 1 makes ids safe to follow; when it finds
 /// anything, the later phases do not run.
@@ -15,7 +16,8 @@
 ///   arc.node         both end nodes of every arc are node ids
 ///   patch.arc        a patch cycle is non-empty and names arc ids
 ///   patch.block      patch_block holds block ids or NONE, at least one block, and a boundary patch has
-///                    its block on side 0 ({b, NONE})
+///                    its block on side 0 ({b, NONE}); patch_rotation is a cube rotation id, the
+///                    identity on a boundary patch
 ///   patch.sides      patch_side_begin: 4 distinct indices into the cycle, in cyclic order
 ///   block.corner     the 8 corners are node ids
 ///  Phase 2: incidence and the T-mesh structure

@@ -43,6 +43,7 @@ Patch Complex::add_patch(std::vector<HalfArc> cycle, Block b0, Block b1, std::ui
     patch_side_begin.push_back({0, 0, 0, 0});
     patch_side_dir.push_back({Dir::none, Dir::none, Dir::none, Dir::none});
     patch_flags.push_back(flags);
+    patch_rotation.push_back(kRotIdentity);
     return Patch{n_patches() - 1};
 }
 

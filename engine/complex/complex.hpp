@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "core/ids.hpp"
+#include "param/rotation.hpp"
 
 namespace hexc {
 
@@ -57,6 +58,13 @@ enum class Dir : std::uint8_t { pu = 0, mu = 1, pv = 2, mv = 3, pw = 4, mw = 5, 
 [[nodiscard]] constexpr Dir flip(Dir d) { return static_cast<Dir>(static_cast<int>(d) ^ 1); }
 [[nodiscard]] constexpr Dir make_dir(int axis, bool neg) { return static_cast<Dir>(2 * axis + (neg ? 1 : 0)); }
 [[nodiscard]] const char* to_string(Dir d);
+/// R d for a cube rotation (param/rotation.hpp); none stays none.
+[[nodiscard]] constexpr Dir rotate(RotId r, Dir d) {
+    if (static_cast<int>(d) >= 6) return d;
+    int a = -1;
+    const bool neg = rot_axis(r, axis(d), negative(d), a);
+    return make_dir(a, neg);
+}
 
 /// Cell flags (App. B): boundary, feature, singular, critical (must not move / must stay separated).
 enum CellFlag : std::uint8_t {
@@ -95,6 +103,11 @@ public:
     std::vector<std::array<std::uint8_t, 4>> patch_side_begin;  ///< index in patch_arcs where side k starts
     std::vector<std::array<Dir, 4>> patch_side_dir;    ///< direction of side k in patch_block[p][0]'s frame
     std::vector<std::uint8_t> patch_flags;
+    /// The rotation part of the chart transition from patch_block[p][0]'s frame to patch_block[p][1]'s
+    /// (a direction d of block 0 is rotate(patch_rotation[p], d) in block 1). The identity for boundary
+    /// patches and wherever the two blocks share a chart; the translation part does not matter to the
+    /// T-mesh and is not kept.
+    std::vector<RotId> patch_rotation;
     // ---- blocks ----
     std::vector<std::vector<HalfPatch>> block_patches; ///< halfpatches facing the block
     std::vector<BlockFrame> block_frame;

@@ -14,6 +14,8 @@
 #include "io/hexex.hpp"
 #include "io/hexq.hpp"
 #include "io/vtu_complex.hpp"
+#include "param/charts.hpp"
+#include "param/singular.hpp"
 #include "synth/tmesh_gen.hpp"
 
 namespace hexc::cli {
@@ -98,16 +100,39 @@ io::HexexModel to_hexex(const Model& md) {
     return hm;
 }
 
-void print_counts(std::ostream& out, const Model& md, const ComplexSummary& s) {
-    const Complex& cx = md.cx;
-    out << "tets           " << md.mesh.n_tets() << " (vertices " << md.mesh.n_verts() << ")\n"
-        << "complex        |B| " << cx.n_blocks() << "  |P| " << cx.n_patches() << "  |A| " << cx.n_arcs()
+void print_mesh_counts(std::ostream& out, const TetMesh& m) {
+    out << "tets           " << m.n_tets() << " (vertices " << m.n_verts() << ")\n";
+}
+
+void print_complex_counts(std::ostream& out, const Complex& cx, const ComplexSummary& s) {
+    out << "complex        |B| " << cx.n_blocks() << "  |P| " << cx.n_patches() << "  |A| " << cx.n_arcs()
         << "  |N| " << cx.n_nodes() << "\n"
         << "T-junctions    nodes " << s.t_nodes << " (" << s.t_nodes_edge << " inside block edges), arcs "
         << s.t_arcs << "\n";
     if (s.quantized)
         out << "zero elements  arcs " << s.zero_arcs << "  patches " << s.zero_patches << "  blocks " << s.zero_blocks
             << "\n";
+}
+
+void print_counts(std::ostream& out, const Model& md, const ComplexSummary& s) {
+    print_mesh_counts(out, md.mesh);
+    print_complex_counts(out, md.cx, s);
+}
+
+/// The seamless map's own counts (engine/param), printed before the complex is built, so they are there
+/// even when the build refuses the input.
+void print_param_counts(std::ostream& out, const io::HexexModel& hm) {
+    std::vector<Vec3Q> from_doubles;
+    if (!hm.has_exact()) from_doubles = exact_charts(hm.mesh);
+    const std::span<const Vec3Q> exact = hm.has_exact() ? std::span<const Vec3Q>(hm.exact_uvw) : from_doubles;
+    const FaceTransitions tr = face_transitions(hm.mesh, exact);
+    const SingularEdges s = find_singular_edges(hm.mesh, exact, tr);
+    out << "features       vertices " << hm.feature_verts.size() << "  edges " << hm.feature_edges.size() << "  faces "
+        << hm.feature_faces.size() << "\n"
+        << "transitions    " << tr.n_faces() << " faces (non-identity)\n"
+        << "singular edges interior " << s.interior << " (valence 3: " << s.valence3 << ", valence 5: " << s.valence5
+        << ", other: " << s.interior - s.valence3 - s.valence5 << "), boundary 90° " << s.boundary_90 << ", 270° "
+        << s.boundary_270 << (s.boundary_other ? str(", other ", s.boundary_other) : std::string()) << "\n";
 }
 
 std::string with_extension(const std::string& path, const char* ext) {
@@ -170,20 +195,22 @@ int run_info(const InfoOptions& opt, std::ostream& out) {
     std::uint32_t boundary_walls = 0;
     for (const HalfFace h : hm.wall_hf) boundary_walls += hm.mesh.is_boundary(h) ? 1 : 0;
     const std::size_t n_walls = hm.walls.size();
+    out << "file           " << opt.input << "\n";
+    print_mesh_counts(out, hm.mesh);
+    out << "walls          " << n_walls << " (" << boundary_walls << " on the boundary)\n";
+    print_param_counts(out, hm);
     BuildInput in;
     in.walls = hm.wall_hf;
     in.feature_verts = hm.feature_verts;
     in.feature_edges = hm.feature_edges;
     in.feature_faces = hm.feature_faces;
-    const std::unique_ptr<Model> md = build_complex(std::move(hm.mesh), in);
+    const std::unique_ptr<Model> md = build_complex(std::move(hm.mesh), std::move(hm.exact_uvw), in);
     bool quantized = false;
     if (!opt.quantization.empty()) {
         io::read_hexq(opt.quantization, md->mesh, md->emb, md->cx);
         quantized = true;
     }
-    out << "file           " << opt.input << "\n"
-        << "walls          " << n_walls << " (" << boundary_walls << " on the boundary)\n";
-    print_counts(out, *md, summarize(md->cx));
+    print_complex_counts(out, md->cx, summarize(md->cx));
     bool ok = report(out, "check_topology  ", check_topology(md->mesh));
     ok = report(out, "check_embedding ", check_embedding(md->mesh, md->emb)) && ok;
     ok = report(out, "check_tmesh     ", check_tmesh(md->cx, {.require_quantization = quantized})) && ok;
@@ -261,8 +288,10 @@ std::string info_usage() {
     return "Usage: hexcollapse info MODEL.hexex [--quantization Q.hexq]\n"
            "\n"
            "Read a tet mesh with charts and walls (MC3D-samples format), rebuild the embedded complex from the\n"
-           "walls, and print its counts, T-junctions, zero elements under the quantization, and the verdict of\n"
-           "check_topology, check_embedding and check_tmesh (with the quantization's conditions when given).\n"
+           "walls, and print the input's counts (tets, walls, features, faces with a chart transition, singular\n"
+           "edges by valence and boundary angle), the complex's counts, T-junctions, zero elements under the\n"
+           "quantization, and the verdict of check_topology, check_embedding and check_tmesh (with the\n"
+           "quantization's conditions when given).\n"
            "\n"
            "Options:\n"
            "  -q, --quantization Q    a .hexq file: one integer length per arc, arcs named by vertex paths\n"
