@@ -7,7 +7,12 @@
 #include <utility>
 #include <vector>
 
+#include <sstream>
+
 #include "build/build_complex.hpp"
+#include "cli/cli.hpp"
+#include "io/hexex.hpp"
+#include "test_files.hpp"
 #include "check/check_embedding.hpp"
 #include "check/check_tmesh.hpp"
 #include "core/str.hpp"
@@ -233,4 +238,32 @@ TEST_CASE("build/generated T-meshes rebuild cell for cell") {
         std::swap(built->cx.block_frame[0].corner[0], built->cx.block_frame[0].corner[1]);
         CHECK(compare(g, *built).find("corner") != std::string::npos);
     }
+}
+
+TEST_CASE("build/a generated model written as .hexex and read back rebuilds the same complex") {
+    test_files::TempDir d;
+    const std::string file = (d.path / "m.hexex").string();
+    const std::vector<std::string_view> args{"generate", "--blocks", "8",  "--tets", "3000", "--seed",
+                                             "5",        "--domain", "U", "--features", "-o",  file};
+    std::ostringstream out, err;
+    REQUIRE(cli::run_cli(args, out, err) == cli::exit_ok);
+    // the same generator run in memory, with the options of the command line above
+    synth::TMeshOptions opt;
+    opt.blocks = 8;
+    opt.target_tets = 3000;
+    opt.seed = 5;
+    opt.domain = synth::Domain::U;
+    opt.features = true;
+    const synth::GeneratedTMesh gen = synth::generate_tmesh(opt);
+    io::HexexModel hm = io::read_hexex(file);
+    BuildInput in;
+    in.walls = hm.wall_hf;
+    in.feature_verts = hm.feature_verts;
+    in.feature_edges = hm.feature_edges;
+    in.feature_faces = hm.feature_faces;
+    in.exact_uvw = hm.exact_uvw;
+    const auto built = build_complex(hm.mesh, in);
+    CHECK(first_violation(check_tmesh(built->cx)) == "");
+    CHECK(first_violation(check_embedding(built->mesh, built->emb)) == "");
+    CHECK(compare(*gen.model, *built) == "");
 }
