@@ -44,6 +44,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
 #include <string_view>
 #include <vector>
 
+#include "corpus.hpp"
 #include "mesh/ops.hpp"
 #include "start_meshes.hpp"
 #include "synth/tetgen_shapes.hpp"
@@ -178,23 +179,17 @@ int run_seeded(const Args& a) {
 }
 
 int run_corpus(const Args& a) {
-    namespace fs = std::filesystem;
-    std::vector<fs::path> files;
-    std::error_code ec;
-    for (const auto& de : fs::directory_iterator(a.corpus, ec))
-        if (de.is_regular_file()) files.push_back(de.path());
-    if (ec) usage("cannot read corpus " + a.corpus + ": " + ec.message());
-    std::sort(files.begin(), files.end());
+    std::vector<CorpusFile> files;
+    std::string error;
+    if (!read_corpus(a.corpus, files, error)) usage(error);
     std::cout << "fuzz_mesh_ops: corpus " << a.corpus << ", " << files.size() << " files" << std::endl;
     std::uint64_t passed = 0, failed = 0;
     for (const auto& f : files) {
-        std::ifstream is(f, std::ios::binary);
-        const std::vector<std::uint8_t> bytes{std::istreambuf_iterator<char>(is), std::istreambuf_iterator<char>()};
-        const RunStats st = fuzz_one_input(bytes.data(), bytes.size());
+        const RunStats st = fuzz_one_input(reinterpret_cast<const std::uint8_t*>(f.bytes.data()), f.bytes.size());
         passed += st.applied;
         if (st.failed) {
             ++failed;
-            std::cout << "FAILED: " << f.string() << ": " << st.message << "\n";
+            std::cout << "FAILED: " << f.path.string() << ": " << st.message << "\n";
         }
     }
     std::cout << passed << " passed, " << failed << " failed" << std::endl;

@@ -162,6 +162,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
 #include <vector>
 
 #include "byte_source.hpp"
+#include "corpus.hpp"
 #include "core/predicates.hpp"
 
 namespace {
@@ -692,24 +693,20 @@ int run_seeded(const Args& a) {
 }
 
 int run_corpus(const Args& a) {
-    namespace fs = std::filesystem;
-    std::vector<fs::path> files;
-    std::error_code ec;
-    for (const auto& de : fs::directory_iterator(a.corpus, ec))
-        if (de.is_regular_file()) files.push_back(de.path());
-    if (ec) usage("cannot read corpus " + a.corpus + ": " + ec.message());
-    std::sort(files.begin(), files.end());
+    using hexc::fuzz::CorpusFile;
+    using hexc::fuzz::read_corpus;
+    std::vector<CorpusFile> files;
+    std::string error;
+    if (!read_corpus(a.corpus, files, error)) usage(error);
     std::cout << "fuzz_reader: corpus " << a.corpus << ", " << files.size() << " files" << std::endl;
     std::uint64_t passed = 0, failed = 0;
     for (const auto& f : files) {
-        std::ifstream is(f, std::ios::binary);
-        const std::string text{std::istreambuf_iterator<char>(is), std::istreambuf_iterator<char>()};
-        const Outcome o = check_input(text);
+        const Outcome o = check_input(f.bytes);
         if (o.failure.empty()) {
             ++passed;
         } else {
             ++failed;
-            std::cout << "FAILED: " << f.string() << ": " << o.failure << "\n";
+            std::cout << "FAILED: " << f.path.string() << ": " << o.failure << "\n";
         }
     }
     std::cout << passed << " passed, " << failed << " failed" << std::endl;

@@ -10,11 +10,14 @@
 
 #include "atomic_file.hpp"
 #include "text_out.hpp"
+#include "vtu_xml.hpp"
 #include "core/str.hpp"
 
 namespace hexc::io {
 
 namespace {
+
+using namespace vtu_xml;
 
 constexpr int vtk_tetra = 10;
 
@@ -77,31 +80,6 @@ void validate_fields(const std::vector<VtuField>& fields, const char* kind, cons
             f.values);
     }
 }
-
-/// The name as an XML attribute value.
-std::string xml_escape(std::string_view s) {
-    std::string out;
-    for (const char ch : s) {
-        switch (ch) {
-            case '&': out += "&amp;"; break;
-            case '<': out += "&lt;"; break;
-            case '>': out += "&gt;"; break;
-            case '"': out += "&quot;"; break;
-            case '\'': out += "&apos;"; break;
-            default: out += ch;
-        }
-    }
-    return out;
-}
-
-void open_array(TextOut& out, std::string_view type, std::string_view name, int components) {
-    out << "        <DataArray type=\"" << type << "\"";
-    if (!name.empty()) out << " Name=\"" << xml_escape(name) << "\"";
-    if (components != 1) out << " NumberOfComponents=\"" << components << "\"";
-    out << " format=\"ascii\">\n";
-}
-
-void close_array(TextOut& out) { out << "        </DataArray>\n"; }
 
 /// One DataArray holding, for each id in `ids`, the field's components on one line.
 void write_field(TextOut& out, const VtuField& f, const auto& ids) {

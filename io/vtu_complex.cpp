@@ -9,10 +9,13 @@
 #include "atomic_file.hpp"
 #include "core/str.hpp"
 #include "text_out.hpp"
+#include "vtu_xml.hpp"
 
 namespace hexc::io {
 
 namespace {
+
+using namespace vtu_xml;
 
 constexpr std::uint8_t vtk_vertex = 1, vtk_line = 3, vtk_triangle = 5, vtk_tetra = 10;
 
@@ -133,17 +136,6 @@ Grid collect(const TetMesh& m, const Complex& cx, const Embedding& emb) {
         if (n.valid()) g.cells.push_back({0, as_int(n.v), v.v, -1, 0, 1, {nv(v), 0, 0, 0}});
     }
     return g;
-}
-
-void open_array(TextOut& out, std::string_view type, std::string_view name, int components = 1) {
-    out << "        <DataArray type=\"" << type << "\"";
-    if (!name.empty()) out << " Name=\"" << name << "\"";
-    if (components != 1) out << " NumberOfComponents=\"" << components << "\"";
-    out << " format=\"ascii\">\n";
-}
-
-void close_array(TextOut& out) {
-    out << "        </DataArray>\n";
 }
 
 /// One Int32 cell array, from a member of Cell.

@@ -11,21 +11,13 @@
 #include "cli/cli.hpp"
 #include "io/hexex.hpp"
 #include "test_files.hpp"
+#include "cli_run.hpp"
 
 namespace fs = std::filesystem;
 using namespace hexc;
 using namespace hexc::test_files;
 
 namespace {
-
-int run(std::vector<std::string> args, std::string& out, std::string& err) {
-    std::vector<std::string_view> a(args.begin(), args.end());
-    std::ostringstream o, e;
-    const int rc = cli::run_cli(a, o, e);
-    out = o.str();
-    err = e.str();
-    return rc;
-}
 
 std::vector<std::string> lines_of(const std::string& text) {
     std::vector<std::string> out;

@@ -21,6 +21,7 @@
 #include "io/vtu.hpp"
 #include "mesh/ops.hpp"
 #include "test_files.hpp"
+#include "cli_run.hpp"
 
 namespace fs = std::filesystem;
 using namespace hexc;
@@ -69,15 +70,6 @@ struct VtuFile {
         return out;
     }
 };
-
-/// Runs the program in-process; returns the exit code.
-int run(std::vector<std::string_view> args, std::string& out, std::string& err) {
-    std::ostringstream o, e;
-    const int rc = cli::run_cli(args, o, e);
-    out = o.str();
-    err = e.str();
-    return rc;
-}
 
 }  // namespace
 

@@ -18,6 +18,7 @@
 #include "io/refine.hpp"
 #include "mesh/subdivide.hpp"
 #include "test_files.hpp"
+#include "cli_run.hpp"
 
 namespace fs = std::filesystem;
 using namespace hexc;
@@ -232,15 +233,6 @@ void check_round_trip(const HexexModel& m) {
     CHECK(b.feature_faces == m.feature_faces);
     CHECK(b.n_rational_tokens == m.n_rational_tokens);
     CHECK(b.corner_rational == m.corner_rational);
-}
-
-int run(std::vector<std::string> args, std::string& out, std::string& err) {
-    std::vector<std::string_view> a(args.begin(), args.end());
-    std::ostringstream o, e;
-    const int rc = cli::run_cli(a, o, e);
-    out = o.str();
-    err = e.str();
-    return rc;
 }
 
 }  // namespace
