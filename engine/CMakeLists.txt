@@ -16,6 +16,7 @@ add_library(hexc_engine
   complex/embedding.cpp
   complex/critical.cpp
   shift/shift.cpp
+  shift/arc_patch_shift.cpp
   param/transition.cpp
   param/charts.cpp
   param/singular.cpp

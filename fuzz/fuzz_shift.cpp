@@ -3,8 +3,10 @@
 ///   fuzz_shift --seed S --cases N [--max-blocks B] [--max-tets T] [--ops K]
 ///
 /// One case decodes generator parameters, generates a T-mesh (engine/synth/tmesh_gen), then applies K
-/// random main operators — patch_shift of a random patch (7 in 8 drawn among the interior ones) across a random tet on a random side of one of
-/// its faces; boundary and feature patches must be refused and leave the mesh as it was — with
+/// random main operators — half of them patch_shift of a random patch (7 in 8 drawn among the interior
+/// ones) across a random tet on a random side of one of its faces (boundary and feature patches must be
+/// refused), half arc_patch_shift of a random arc across a random face around a random one of its edges;
+/// a refusal must leave the mesh as it was, a refused refinement split fails the case — with
 /// check_topology and check_embedding after every one, and de-refinement of the refinement vertices
 /// every 16 operators and at the end. The mesh must stay bounded: at the end at most twice the start
 /// tets. Ends with "<passed> passed, <failed> failed" (cases); a failure prints the case's seed and
@@ -20,6 +22,7 @@
 #include "check/check_topology.hpp"
 #include "core/str.hpp"
 #include "shift/shift.hpp"
+#include "shift/wheel.hpp"
 #include "synth/tmesh_gen.hpp"
 
 namespace {
@@ -32,7 +35,7 @@ struct Options {
 };
 
 struct Stats {
-    std::uint64_t cases = 0, applied = 0, refused = 0;
+    std::uint64_t cases = 0, applied = 0, refused = 0, arc_ops = 0;
     ShiftStats shift;
     double worst_growth = 0;  ///< max over cases of (peak tets / start tets)
     std::string model, message;
@@ -71,34 +74,56 @@ bool run_case(ByteSource& in, const Options& opt, Stats& st) {
     for (std::uint32_t p = 0; p < cx.n_patches(); ++p)
         if (!cx.is_boundary(Patch{p})) interior.push_back(Patch{p});
     ++st.cases;
+    std::vector<Edge> arc_edges;
+    std::vector<Vert> arc_verts;
+    shift_detail::Wheel wheel;
     for (std::uint32_t i = 0; i < opt.ops; ++i) {
-        // mostly interior patches (the shiftable ones); sometimes any, to exercise the refusals
-        const Patch p = !interior.empty() && in.below(8) != 0
-                            ? interior[in.below(static_cast<std::uint32_t>(interior.size()))]
-                            : Patch{in.below(cx.n_patches())};
-        md.emb.patch_halffaces(m, p, faces);
-        if (faces.empty()) return fail(st, str("patch ", p.v, " has no faces"));
-        const HalfFace h = faces[in.below(static_cast<std::uint32_t>(faces.size()))];
-        const HalfFace o = m.opp(h);
-        const Tet c = (in.u8() & 1u) && o.valid() ? tet_of(o) : tet_of(h);
         const std::uint32_t tets_before = m.n_tets();
-        const PatchShiftResult r = patch_shift(m, md.emb, p, c, st.shift, dirty);
-        const std::string what = str("op #", i, " patch_shift(patch ", p.v, ", tet ", c.v, ")");
-        const bool must_refuse = cx.is_boundary(p) || (cx.patch_flags[p.v] & flag_feature);
-        if (must_refuse != !r.ok())
-            return fail(st, str(what, ": ", must_refuse ? "applied to a boundary or feature patch" : "refused: ",
-                                to_string(r.why)));
-        if (!r.ok()) {
-            ++st.refused;
-            if (m.n_tets() != tets_before) return fail(st, str(what, ": refused but changed the mesh"));
-            continue;
+        if (in.below(2) == 0) {
+            // ARCPATCHSHIFT: a random arc across a random face around a random one of its edges
+            const Arc a{in.below(cx.n_arcs())};
+            if (!md.emb.arc_path(m, a, arc_edges, arc_verts) || arc_edges.empty())
+                return fail(st, str("op #", i, ": arc ", a.v, " has no path"));
+            wheel.load(m, arc_edges[in.below(static_cast<std::uint32_t>(arc_edges.size()))]);
+            const HalfFace f = wheel.any(static_cast<int>(in.below(static_cast<std::uint32_t>(wheel.n_faces()))));
+            const ArcPatchShiftResult r = arc_patch_shift(m, md.emb, a, f, st.shift, dirty);
+            const std::string what = str("op #", i, " arc_patch_shift(arc ", a.v, ", half-face ", f.v, ")");
+            if (r.why == ShiftRefusal::refinement_failed) return fail(st, str(what, ": a refinement split was refused"));
+            if (!r.ok()) {
+                ++st.refused;
+                if (m.n_tets() != tets_before) return fail(st, str(what, ": refused but changed the mesh"));
+                continue;
+            }
+            ++st.applied, ++st.arc_ops;
+            if (const std::string v = first_problem(md); !v.empty()) return fail(st, str(what, ": ", v));
+        } else {
+            // mostly interior patches (the shiftable ones); sometimes any, to exercise the refusals
+            const Patch p = !interior.empty() && in.below(8) != 0
+                                ? interior[in.below(static_cast<std::uint32_t>(interior.size()))]
+                                : Patch{in.below(cx.n_patches())};
+            md.emb.patch_halffaces(m, p, faces);
+            if (faces.empty()) return fail(st, str("patch ", p.v, " has no faces"));
+            const HalfFace h = faces[in.below(static_cast<std::uint32_t>(faces.size()))];
+            const HalfFace o = m.opp(h);
+            const Tet c = (in.u8() & 1u) && o.valid() ? tet_of(o) : tet_of(h);
+            const PatchShiftResult r = patch_shift(m, md.emb, p, c, st.shift, dirty);
+            const std::string what = str("op #", i, " patch_shift(patch ", p.v, ", tet ", c.v, ")");
+            const bool must_refuse = cx.is_boundary(p) || (cx.patch_flags[p.v] & flag_feature);
+            if (must_refuse != !r.ok())
+                return fail(st, str(what, ": ", must_refuse ? "applied to a boundary or feature patch" : "refused: ",
+                                    to_string(r.why)));
+            if (!r.ok()) {
+                ++st.refused;
+                if (m.n_tets() != tets_before) return fail(st, str(what, ": refused but changed the mesh"));
+                continue;
+            }
+            ++st.applied;
+            if (const std::string v = first_problem(md); !v.empty()) return fail(st, str(what, ": ", v));
         }
-        ++st.applied;
-        if (const std::string v = first_problem(md); !v.empty()) return fail(st, str(what, ": ", v));
         peak = std::max(peak, m.n_tets());
         if (i % 16 == 15) {
             derefine(m, dirty, st.shift);
-            if (const std::string v = first_problem(md); !v.empty()) return fail(st, str("derefine after ", what, ": ", v));
+            if (const std::string v = first_problem(md); !v.empty()) return fail(st, str("derefine after op #", i, ": ", v));
         }
     }
     derefine(m, dirty, st.shift);
@@ -175,8 +200,9 @@ int main(int argc, char** argv) {
         ++passed;
     }
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::cout << "  " << st.applied << " patch shifts applied (" << st.shift.tet_splits << " with a rule-IV split), "
-              << st.refused << " refused as they must be (boundary/feature); de-refinement: " << st.shift.collapses
+    std::cout << "  " << st.applied - st.arc_ops << " patch_shifts and " << st.arc_ops << " arc_patch_shifts applied ("
+              << st.shift.patch_shifts << " tet toggles; splits: " << st.shift.tet_splits << " tet, " << st.shift.face_splits
+              << " face), " << st.refused << " refused (preconditions); de-refinement: " << st.shift.collapses
               << " collapses; worst peak growth " << st.worst_growth << "x; both checkers after every operator; " << s
               << " s\n"
               << passed << " passed, 0 failed" << std::endl;

@@ -16,6 +16,8 @@
 #include <memory>
 #include <vector>
 
+#include "check/check_embedding.hpp"
+#include "check/check_topology.hpp"
 #include "complex/model.hpp"
 
 namespace hexc::fixtures {
@@ -197,6 +199,13 @@ inline std::unique_ptr<Model> grid_model(const GridSpec& g) {
     }
     cx.rebuild_incidence();
     return model;
+}
+
+/// The first violation of check_topology, else of check_embedding ("" when the model is valid).
+inline std::string violations(const Model& md) {
+    auto v = check_topology(md.mesh);
+    if (v.empty()) v = check_embedding(md.mesh, md.emb);
+    return first_violation(v);
 }
 
 }  // namespace hexc::fixtures

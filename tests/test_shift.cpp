@@ -12,6 +12,7 @@
 using namespace hexc;
 using fixtures::grid_model;
 using fixtures::GridSpec;
+using fixtures::violations;
 
 namespace {
 
@@ -30,12 +31,6 @@ Patch wall(const Model& md) {
     for (std::uint32_t p = 0; p < md.cx.n_patches(); ++p)
         if (!md.cx.is_boundary(Patch{p})) return Patch{p};
     return Patch{};
-}
-
-std::string violations(const Model& md) {
-    auto v = check_topology(md.mesh);
-    if (v.empty()) v = check_embedding(md.mesh, md.emb);
-    return first_violation(v);
 }
 
 std::uint32_t tets_in(const Model& md, Block b) {

@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 
 #include "mesh/ops.hpp"
+#include "shift/detail.hpp"
 
 namespace hexc {
 
@@ -20,6 +22,7 @@ const char* to_string(ShiftRefusal r) {
         case ShiftRefusal::overlap: return "overlap";
         case ShiftRefusal::refinement_failed: return "refinement_failed";
         case ShiftRefusal::chart_change: return "chart_change";
+        case ShiftRefusal::not_supported: return "not_supported";
     }
     return "?";
 }
@@ -36,11 +39,6 @@ int face_in_patch(const Embedding& emb, Tet c, Patch p, int& count) {
             if (lf_found < 0) lf_found = lf;
         }
     return lf_found;
-}
-
-/// Whether vertex v lies on no cell but a block: no node, no arc edge, no patch face.
-bool free_vertex(const Embedding& emb, Vert v) {
-    return !emb.node_of(v).valid() && emb.arc_edges_at(v) == 0 && emb.patch_faces_at(v) == 0;
 }
 
 /// Whether toggling c's faces in p (k of them in p, all seen from one side) keeps the embedding valid
@@ -64,7 +62,7 @@ bool shift_is_clean(const TetMesh& m, const Embedding& emb, Patch p, Tet c) {
     auto edge_between = [&](int a, int b) { return m.edge(c, edge_of[a][b]); };
     if (k == 1) {
         for (int lf = 0; lf < 4; ++lf)
-            if (in[lf]) return free_vertex(emb, m.vert(c, lf));
+            if (in[lf]) return shift_detail::free_vertex(emb, m.vert(c, lf));
     }
     if (k == 2) {
         // faces lf in p are opposite vertices i, j: they share the edge of the other two vertices
@@ -126,12 +124,22 @@ ShiftRefusal patch_shift_base(const TetMesh& m, Embedding& emb, Patch p, Tet c, 
     if (!p.valid() || p.v >= cx.n_patches() || !m.alive(c)) return ShiftRefusal::bad_id;
     if (cx.is_boundary(p)) return ShiftRefusal::boundary_cell;
     int count = 0;
-    const int lf0 = face_in_patch(emb, c, p, count);
-    if (lf0 < 0) return ShiftRefusal::not_incident;
+    if (face_in_patch(emb, c, p, count) < 0) return ShiftRefusal::not_incident;
     for (int lf = 0; lf < 4; ++lf) {
         const Patch q = emb.patch_of(hf(c, lf));
         if (q.valid() && q != p) return ShiftRefusal::overlap;
     }
+    shift_detail::toggle_tet(m, emb, p, c, -1);
+    ++st.patch_shifts;
+    return ShiftRefusal::none;
+}
+
+namespace shift_detail {
+
+void toggle_tet(const TetMesh& m, Embedding& emb, Patch p, Tet c, int exclude_lf) {
+    const Complex& cx = emb.complex();
+    int count = 0;
+    const int lf0 = face_in_patch(emb, c, p, count);
     const int s = emb.halfpatch_of(hf(c, lf0)).side();  // c sees p from side s, so c is in patch_block[p][s]
     const Block from = cx.patch_block[p.v][s], to = cx.patch_block[p.v][1 - s];
     HalfFace new_side0;
@@ -142,6 +150,7 @@ ShiftRefusal patch_shift_base(const TetMesh& m, Embedding& emb, Patch p, Tet c, 
             emb.assign_face(m, h, HalfPatch{});
             continue;
         }
+        if (lf == exclude_lf) continue;
         emb.assign_face(m, h, HalfPatch(p, 1 - s));  // c, now in `to`, sees p from side 1 - s
         const HalfFace o = m.opp(h);
         new_side0 = s == 1 ? h : o;  // the half-face facing patch_block[p][0]
@@ -152,9 +161,25 @@ ShiftRefusal patch_shift_base(const TetMesh& m, Embedding& emb, Patch p, Tet c, 
     if (emb.block_anchor(from) == c && from_neighbour.valid()) emb.set_block_anchor(from, from_neighbour);
     const HalfFace pa = emb.patch_anchor(p);
     if ((!pa.valid() || emb.halfpatch_of(pa) != HalfPatch(p, 0)) && new_side0.valid()) emb.set_patch_anchor(p, new_side0);
-    ++st.patch_shifts;
-    return ShiftRefusal::none;
 }
+
+bool same_chart_across(const TetMesh& m, HalfFace h) {
+    const HalfFace o = m.opp(h);
+    if (!o.valid()) return true;
+    const Tet c = tet_of(h), n = tet_of(o);
+    for (int i = 0; i < 4; ++i) {
+        if (i == lf_of(h)) continue;
+        const int j = m.local_vert(n, m.vert(c, i));
+        if (m.tet_uvw[4 * c.v + i] != m.tet_uvw[4 * n.v + j]) return false;
+    }
+    return true;
+}
+
+bool free_vertex(const Embedding& emb, Vert v) {
+    return !emb.node_of(v).valid() && emb.arc_edges_at(v) == 0 && emb.patch_faces_at(v) == 0;
+}
+
+}  // namespace shift_detail
 
 // ---- main operators ---------------------------------------------------------------------------------
 
@@ -180,16 +205,9 @@ PatchShiftResult patch_shift(TetMesh& m, Embedding& emb, Patch p, Tet c, ShiftSt
         return r;
     }
     // The tet joins the block across face lf: its chart must be that block's there (no transition).
-    if (const HalfFace o = m.opp(hf(c, lf)); o.valid()) {
-        const Tet n = tet_of(o);
-        for (int i = 0; i < 4; ++i) {
-            if (i == lf) continue;
-            const int j = m.local_vert(n, m.vert(c, i));
-            if (m.tet_uvw[4 * c.v + i] != m.tet_uvw[4 * n.v + j]) {
-                r.why = ShiftRefusal::chart_change;
-                return r;
-            }
-        }
+    if (!shift_detail::same_chart_across(m, hf(c, lf))) {
+        r.why = ShiftRefusal::chart_change;
+        return r;
     }
     Tet target = c;
     // Rule IV: when the toggle would make elements overlap another cell (or fold p onto itself), a 1:4
@@ -212,15 +230,68 @@ PatchShiftResult patch_shift(TetMesh& m, Embedding& emb, Patch p, Tet c, ShiftSt
 
 // ---- de-refinement ----------------------------------------------------------------------------------
 
+namespace {
+
+/// Mean-ratio-like shape measure: 1 for the regular tet, -> 0 for slivers, negative when inverted.
+double tet_quality(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d) {
+    const double vol6 = (b - a).cross(c - a).dot(d - a);
+    const double sumsq = (b - a).squaredNorm() + (c - a).squaredNorm() + (d - a).squaredNorm() +
+                         (c - b).squaredNorm() + (d - b).squaredNorm() + (d - c).squaredNorm();
+    const double l = std::sqrt(sumsq / 6.0);
+    return vol6 / (std::sqrt(2.0) * l * l * l);
+}
+
+/// Worst shape in star(v) after moving v onto x (the tets on edge (v, x) vanish), or before (x invalid).
+double star_quality(const TetMesh& m, const std::vector<Tet>& star, Vert v, Vert x) {
+    double worst = 1e300;
+    for (const Tet t : star) {
+        if (x.valid() && m.local_vert(t, x) >= 0) continue;
+        std::array<Vec3, 4> p;
+        for (int i = 0; i < 4; ++i) p[i] = m.vert(t, i) == v && x.valid() ? m.pos(x) : m.pos(m.vert(t, i));
+        worst = std::min(worst, tet_quality(p[0], p[1], p[2], p[3]));
+    }
+    return worst;
+}
+
+/// Removes refinement vertex v by the allowed edge collapse that leaves the best-shaped star, unless that
+/// star would be worse than both the current one and kMinQuality (slivers would make later splits fail
+/// in floating point). Returns whether v was removed.
+bool remove_refinement_vertex(TetMesh& m, Vert v, std::vector<Tet>& star, std::vector<Edge>& cand) {
+    constexpr double kMinQuality = 1e-2;
+    m.vert_star(v, star);
+    cand.clear();
+    for (const Tet t : star) {
+        const int lv = m.local_vert(t, v);
+        for (int c = 0; c < 4; ++c)
+            if (c != lv && std::find(cand.begin(), cand.end(), m.edge(t, edge_of[lv][c])) == cand.end())
+                cand.push_back(m.edge(t, edge_of[lv][c]));
+    }
+    const double before = star_quality(m, star, v, Vert{});
+    Edge best;
+    double best_q = -1e300;
+    for (const Edge e : cand) {
+        if (can_collapse_edge(m, e, v) != Refusal::none) continue;
+        const Vert x = m.edge_v(e, 0) == v ? m.edge_v(e, 1) : m.edge_v(e, 0);
+        const double q = star_quality(m, star, v, x);
+        if (q > best_q) best_q = q, best = e;  // first best in star order: deterministic
+    }
+    if (!best.valid() || best_q < std::min(before, kMinQuality)) return false;
+    return collapse_edge(m, best, v).ok();
+}
+
+}  // namespace
+
 void derefine(TetMesh& m, std::vector<Vert>& dirty, ShiftStats& st) {
     std::vector<Vert> left;
+    std::vector<Tet> star;
+    std::vector<Edge> cand;
     for (bool progress = true; progress && !dirty.empty();) {
         progress = false;
         left.clear();
         for (auto it = dirty.rbegin(); it != dirty.rend(); ++it) {  // newest first: the inverse order
             const Vert v = *it;
             if (!m.alive(v)) continue;
-            if (remove_vertex(m, v).ok()) {
+            if (remove_refinement_vertex(m, v, star, cand)) {
                 ++st.collapses;
                 progress = true;
             } else {

@@ -23,7 +23,10 @@
 ///                            that is not inside p only), first splits c 1:4 (rule IV of A.2) and shifts
 ///                            across the child on one of c's faces in p, whose apex is new and free.
 ///
-/// ARCPATCHSHIFT and NODEARCPATCHSHIFT (Alg. 1 and 2) are not here yet (issue 4 continues).
+///   arc_patch_shift(a, f)    ARCPATCHSHIFT (Alg. 1) for a face f with one edge e on arc a: the arc moves
+///                            onto f's other two edges, and every patch around e is pulled along (see below).
+///
+/// NODEARCPATCHSHIFT (Alg. 2) is not here yet (issue 4 continues).
 ///
 /// Every operator takes the mesh and the embedding; the embedding must be the mesh's listener (directly
 /// or behind a CheckingListener) so refinement keeps it in sync. Refinement vertices are appended to a
@@ -38,7 +41,8 @@ namespace hexc {
 
 /// What the operators did, for stats.
 struct ShiftStats {
-    std::uint64_t node_shifts = 0, arc_shifts = 0, patch_shifts = 0;
+    std::uint64_t node_shifts = 0, arc_shifts = 0, patch_shifts = 0;  ///< base operator toggles
+    std::uint64_t arc_patch_shifts = 0, node_arc_patch_shifts = 0;      ///< main operators completed
     std::uint64_t tet_splits = 0, face_splits = 0, edge_splits = 0;
     std::uint64_t collapses = 0;  ///< de-refinement edge collapses
 };
@@ -53,6 +57,7 @@ enum class ShiftRefusal : std::uint8_t {
     refinement_failed,
     chart_change,    ///< the two blocks' charts differ across the face: moving the tet would need its
                      ///< chart re-expressed by the transition (not supported yet)
+    not_supported,   ///< a configuration the operator does not handle yet (named where it is refused)
 };
 [[nodiscard]] const char* to_string(ShiftRefusal r);
 
@@ -78,6 +83,39 @@ struct PatchShiftResult {
 /// Shifts non-boundary, non-feature patch p across tet c (which has a face in p), splitting c 1:4 first
 /// when the toggle alone would not keep the embedding valid (see shift_is_clean in shift.cpp). Post on success: a valid embedding stays valid. Cost O(1) (plus the split).
 PatchShiftResult patch_shift(TetMesh& m, Embedding& emb, Patch p, Tet c, ShiftStats& st, std::vector<Vert>& dirty);
+
+/// ARCPATCHSHIFT as a propeller sweep around the old arc edge e = (u, v) (cross-section view: e is a
+/// point, faces around it are spokes, f the spoke towards its apex w):
+///
+///            P1   J              after: the arc is at w; P1 and P2 wrap around the tets between their
+///          \  |  /               spoke and f (the tets change block), nearest first, so each later patch
+///     P2 ---- e ----             sweeps inside the earlier ones; J, the last successor (A.1), takes f
+///             |                  instead of sweeping; e ends up inside J; a patch that held f (q0) just
+///             f -- w             loses it (its neighbours already reach u-w-v).
+///
+/// J is the spoke that balances the two sides (nearest the middle), except where cells are fixed: a
+/// feature or boundary q0 needs J of the same kind, and no other patch around e may be fixed. A
+/// boundary arc moves only across a boundary face, and its J is the boundary patch at the other end of
+/// e's open ring. Refinement: rule III — f is split 1:3 when w is a node, on an arc, or on a patch other
+/// than q0, or another arc has an edge of f (the arc moves across the sub-triangle on e); rule II — before each sweep, every spoke strictly
+/// inside the swept run whose outer vertex is not free is split 1:3, and a run of one tet whose outer
+/// edge lies on a patch or arc is split 1:4. Refusals (all before anything changes): bad_id,
+/// not_incident (f has no edge of a; e has no patch but f's), fixed_cell
+/// (a feature, singular or critical arc; a fixed patch that would have to sweep or take f),
+/// boundary_cell (a boundary arc across an interior face), chart_change (a sweeping patch's blocks use
+/// different charts at e), not_supported (f has two edges of a: the arc passes over f's vertex).
+/// refinement_failed after a split was refused (exact orientation): the embedding is then left invalid.
+struct ArcPatchShiftResult {
+    ShiftRefusal why = ShiftRefusal::none;
+    Vert apex;                  ///< the arc's new vertex: f's third vertex, or the rule-III split vertex
+    Patch successor;            ///< J, which took f (invalid when no patch took it)
+    std::uint32_t swept = 0;    ///< patches lifted off e
+    [[nodiscard]] bool ok() const { return why == ShiftRefusal::none; }
+};
+/// Pre (checked): see above. Post on success: a valid embedding stays valid; a has f's other two edges
+/// instead of e. Cost O(sum over swept patches of the run lengths · refinement).
+ArcPatchShiftResult arc_patch_shift(TetMesh& m, Embedding& emb, Arc a, HalfFace f, ShiftStats& st,
+                                    std::vector<Vert>& dirty);
 
 // ---- de-refinement (A.2, last paragraph) ------------------------------------------------------------
 

@@ -1,0 +1,20 @@
+#pragma once
+/// Pieces shared by the shift operators' translation units (not part of the public API).
+#include "complex/embedding.hpp"
+#include "mesh/tet_mesh.hpp"
+
+namespace hexc::shift_detail {
+
+/// The toggle of PATCHSHIFT without its checks: every face of c in p leaves p, every other face except
+/// local face `exclude_lf` (-1: none) joins p as seen from c's new block, and c moves to p's other block.
+/// Pre: c has a face in p, seen from one side; no face of c that joins is in another patch; p interior.
+/// Keeps the block anchor of the block c left and p's side-0 anchor.
+void toggle_tet(const TetMesh& m, Embedding& emb, Patch p, Tet c, int exclude_lf);
+
+/// Whether the two tets of h's face agree on the parameters of its three vertices (one chart across it).
+[[nodiscard]] bool same_chart_across(const TetMesh& m, HalfFace h);
+
+/// Whether vertex v lies on no cell but a block: no node, no arc edge, no patch face.
+[[nodiscard]] bool free_vertex(const Embedding& emb, Vert v);
+
+}  // namespace hexc::shift_detail

@@ -1,0 +1,248 @@
+// ARCPATCHSHIFT (Alg. 1): the arc moves across one face and every patch around the old edge follows,
+// with the last successor taking the face and rules II/III refining exactly where a sweep would overlap.
+#include <doctest/doctest.h>
+
+#include <random>
+
+#include "check/check_embedding.hpp"
+#include "check/check_topology.hpp"
+#include "embedded_grid.hpp"
+#include "shift/shift.hpp"
+#include "shift/wheel.hpp"
+
+using namespace hexc;
+using fixtures::grid_model;
+using fixtures::GridSpec;
+using fixtures::violations;
+using shift_detail::Wheel;
+
+namespace {
+
+/// 2 x 2 x 2 coarse cells, one block per column: the interior arc along z at x = y = s is a cross of 4
+/// patches, each spanning both layers (labels ignore the z cell except on the z planes).
+std::unique_ptr<Model> cross(int s = 2) {
+    GridSpec g;
+    g.gx = 2;
+    g.gy = 2;
+    g.gz = 2;
+    g.patch_label = [](int axis, int i, int j, int k) -> std::int64_t {
+        return axis * 1000000 + i * 10000 + j * 100 + (axis == 2 ? k : 0);
+    };
+    g.s = s;
+    g.block_of_cell = [](int i, int j, int) { return static_cast<std::uint32_t>(i + 2 * j); };
+    auto md = grid_model(g);
+    md->mesh.listener = &md->emb;
+    return md;
+}
+
+/// The interior arc with 4 patches (the cross's axis).
+Arc axis_arc(const Model& md) {
+    for (std::uint32_t a = 0; a < md.cx.n_arcs(); ++a)
+        if (md.cx.arc_patches[a].size() == 4 && !(md.cx.arc_flags[a] & flag_boundary)) return Arc{a};
+    return Arc{};
+}
+
+/// An edge of arc a whose two vertices are both off the boundary when possible (else any).
+Edge inner_edge(const Model& md, Arc a) {
+    std::vector<Edge> edges;
+    std::vector<Vert> verts;
+    md.emb.arc_path(md.mesh, a, edges, verts);
+    for (const Edge e : edges)
+        if (!md.mesh.is_boundary(md.mesh.edge_v(e, 0)) && !md.mesh.is_boundary(md.mesh.edge_v(e, 1))) return e;
+    return edges.front();
+}
+
+/// A spoke of the wheel around e whose face is in a patch (want_patch) or not.
+HalfFace spoke(const Model& md, Edge e, bool want_patch) {
+    Wheel w;
+    w.load(md.mesh, e);
+    for (int i = 0; i < w.n_faces(); ++i)
+        if (md.emb.patch_of(w.any(i)).valid() == want_patch) return w.any(i);
+    return {};
+}
+
+std::uint32_t faces_of(const Model& md, Patch p) {
+    std::vector<HalfFace> f;
+    md.emb.patch_halffaces(md.mesh, p, f);
+    return static_cast<std::uint32_t>(f.size());
+}
+
+}  // namespace
+
+TEST_CASE("arc_patch_shift/across a patch face: that patch shrinks, its coplanar continuation grows") {
+    auto md = cross();
+    const Arc a = axis_arc(*md);
+    REQUIRE(a.valid());
+    const Edge e = inner_edge(*md, a);
+    const HalfFace f = spoke(*md, e, true);
+    REQUIRE(f.valid());
+    const Patch q0 = md->emb.patch_of(f);
+    const std::uint32_t q0_faces = faces_of(*md, q0);
+    ShiftStats st;
+    std::vector<Vert> dirty;
+    const ArcPatchShiftResult r = arc_patch_shift(md->mesh, md->emb, a, f, st, dirty);
+    REQUIRE_MESSAGE(r.ok(), std::string(to_string(r.why)));
+    CHECK(md->emb.arc_of(e) != a);
+    CHECK(r.swept == 2);                  // the two perpendicular patches wrap around their runs
+    REQUIRE(r.successor.valid());
+    CHECK(r.successor != q0);
+    CHECK(faces_of(*md, q0) == q0_faces - 1);
+    CHECK(md->emb.patch_of(f) == r.successor);  // e is now inside the successor
+    CHECK(md->emb.arc_edges_at(r.apex) == 2);
+    const std::string v = violations(*md);
+    CHECK_MESSAGE(v.empty(), v);
+}
+
+TEST_CASE("arc_patch_shift/into a block: every patch follows, the farther ones inside the nearer (rule II)") {
+    auto md = cross();
+    const Arc a = axis_arc(*md);
+    const Edge e = inner_edge(*md, a);
+    const HalfFace f = spoke(*md, e, false);
+    REQUIRE(f.valid());
+    ShiftStats st;
+    std::vector<Vert> dirty;
+    const ArcPatchShiftResult r = arc_patch_shift(md->mesh, md->emb, a, f, st, dirty);
+    REQUIRE_MESSAGE(r.ok(), std::string(to_string(r.why)));
+    CHECK(r.swept == 3);          // 4 patches: 3 sweep, J takes f
+    CHECK(st.face_splits >= 1);   // the third sweep runs inside the second: its spokes were refined
+    CHECK(dirty.size() == st.face_splits + st.tet_splits);
+    CHECK(md->emb.patch_of(f) == r.successor);
+    std::string v = violations(*md);
+    CHECK_MESSAGE(v.empty(), v);
+    derefine(md->mesh, dirty, st);
+    v = violations(*md);
+    CHECK_MESSAGE(v.empty(), v);
+}
+
+TEST_CASE("arc_patch_shift/rule III: an apex on another cell is split away (1:3) first") {
+    auto md = cross(1);  // s = 1: every apex next to the axis lies on a patch or the boundary
+    const Arc a = axis_arc(*md);
+    REQUIRE(a.valid());
+    const Edge e = inner_edge(*md, a);
+    const HalfFace f = spoke(*md, e, false);
+    REQUIRE(f.valid());
+    ShiftStats st;
+    std::vector<Vert> dirty;
+    const std::uint32_t verts = md->mesh.vert_capacity();
+    const ArcPatchShiftResult r = arc_patch_shift(md->mesh, md->emb, a, f, st, dirty);
+    REQUIRE_MESSAGE(r.ok(), std::string(to_string(r.why)));
+    CHECK(st.face_splits >= 1);
+    CHECK(r.apex.v >= verts);  // the arc runs over the split vertex, not over the old apex
+    const std::string v = violations(*md);
+    CHECK_MESSAGE(v.empty(), v);
+}
+
+TEST_CASE("arc_patch_shift/refusals leave the mesh and the embedding as they were") {
+    auto md = cross();
+    const Arc a = axis_arc(*md);
+    const Edge e = inner_edge(*md, a);
+    const HalfFace f = spoke(*md, e, false);
+    ShiftStats st;
+    std::vector<Vert> dirty;
+    const std::uint32_t tets = md->mesh.n_tets();
+    CHECK(arc_patch_shift(md->mesh, md->emb, Arc{999}, f, st, dirty).why == ShiftRefusal::bad_id);
+    // a face without an edge of a
+    HalfFace far;
+    for (std::uint32_t t = 0; t < md->mesh.n_tets() && !far.valid(); ++t)
+        for (int lf = 0; lf < 4 && !far.valid(); ++lf) {
+            bool touches = false;
+            for (const auto k : local::face_edge[lf]) touches |= md->emb.arc_of(md->mesh.edge(Tet{t}, k)) == a;
+            if (!touches) far = hf(Tet{t}, lf);
+        }
+    CHECK(arc_patch_shift(md->mesh, md->emb, a, far, st, dirty).why == ShiftRefusal::not_incident);
+    // feature arcs never move
+    md->cx.arc_flags[a.v] |= flag_feature;
+    CHECK(arc_patch_shift(md->mesh, md->emb, a, f, st, dirty).why == ShiftRefusal::fixed_cell);
+    md->cx.arc_flags[a.v] &= static_cast<std::uint8_t>(~flag_feature);
+    // a feature patch around the arc may neither sweep nor take f
+    const Patch q = md->emb.patch_of(spoke(*md, e, true));
+    md->cx.patch_flags[q.v] |= flag_feature;
+    CHECK(arc_patch_shift(md->mesh, md->emb, a, f, st, dirty).why == ShiftRefusal::fixed_cell);
+    md->cx.patch_flags[q.v] &= static_cast<std::uint8_t>(~flag_feature);
+    // a boundary arc only across a boundary face
+    for (std::uint32_t b = 0; b < md->cx.n_arcs(); ++b) {
+        if (!(md->cx.arc_flags[b] & flag_boundary)) continue;
+        const Edge be = md->emb.arc_first(Arc{b});
+        Wheel w;
+        w.load(md->mesh, be);
+        if (w.n_tets() < 2) continue;
+        const HalfFace inner = w.plus(1);
+        CHECK(arc_patch_shift(md->mesh, md->emb, Arc{b}, inner, st, dirty).why == ShiftRefusal::boundary_cell);
+        break;
+    }
+    CHECK(md->mesh.n_tets() == tets);
+    CHECK(st.arc_patch_shifts == 0);
+    CHECK(st.patch_shifts == 0);
+    CHECK(violations(*md).empty());
+}
+
+TEST_CASE("arc_patch_shift/a boundary arc moves across a boundary face, its boundary successor takes it") {
+    auto md = cross();
+    // the fixture sets no flags: boundary cells by geometry (it has no T-mesh frames, so no creases)
+    for (std::uint32_t p = 0; p < md->cx.n_patches(); ++p)
+        if (md->cx.is_boundary(Patch{p})) md->cx.patch_flags[p] |= flag_boundary;
+    for (std::uint32_t b = 0; b < md->cx.n_arcs(); ++b)
+        if (md->mesh.is_boundary(md->emb.arc_first(Arc{b}))) md->cx.arc_flags[b] |= flag_boundary;
+    ShiftStats st;
+    std::vector<Vert> dirty;
+    int moved = 0;
+    for (std::uint32_t b = 0; b < md->cx.n_arcs(); ++b) {
+        const Arc a{b};
+        if (!(md->cx.arc_flags[b] & flag_boundary)) continue;
+        if (moved > 0) continue;
+        std::vector<Edge> edges;
+        std::vector<Vert> verts;
+        md->emb.arc_path(md->mesh, a, edges, verts);
+        for (const Edge e : edges) {
+            Wheel w;
+            w.load(md->mesh, e);
+            REQUIRE_FALSE(w.closed);
+            const ArcPatchShiftResult r = arc_patch_shift(md->mesh, md->emb, a, w.plus(0), st, dirty);
+            if (!r.ok()) continue;
+            CHECK(md->cx.is_boundary(r.successor));
+            const std::string v = violations(*md);
+            CHECK_MESSAGE(v.empty(), v);
+            ++moved;
+            break;
+        }
+    }
+    CHECK(moved == 1);
+}
+
+TEST_CASE("arc_patch_shift/random sequences on the cross with de-refinement stay valid and bounded") {
+    auto md = cross();
+    const Arc a = axis_arc(*md);
+    const std::uint32_t t0 = md->mesh.n_tets();
+    std::mt19937_64 rng(7);
+    ShiftStats st;
+    std::vector<Vert> dirty;
+    std::vector<Edge> edges;
+    std::vector<Vert> verts;
+    int done = 0;
+    for (int i = 0; i < 200; ++i) {
+        md->emb.arc_path(md->mesh, a, edges, verts);
+        const Edge e = edges[rng() % edges.size()];
+        Wheel w;
+        w.load(md->mesh, e);
+        const HalfFace f = w.any(static_cast<int>(rng() % static_cast<unsigned>(w.n_faces())));
+        const std::uint32_t tets = md->mesh.n_tets();
+        const ArcPatchShiftResult r = arc_patch_shift(md->mesh, md->emb, a, f, st, dirty);
+        if (!r.ok()) {
+            REQUIRE_MESSAGE(md->mesh.n_tets() == tets, "op ", i, " refused (", std::string(to_string(r.why)), ") but changed the mesh; tets ", tets, " dirty ", dirty.size(), " done ", done);
+            continue;
+        }
+        ++done;
+        const std::string v = violations(*md);
+        REQUIRE_MESSAGE(v.empty(), "op ", i, ": ", v);
+        if (i % 8 == 7) {
+            derefine(md->mesh, dirty, st);
+            const std::string x = violations(*md);
+            REQUIRE_MESSAGE(x.empty(), "derefine after op ", i, ": ", x);
+        }
+    }
+    derefine(md->mesh, dirty, st);
+    MESSAGE(done, " arc_patch_shifts, ", st.patch_shifts, " tet toggles, ", st.face_splits, " face / ", st.tet_splits,
+            " tet splits, ", st.collapses, " collapses; tets ", t0, " -> ", md->mesh.n_tets());
+    CHECK(done > 50);
+    CHECK(violations(*md).empty());
+}
