@@ -2,11 +2,16 @@
 // with the last successor taking the face and rules II/III refining exactly where a sweep would overlap.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <random>
 
 #include "check/check_embedding.hpp"
 #include "check/check_topology.hpp"
+#include "build/build_complex.hpp"
+#include "core/str.hpp"
 #include "embedded_grid.hpp"
+#include "io/hexex.hpp"
+#include "test_files.hpp"
 #include "shift/shift.hpp"
 #include "shift/wheel.hpp"
 
@@ -15,6 +20,8 @@ using fixtures::grid_model;
 using fixtures::GridSpec;
 using fixtures::violations;
 using shift_detail::Wheel;
+using test_files::data_root;
+using test_files::files_under;
 
 namespace {
 
@@ -245,4 +252,84 @@ TEST_CASE("arc_patch_shift/random sequences on the cross with de-refinement stay
             " tet splits, ", st.collapses, " collapses; tets ", t0, " -> ", md->mesh.n_tets());
     CHECK(done > 50);
     CHECK(violations(*md).empty());
+}
+
+namespace {
+
+/// Every interior face that is in no patch has one chart on both sides (blocks live in one chart each).
+std::string chart_problem(const Model& md) {
+    const TetMesh& m = md.mesh;
+    for (std::uint32_t t = 0; t < m.tet_capacity(); ++t) {
+        if (!m.alive(Tet{t})) continue;
+        for (int lf = 0; lf < 4; ++lf) {
+            const HalfFace h = hf(Tet{t}, lf), o = m.opp(h);
+            if (!o.valid() || md.emb.patch_of(h).valid()) continue;
+            const Tet n = tet_of(o);
+            for (int i = 0; i < 4; ++i)
+                if (i != lf && m.tet_uvw[4 * t + i] != m.tet_uvw[4 * n.v + m.local_vert(n, m.vert(Tet{t}, i))])
+                    return str("tet ", t, " face ", lf, ": the charts of tets ", t, " and ", n.v, " differ");
+        }
+    }
+    return {};
+}
+
+}  // namespace
+
+TEST_CASE("arc_patch_shift/on a real sample with chart transitions: tets moved between charts are transported") {
+    const auto files = files_under(data_root() / "mc3d-samples", ".hexex");
+    const auto it = std::find_if(files.begin(), files.end(),
+                                 [](const std::filesystem::path& p) { return p.filename() == "fanpart_MC.hexex"; });
+    if (it == files.end()) {
+        MESSAGE("fanpart_MC.hexex not found under ", (data_root() / "mc3d-samples").string(), " (set HEXCOLLAPSE_DATA); skipping");
+        return;
+    }
+    io::HexexModel hm = io::read_hexex(*it);
+    BuildInput in;
+    in.walls = hm.wall_hf;
+    in.feature_verts = hm.feature_verts;
+    in.feature_edges = hm.feature_edges;
+    in.feature_faces = hm.feature_faces;
+    auto md = build_complex(std::move(hm.mesh), std::move(hm.exact_uvw), in);
+    md->mesh.listener = &md->emb;
+    std::size_t rotated = 0;
+    for (std::uint32_t p = 0; p < md->cx.n_patches(); ++p) rotated += md->cx.patch_rotation[p] != kRotIdentity;
+    REQUIRE(rotated > 0);
+    REQUIRE(chart_problem(*md).empty());
+    std::mt19937_64 rng(5);
+    ShiftStats st;
+    std::vector<Vert> dirty;
+    std::vector<Edge> edges;
+    std::vector<Vert> verts;
+    std::vector<HalfFace> faces;
+    int patch_ops = 0, arc_ops = 0, across_rotation = 0;
+    for (int i = 0; i < 300; ++i) {
+        if (rng() % 2) {
+            const Patch p{static_cast<std::uint32_t>(rng() % md->cx.n_patches())};
+            md->emb.patch_halffaces(md->mesh, p, faces);
+            const HalfFace h = faces[rng() % faces.size()];
+            const Tet c = (rng() & 1u) && md->mesh.opp(h).valid() ? tet_of(md->mesh.opp(h)) : tet_of(h);
+            if (!patch_shift(md->mesh, md->emb, p, c, st, dirty).ok()) continue;
+            ++patch_ops;
+            across_rotation += md->cx.patch_rotation[p.v] != kRotIdentity;
+        } else {
+            const Arc a{static_cast<std::uint32_t>(rng() % md->cx.n_arcs())};
+            md->emb.arc_path(md->mesh, a, edges, verts);
+            Wheel w;
+            w.load(md->mesh, edges[rng() % edges.size()]);
+            const HalfFace f = w.any(static_cast<int>(rng() % static_cast<unsigned>(w.n_faces())));
+            const ArcPatchShiftResult r = arc_patch_shift(md->mesh, md->emb, a, f, st, dirty);
+            REQUIRE(r.why != ShiftRefusal::refinement_failed);
+            if (!r.ok()) continue;
+            ++arc_ops;
+        }
+        const std::string v = violations(*md);
+        REQUIRE_MESSAGE(v.empty(), "op ", i, ": ", v);
+        const std::string c = chart_problem(*md);
+        REQUIRE_MESSAGE(c.empty(), "op ", i, ": ", c);
+        if (i % 16 == 15) derefine(md->mesh, dirty, st);
+    }
+    MESSAGE(patch_ops, " patch_shifts (", across_rotation, " across a rotated patch), ", arc_ops, " arc_patch_shifts on fanpart");
+    CHECK(patch_ops > 20);
+    CHECK(arc_ops > 5);
+    CHECK(across_rotation > 0);
 }

@@ -204,16 +204,30 @@ TEST_CASE("shift/random patch shifts with de-refinement keep the embedding valid
     CHECK(md->mesh.n_tets() < 2 * t0);
 }
 
-TEST_CASE("shift/a tet is not moved between blocks whose charts differ across the face") {
+TEST_CASE("shift/a tet moved into a block with another chart is re-expressed in that chart") {
     auto md = two_blocks();
     for (std::uint32_t t = 0; t < md->mesh.n_tets(); ++t)
         if (md->emb.block_of(Tet{t}) == Block{1})
             for (int i = 0; i < 4; ++i) md->mesh.tet_uvw[4 * t + i] += Vec3(5, 0, 0);  // block 1: a shifted chart
     const Patch p = wall(*md);
     const Tet c = tet_on_wall(*md, p, Block{0}, true);
+    std::array<Vec3, 4> before;
+    for (int i = 0; i < 4; ++i) before[i] = md->mesh.tet_uvw[4 * c.v + i];
     ShiftStats st;
     std::vector<Vert> dirty;
-    CHECK(patch_shift(md->mesh, md->emb, p, c, st, dirty).why == ShiftRefusal::chart_change);
-    CHECK(st.patch_shifts == 0);
-    CHECK(md->emb.block_of(c) == Block{0});
+    REQUIRE(patch_shift(md->mesh, md->emb, p, c, st, dirty).ok());
+    REQUIRE(md->emb.block_of(c) == Block{1});
+    for (int i = 0; i < 4; ++i) CHECK(md->mesh.tet_uvw[4 * c.v + i] == before[i] + Vec3(5, 0, 0));
+    // every face of c inside block 1 now agrees with the neighbour's chart
+    for (int lf = 0; lf < 4; ++lf) {
+        const HalfFace o = md->mesh.opp(hf(c, lf));
+        if (!o.valid() || md->emb.block_of(tet_of(o)) != Block{1}) continue;
+        for (int i = 0; i < 4; ++i) {
+            if (i == lf) continue;
+            const Tet n = tet_of(o);
+            CHECK(md->mesh.tet_uvw[4 * c.v + i] == md->mesh.tet_uvw[4 * n.v + md->mesh.local_vert(n, md->mesh.vert(c, i))]);
+        }
+    }
+    REQUIRE(patch_shift(md->mesh, md->emb, p, c, st, dirty).ok());  // and back into block 0's chart
+    for (int i = 0; i < 4; ++i) CHECK(md->mesh.tet_uvw[4 * c.v + i] == before[i]);
 }

@@ -70,12 +70,7 @@ ShiftRefusal plan_sweeps(const TetMesh& m, const Embedding& emb, const Wheel& w,
     }
     plan.join = w.outer(m, join);
     plan.join_patch = emb.patch_of(w.any(join));
-    if (!plan.join_patch.valid()) return ShiftRefusal::not_incident;
-    // sweeping moves tets between the two blocks of each swept patch: they must share the chart there
-    for (const auto* side : {&plan.plus, &plan.minus})
-        for (const Vert x : *side)
-            if (!shift_detail::same_chart_across(m, w.any(w.find(m, x)))) return ShiftRefusal::chart_change;
-    return ShiftRefusal::none;
+    return plan.join_patch.valid() ? ShiftRefusal::none : ShiftRefusal::not_incident;
 }
 
 /// Rule III: whether the arc can move onto f's apex x without touching another cell. x must carry no
@@ -117,7 +112,7 @@ bool refine_run(TetMesh& m, const Embedding& emb, Wheel& wh, Vert w, Vert c, int
 
 /// Sweeps the patch of the spoke with outer vertex c across every tet between it and f (outer vertex w)
 /// on side `sign`, nearest that spoke first; f itself never joins. Pre: the run is clean (refine_run).
-void sweep_run(const TetMesh& m, Embedding& emb, const Wheel& wh, Vert w, Vert c, int sign, ShiftStats& st) {
+void sweep_run(TetMesh& m, Embedding& emb, const Wheel& wh, Vert w, Vert c, int sign, ShiftStats& st) {
     const int j0 = wh.find(m, w), jp = wh.find(m, c);
     const int len = wh.closed ? wh.wrap(sign * (jp - j0)) : sign * (jp - j0);
     const Patch p = emb.patch_of(wh.any(jp));

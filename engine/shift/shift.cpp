@@ -21,7 +21,6 @@ const char* to_string(ShiftRefusal r) {
         case ShiftRefusal::fixed_cell: return "fixed_cell";
         case ShiftRefusal::overlap: return "overlap";
         case ShiftRefusal::refinement_failed: return "refinement_failed";
-        case ShiftRefusal::chart_change: return "chart_change";
         case ShiftRefusal::not_supported: return "not_supported";
     }
     return "?";
@@ -119,7 +118,7 @@ ShiftRefusal arc_shift_base(const TetMesh& m, Embedding& emb, Arc a, HalfFace f,
     return ShiftRefusal::none;
 }
 
-ShiftRefusal patch_shift_base(const TetMesh& m, Embedding& emb, Patch p, Tet c, ShiftStats& st) {
+ShiftRefusal patch_shift_base(TetMesh& m, Embedding& emb, Patch p, Tet c, ShiftStats& st) {
     const Complex& cx = emb.complex();
     if (!p.valid() || p.v >= cx.n_patches() || !m.alive(c)) return ShiftRefusal::bad_id;
     if (cx.is_boundary(p)) return ShiftRefusal::boundary_cell;
@@ -136,12 +135,43 @@ ShiftRefusal patch_shift_base(const TetMesh& m, Embedding& emb, Patch p, Tet c, 
 
 namespace shift_detail {
 
-void toggle_tet(const TetMesh& m, Embedding& emb, Patch p, Tet c, int exclude_lf) {
+void transport_chart(TetMesh& m, const Embedding& emb, Patch p, int s, Tet c) {
+    if (m.tet_uvw.empty()) return;
+    const Complex& cx = emb.complex();
+    // the corners shared with a neighbour across a face in p take that neighbour's parameters
+    std::array<Vec3, 4> uvw;
+    std::array<bool, 4> known{};
+    int x0 = -1;
+    for (int lf = 0; lf < 4; ++lf) {
+        const HalfFace o = m.opp(hf(c, lf));
+        if (emb.patch_of(hf(c, lf)) != p || !o.valid()) continue;
+        const Tet n = tet_of(o);
+        for (int i = 0; i < 4; ++i) {
+            if (i == lf || known[i]) continue;
+            uvw[i] = m.tet_uvw[4 * n.v + m.local_vert(n, m.vert(c, i))];
+            known[i] = true;
+            x0 = i;
+        }
+    }
+    if (x0 < 0) return;
+    // the others by the transition's rotation (block s's frame to block 1-s's), pinned at corner x0
+    const RotId r = s == 0 ? cx.patch_rotation[p.v] : rot_inverse(cx.patch_rotation[p.v]);
+    const Rotation& rot = kCubeRotations[r];
+    for (int i = 0; i < 4; ++i) {
+        if (known[i]) continue;
+        const Vec3 d = m.tet_uvw[4 * c.v + i] - m.tet_uvw[4 * c.v + x0];
+        for (int k = 0; k < 3; ++k) uvw[i][k] = uvw[x0][k] + rot.sign[k] * d[rot.src[k]];
+    }
+    for (int i = 0; i < 4; ++i) m.tet_uvw[4 * c.v + i] = uvw[i];
+}
+
+void toggle_tet(TetMesh& m, Embedding& emb, Patch p, Tet c, int exclude_lf) {
     const Complex& cx = emb.complex();
     int count = 0;
     const int lf0 = face_in_patch(emb, c, p, count);
     const int s = emb.halfpatch_of(hf(c, lf0)).side();  // c sees p from side s, so c is in patch_block[p][s]
     const Block from = cx.patch_block[p.v][s], to = cx.patch_block[p.v][1 - s];
+    transport_chart(m, emb, p, s, c);  // c joins `to`: its corners in that block's chart
     HalfFace new_side0;
     Tet from_neighbour;
     for (int lf = 0; lf < 4; ++lf) {
@@ -161,18 +191,6 @@ void toggle_tet(const TetMesh& m, Embedding& emb, Patch p, Tet c, int exclude_lf
     if (emb.block_anchor(from) == c && from_neighbour.valid()) emb.set_block_anchor(from, from_neighbour);
     const HalfFace pa = emb.patch_anchor(p);
     if ((!pa.valid() || emb.halfpatch_of(pa) != HalfPatch(p, 0)) && new_side0.valid()) emb.set_patch_anchor(p, new_side0);
-}
-
-bool same_chart_across(const TetMesh& m, HalfFace h) {
-    const HalfFace o = m.opp(h);
-    if (!o.valid()) return true;
-    const Tet c = tet_of(h), n = tet_of(o);
-    for (int i = 0; i < 4; ++i) {
-        if (i == lf_of(h)) continue;
-        const int j = m.local_vert(n, m.vert(c, i));
-        if (m.tet_uvw[4 * c.v + i] != m.tet_uvw[4 * n.v + j]) return false;
-    }
-    return true;
 }
 
 bool free_vertex(const Embedding& emb, Vert v) {
@@ -202,11 +220,6 @@ PatchShiftResult patch_shift(TetMesh& m, Embedding& emb, Patch p, Tet c, ShiftSt
     const int lf = face_in_patch(emb, c, p, count);
     if (lf < 0) {
         r.why = ShiftRefusal::not_incident;
-        return r;
-    }
-    // The tet joins the block across face lf: its chart must be that block's there (no transition).
-    if (!shift_detail::same_chart_across(m, hf(c, lf))) {
-        r.why = ShiftRefusal::chart_change;
         return r;
     }
     Tet target = c;

@@ -55,8 +55,6 @@ enum class ShiftRefusal : std::uint8_t {
     fixed_cell,      ///< a feature cell stays where it is (Sec. 7.3, App. B)
     overlap,         ///< base operator: the shift would put an element into two cells
     refinement_failed,
-    chart_change,    ///< the two blocks' charts differ across the face: moving the tet would need its
-                     ///< chart re-expressed by the transition (not supported yet)
     not_supported,   ///< a configuration the operator does not handle yet (named where it is refused)
 };
 [[nodiscard]] const char* to_string(ShiftRefusal r);
@@ -70,7 +68,7 @@ ShiftRefusal node_shift_base(const TetMesh& m, Embedding& emb, Node n, Edge e, S
 ShiftRefusal arc_shift_base(const TetMesh& m, Embedding& emb, Arc a, HalfFace f, ShiftStats& st);
 /// Pre (checked): p live and not on the boundary; c has a face in p; no face of c is in another patch.
 /// Post: every face of c is in p iff it was not (seen from c's new block), c is in p's other block.
-ShiftRefusal patch_shift_base(const TetMesh& m, Embedding& emb, Patch p, Tet c, ShiftStats& st);
+ShiftRefusal patch_shift_base(TetMesh& m, Embedding& emb, Patch p, Tet c, ShiftStats& st);
 
 // ---- main operators (Sec. 5.2) ----------------------------------------------------------------------
 
@@ -102,8 +100,7 @@ PatchShiftResult patch_shift(TetMesh& m, Embedding& emb, Patch p, Tet c, ShiftSt
 /// edge lies on a patch or arc is split 1:4. Refusals (all before anything changes): bad_id,
 /// not_incident (f has no edge of a; e has no patch but f's), fixed_cell
 /// (a feature, singular or critical arc; a fixed patch that would have to sweep or take f),
-/// boundary_cell (a boundary arc across an interior face), chart_change (a sweeping patch's blocks use
-/// different charts at e), not_supported (f has two edges of a: the arc passes over f's vertex).
+/// boundary_cell (a boundary arc across an interior face), not_supported (f has two edges of a: the arc passes over f's vertex).
 /// refinement_failed after a split was refused (exact orientation): the embedding is then left invalid.
 struct ArcPatchShiftResult {
     ShiftRefusal why = ShiftRefusal::none;

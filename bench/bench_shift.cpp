@@ -1,0 +1,117 @@
+/// The main shift operators on generated T-meshes (engine/synth, 20 blocks, features off).
+///
+/// BM_patch_shift/tets:T      per iteration: 256 patch_shift calls, each on a random interior patch
+///                            across the tet on a random side of a random one of its faces;
+/// BM_arc_patch_shift/tets:T  per iteration: 256 arc_patch_shift calls, each on a random arc across a
+///                            random face around a random edge of its path (many are refused by their
+///                            preconditions: boundary creases, a boundary arc across an interior face...).
+/// Both run derefine() on the refinement vertices every 16 calls, timed with the calls. Counters:
+/// ns_per_op (per applied operator, de-refinement included), applied (share of calls applied),
+/// derefine_share (share of the time spent in derefine), splits_per_op and collapses_per_op, tets
+/// (the model after the run: the operators random-walk the same model across iterations). The share of
+/// the split operations themselves is read off a callgrind profile of these cases (README).
+/// The random draws come from a fixed seed per case, so the operator sequence is the same every run.
+#include <benchmark/benchmark.h>
+
+#include <map>
+#include <memory>
+#include <random>
+#include <vector>
+
+#include "bench_clock.hpp"
+#include "shift/shift.hpp"
+#include "shift/wheel.hpp"
+#include "synth/tmesh_gen.hpp"
+
+namespace {
+
+using namespace hexc;
+using bench::now_seconds;
+
+Model* cached_model(int which, std::uint32_t target_tets) {
+    static std::map<std::pair<int, std::uint32_t>, std::unique_ptr<Model>> cache;
+    auto& slot = cache[{which, target_tets}];
+    if (!slot) {
+        slot = synth::generate_tmesh({.blocks = 20, .target_tets = target_tets, .seed = 1}).model;
+        slot->mesh.listener = &slot->emb;
+    }
+    return slot.get();
+}
+
+struct Run {
+    std::uint64_t calls = 0, applied = 0;
+    double op_s = 0, derefine_s = 0;
+    ShiftStats st;
+    std::vector<Vert> dirty;
+};
+
+void report(benchmark::State& state, const Run& r, const Model& md) {
+    const double applied = static_cast<double>(std::max<std::uint64_t>(1, r.applied));
+    state.counters["ns_per_op"] = 1e9 * (r.op_s + r.derefine_s) / applied;
+    state.counters["applied"] = static_cast<double>(r.applied) / static_cast<double>(std::max<std::uint64_t>(1, r.calls));
+    state.counters["derefine_share"] = r.derefine_s / (r.op_s + r.derefine_s);
+    state.counters["splits_per_op"] =
+        static_cast<double>(r.st.tet_splits + r.st.face_splits + r.st.edge_splits) / applied;
+    state.counters["collapses_per_op"] = static_cast<double>(r.st.collapses) / applied;
+    state.counters["tets"] = md.mesh.n_tets();
+}
+
+/// Times one operator call (`op` returns whether it applied), then de-refines every 16 calls.
+template <class Op>
+void timed_call(Run& r, TetMesh& m, Op&& op) {
+    double t0 = now_seconds();
+    r.applied += op();
+    r.op_s += now_seconds() - t0;
+    if (r.calls++ % 16 != 15) return;
+    t0 = now_seconds();
+    derefine(m, r.dirty, r.st);
+    r.derefine_s += now_seconds() - t0;
+}
+
+void BM_patch_shift(benchmark::State& state) {
+    Model& md = *cached_model(0, static_cast<std::uint32_t>(state.range(0)));
+    TetMesh& m = md.mesh;
+    std::vector<Patch> interior;
+    for (std::uint32_t p = 0; p < md.cx.n_patches(); ++p)
+        if (!md.cx.is_boundary(Patch{p}) && !(md.cx.patch_flags[p] & flag_feature)) interior.push_back(Patch{p});
+    std::mt19937_64 rng(11);
+    std::vector<HalfFace> faces;
+    Run r;
+    for (auto _ : state) {
+        for (int k = 0; k < 256; ++k) {
+            const Patch p = interior[rng() % interior.size()];
+            md.emb.patch_halffaces(m, p, faces);  // untimed: a random face needs the face list
+            const HalfFace h = faces[rng() % faces.size()];
+            const Tet c = (rng() & 1u) && m.opp(h).valid() ? tet_of(m.opp(h)) : tet_of(h);
+            timed_call(r, m, [&] { return patch_shift(m, md.emb, p, c, r.st, r.dirty).ok(); });
+        }
+    }
+    state.SetIterationTime(r.op_s + r.derefine_s);
+    report(state, r, md);
+}
+
+void BM_arc_patch_shift(benchmark::State& state) {
+    Model& md = *cached_model(1, static_cast<std::uint32_t>(state.range(0)));
+    TetMesh& m = md.mesh;
+    std::mt19937_64 rng(12);
+    std::vector<Edge> edges;
+    std::vector<Vert> verts;
+    shift_detail::Wheel wheel;
+    Run r;
+    for (auto _ : state) {
+        for (int k = 0; k < 256; ++k) {
+            const Arc a{static_cast<std::uint32_t>(rng() % md.cx.n_arcs())};
+            md.emb.arc_path(m, a, edges, verts);  // untimed: the random face needs the arc's path
+            wheel.load(m, edges[rng() % edges.size()]);
+            const HalfFace f = wheel.any(static_cast<int>(rng() % static_cast<unsigned>(wheel.n_faces())));
+            timed_call(r, m, [&] { return arc_patch_shift(m, md.emb, a, f, r.st, r.dirty).ok(); });
+        }
+    }
+    state.SetIterationTime(r.op_s + r.derefine_s);
+    report(state, r, md);
+}
+
+}  // namespace
+
+BENCHMARK(BM_patch_shift)->ArgName("tets")->Arg(10000)->Arg(100000)->Arg(1000000)->UseManualTime()->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_arc_patch_shift)->ArgName("tets")->Arg(10000)->Arg(100000)->Arg(1000000)->UseManualTime()->Unit(benchmark::kMicrosecond);
