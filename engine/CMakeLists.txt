@@ -17,6 +17,7 @@ add_library(hexc_engine
   complex/critical.cpp
   shift/shift.cpp
   shift/arc_patch_shift.cpp
+  shift/node_arc_patch_shift.cpp
   param/transition.cpp
   param/charts.cpp
   param/singular.cpp

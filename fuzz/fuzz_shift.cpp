@@ -3,9 +3,10 @@
 ///   fuzz_shift --seed S --cases N [--max-blocks B] [--max-tets T] [--ops K]
 ///
 /// One case decodes generator parameters, generates a T-mesh (engine/synth/tmesh_gen), then applies K
-/// random main operators — half of them patch_shift of a random patch (7 in 8 drawn among the interior
+/// random main operators — a quarter patch_shift of a random patch (7 in 8 drawn among the interior
 /// ones) across a random tet on a random side of one of its faces (boundary and feature patches must be
-/// refused), half arc_patch_shift of a random arc across a random face around a random one of its edges;
+/// refused), half arc_patch_shift of a random arc across a random face around a random one of its edges,
+/// a quarter node_arc_patch_shift of a random node along the end edge of a random one of its arcs;
 /// a refusal must leave the mesh as it was, a refused refinement split fails the case — with
 /// check_topology and check_embedding after every one, and de-refinement of the refinement vertices
 /// every 16 operators and at the end. The mesh must stay bounded: at the end at most twice the start
@@ -35,7 +36,7 @@ struct Options {
 };
 
 struct Stats {
-    std::uint64_t cases = 0, applied = 0, refused = 0, arc_ops = 0;
+    std::uint64_t cases = 0, applied = 0, refused = 0, arc_ops = 0, node_ops = 0;
     ShiftStats shift;
     double worst_growth = 0;  ///< max over cases of (peak tets / start tets)
     std::string model, message;
@@ -79,7 +80,25 @@ bool run_case(ByteSource& in, const Options& opt, Stats& st) {
     shift_detail::Wheel wheel;
     for (std::uint32_t i = 0; i < opt.ops; ++i) {
         const std::uint32_t tets_before = m.n_tets();
-        if (in.below(2) == 0) {
+        const std::uint32_t kind = in.below(4);
+        if (kind == 3) {
+            // NODEARCPATCHSHIFT: a random node along the end edge of a random one of its arcs
+            const Node n{in.below(cx.n_nodes())};
+            const auto& out = cx.node_halfarcs[n.v];
+            if (out.empty()) return fail(st, str("op #", i, ": node ", n.v, " has no arcs"));
+            const HalfArc h = out[in.below(static_cast<std::uint32_t>(out.size()))];
+            const Edge e = h.reversed() ? md.emb.arc_last(h.arc()) : md.emb.arc_first(h.arc());
+            const NodeArcPatchShiftResult r = node_arc_patch_shift(m, md.emb, n, e, st.shift, dirty);
+            const std::string what = str("op #", i, " node_arc_patch_shift(node ", n.v, ", edge ", e.v, ")");
+            if (r.why == ShiftRefusal::refinement_failed) return fail(st, str(what, ": could not complete: ", r.stage));
+            if (!r.ok()) {
+                ++st.refused;
+                if (m.n_tets() != tets_before) return fail(st, str(what, ": refused but changed the mesh"));
+                continue;
+            }
+            ++st.applied, ++st.node_ops;
+            if (const std::string v = first_problem(md); !v.empty()) return fail(st, str(what, ": ", v));
+        } else if (kind >= 1) {
             // ARCPATCHSHIFT: a random arc across a random face around a random one of its edges
             const Arc a{in.below(cx.n_arcs())};
             if (!md.emb.arc_path(m, a, arc_edges, arc_verts) || arc_edges.empty())
@@ -200,7 +219,8 @@ int main(int argc, char** argv) {
         ++passed;
     }
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::cout << "  " << st.applied - st.arc_ops << " patch_shifts and " << st.arc_ops << " arc_patch_shifts applied ("
+    std::cout << "  " << st.applied - st.arc_ops - st.node_ops << " patch_shifts, " << st.arc_ops << " arc_patch_shifts and "
+              << st.node_ops << " node_arc_patch_shifts applied ("
               << st.shift.patch_shifts << " tet toggles; splits: " << st.shift.tet_splits << " tet, " << st.shift.face_splits
               << " face), " << st.refused << " refused (preconditions); de-refinement: " << st.shift.collapses
               << " collapses; worst peak growth " << st.worst_growth << "x; both checkers after every operator; " << s

@@ -111,7 +111,10 @@ TEST_CASE("arc_patch_shift/into a block: every patch follows, the farther ones i
     const ArcPatchShiftResult r = arc_patch_shift(md->mesh, md->emb, a, f, st, dirty);
     REQUIRE_MESSAGE(r.ok(), std::string(to_string(r.why)));
     CHECK(r.swept == 3);          // 4 patches: 3 sweep, J takes f
-    CHECK(st.face_splits >= 1);   // the third sweep runs inside the second: its spokes were refined
+    // rule II: the third sweep runs inside the second, whose patch now holds the run's spokes' outer
+    // vertices: without the splits it would overlap that patch
+    CHECK(st.by_rule[1] >= 1);
+    CHECK(st.by_rule[2] == 0);
     CHECK(dirty.size() == st.face_splits + st.tet_splits);
     CHECK(md->emb.patch_of(f) == r.successor);
     std::string v = violations(*md);
@@ -128,12 +131,17 @@ TEST_CASE("arc_patch_shift/rule III: an apex on another cell is split away (1:3)
     const Edge e = inner_edge(*md, a);
     const HalfFace f = spoke(*md, e, false);
     REQUIRE(f.valid());
+    Vert apex;
+    for (const Vert x : md->mesh.hf_verts(f))
+        if (x != md->mesh.edge_v(e, 0) && x != md->mesh.edge_v(e, 1)) apex = x;
+    // the overlap rule III prevents: moved onto the apex, the arc would touch the cells already there
+    REQUIRE((md->emb.patch_faces_at(apex) > 0 || md->emb.arc_edges_at(apex) > 0));
     ShiftStats st;
     std::vector<Vert> dirty;
     const std::uint32_t verts = md->mesh.vert_capacity();
     const ArcPatchShiftResult r = arc_patch_shift(md->mesh, md->emb, a, f, st, dirty);
     REQUIRE_MESSAGE(r.ok(), std::string(to_string(r.why)));
-    CHECK(st.face_splits >= 1);
+    CHECK(st.by_rule[2] == 1);
     CHECK(r.apex.v >= verts);  // the arc runs over the split vertex, not over the old apex
     const std::string v = violations(*md);
     CHECK_MESSAGE(v.empty(), v);
@@ -332,4 +340,59 @@ TEST_CASE("arc_patch_shift/on a real sample with chart transitions: tets moved b
     CHECK(patch_ops > 20);
     CHECK(arc_ops > 5);
     CHECK(across_rotation > 0);
+}
+
+namespace {
+
+/// 2 x 2 x 2 coarse cells, one block each: the centre node has 6 arcs and 12 patches around it.
+std::unique_ptr<Model> octants(int s = 2) {
+    GridSpec g;
+    g.gx = g.gy = g.gz = 2;
+    g.s = s;
+    g.block_of_cell = [](int i, int j, int k) { return static_cast<std::uint32_t>(i + 2 * j + 4 * k); };
+    auto md = grid_model(g);
+    md->mesh.listener = &md->emb;
+    return md;
+}
+
+Node centre_node(const Model& md) {
+    for (std::uint32_t n = 0; n < md.cx.n_nodes(); ++n)
+        if (md.cx.node_halfarcs[n].size() == 6) return Node{n};
+    return Node{};
+}
+
+/// The end edge at n of the halfarc h leaving n.
+Edge end_edge(const Model& md, HalfArc h) { return h.reversed() ? md.emb.arc_last(h.arc()) : md.emb.arc_first(h.arc()); }
+
+}  // namespace
+
+TEST_CASE("node_arc_patch_shift/the centre node of 8 blocks moves one edge along each of its arcs") {
+    for (int k = 0; k < 6; ++k) {
+        CAPTURE(k);
+        auto md = octants();
+        const Node n = centre_node(*md);
+        REQUIRE(n.valid());
+        const HalfArc h = md->cx.node_halfarcs[n.v][k];
+        const Edge e = end_edge(*md, h);
+        const Vert v = md->emb.node_vert(n);
+        const std::uint32_t tets0 = md->mesh.n_tets();
+        ShiftStats st;
+        std::vector<Vert> dirty;
+        const NodeArcPatchShiftResult r = node_arc_patch_shift(md->mesh, md->emb, n, e, st, dirty);
+        REQUIRE_MESSAGE(r.ok(), std::string(to_string(r.why)));
+        CHECK(md->emb.node_vert(n) != v);
+        CHECK(r.arcs_reconnected == 5);
+        // rule I: the fans at the centre have outer vertices on the other arcs (s = 2): split first
+        CHECK(st.by_rule[0] > 0);
+        CHECK_FALSE(md->emb.on_patch(v));
+        std::string x = violations(*md);
+        CHECK_MESSAGE(x.empty(), x);
+        derefine(md->mesh, dirty, st);
+        x = violations(*md);
+        CHECK_MESSAGE(x.empty(), x);
+        const std::uint32_t tets_before_derefine = md->mesh.n_tets();
+        MESSAGE("arcs ", r.arcs_reconnected, ", domes ", r.domes, ", splits e/f/t ", st.edge_splits, "/", st.face_splits,
+                "/", st.tet_splits, " by rule ", st.by_rule[0], "/", st.by_rule[1], "/", st.by_rule[2], "/", st.by_rule[3],
+                ", toggles ", st.patch_shifts, ", tets ", tets0, " -> ", tets_before_derefine, " -> ", md->mesh.n_tets());
+    }
 }

@@ -105,6 +105,7 @@ TEST_CASE("shift/rule IV: an apex on another cell is refined away first") {
     REQUIRE(r.ok());
     CHECK(r.refined);
     CHECK(st.tet_splits == 1);
+    CHECK(st.by_rule[3] == 1);
     CHECK(dirty.size() == 1);
     CHECK(md->emb.block_of(r.shifted) == Block{1});
     CHECK(violations(*md).empty());

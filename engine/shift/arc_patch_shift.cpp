@@ -92,7 +92,7 @@ bool refine_run(TetMesh& m, const Embedding& emb, Wheel& wh, Vert w, Vert c, int
         if (free_vertex(emb, wh.outer(m, i))) continue;
         const SplitFaceResult r = split_face(m, wh.any(i), Eigen::Vector3d::Constant(1.0 / 3.0));
         if (!r.ok()) return fail = true;
-        ++st.face_splits;
+        ++st.face_splits, ++st.by_rule[1];
         dirty.push_back(r.v);
         return true;
     }
@@ -102,7 +102,7 @@ bool refine_run(TetMesh& m, const Embedding& emb, Wheel& wh, Vert w, Vert c, int
         if (emb.arc_of(outer_edge).valid() || emb.patch_faces_at(outer_edge) > 0) {
             const SplitTetResult sr = split_tet(m, r.t, Eigen::Vector4d::Constant(0.25));
             if (!sr.ok()) return fail = true;
-            ++st.tet_splits;
+            ++st.tet_splits, ++st.by_rule[1];
             dirty.push_back(sr.v);
             return true;
         }
@@ -138,7 +138,7 @@ HalfFace side0_face_around(const TetMesh& m, const Embedding& emb, Edge x, Patch
 }  // namespace
 
 ArcPatchShiftResult arc_patch_shift(TetMesh& m, Embedding& emb, Arc a, HalfFace f, ShiftStats& st,
-                                    std::vector<Vert>& dirty) {
+                                    std::vector<Vert>& dirty, Vert node_apex) {
     ArcPatchShiftResult res;
     auto refuse = [&](ShiftRefusal why) {
         res.why = why;
@@ -183,10 +183,11 @@ ArcPatchShiftResult arc_patch_shift(TetMesh& m, Embedding& emb, Arc a, HalfFace 
 
     // ---- rule III, then ARCSHIFT ----
     HalfFace fh = f;
-    if (other_arc || !apex_is_clean(emb, w, q0)) {
+    const bool apex_ok = w == node_apex ? emb.node_of(w).valid() : apex_is_clean(emb, w, q0);
+    if (other_arc || !apex_ok) {
         const SplitFaceResult r = split_face(m, f, Eigen::Vector3d::Constant(1.0 / 3.0));
         if (!r.ok()) return refuse(ShiftRefusal::refinement_failed);
-        ++st.face_splits;
+        ++st.face_splits, ++st.by_rule[2];
         dirty.push_back(r.v);
         w = r.v;
         wh.load(m, e);

@@ -16,6 +16,9 @@ void toggle_tet(TetMesh& m, Embedding& emb, Patch p, Tet c, int exclude_lf);
 /// corners shared with a neighbour across a face of c in p take that neighbour's values, the others
 /// follow by the rotation of the transition (patch_rotation), so the block stays in one chart.
 void transport_chart(TetMesh& m, const Embedding& emb, Patch p, int s, Tet c);
+/// The same with the neighbour across c's local face lf as the reference (it is already in the chart of
+/// patch_block[p][1-s]): for tets that move together, like a dome.
+void transport_chart_from(TetMesh& m, const Embedding& emb, Patch p, int s, Tet c, int lf);
 
 /// Whether vertex v lies on no cell but a block: no node, no arc edge, no patch face.
 [[nodiscard]] bool free_vertex(const Embedding& emb, Vert v);

@@ -135,16 +135,17 @@ ShiftRefusal patch_shift_base(TetMesh& m, Embedding& emb, Patch p, Tet c, ShiftS
 
 namespace shift_detail {
 
-void transport_chart(TetMesh& m, const Embedding& emb, Patch p, int s, Tet c) {
-    if (m.tet_uvw.empty()) return;
-    const Complex& cx = emb.complex();
-    // the corners shared with a neighbour across a face in p take that neighbour's parameters
+namespace {
+
+/// Re-expresses c's corners in a neighbour chart: the corners of the faces in `ref` (a bit per local face)
+/// take the neighbour's values across them, the others follow by rotation `r` pinned at a known corner.
+void transport_core(TetMesh& m, RotId r, Tet c, unsigned ref) {
     std::array<Vec3, 4> uvw;
     std::array<bool, 4> known{};
     int x0 = -1;
     for (int lf = 0; lf < 4; ++lf) {
         const HalfFace o = m.opp(hf(c, lf));
-        if (emb.patch_of(hf(c, lf)) != p || !o.valid()) continue;
+        if (!(ref >> lf & 1u) || !o.valid()) continue;
         const Tet n = tet_of(o);
         for (int i = 0; i < 4; ++i) {
             if (i == lf || known[i]) continue;
@@ -154,8 +155,6 @@ void transport_chart(TetMesh& m, const Embedding& emb, Patch p, int s, Tet c) {
         }
     }
     if (x0 < 0) return;
-    // the others by the transition's rotation (block s's frame to block 1-s's), pinned at corner x0
-    const RotId r = s == 0 ? cx.patch_rotation[p.v] : rot_inverse(cx.patch_rotation[p.v]);
     const Rotation& rot = kCubeRotations[r];
     for (int i = 0; i < 4; ++i) {
         if (known[i]) continue;
@@ -163,6 +162,25 @@ void transport_chart(TetMesh& m, const Embedding& emb, Patch p, int s, Tet c) {
         for (int k = 0; k < 3; ++k) uvw[i][k] = uvw[x0][k] + rot.sign[k] * d[rot.src[k]];
     }
     for (int i = 0; i < 4; ++i) m.tet_uvw[4 * c.v + i] = uvw[i];
+}
+
+/// The rotation from block s's frame of p to block 1-s's.
+RotId crossing(const Complex& cx, Patch p, int s) {
+    return s == 0 ? cx.patch_rotation[p.v] : rot_inverse(cx.patch_rotation[p.v]);
+}
+
+}  // namespace
+
+void transport_chart(TetMesh& m, const Embedding& emb, Patch p, int s, Tet c) {
+    if (m.tet_uvw.empty()) return;
+    unsigned ref = 0;
+    for (int lf = 0; lf < 4; ++lf) ref |= (emb.patch_of(hf(c, lf)) == p ? 1u : 0u) << lf;
+    transport_core(m, crossing(emb.complex(), p, s), c, ref);
+}
+
+void transport_chart_from(TetMesh& m, const Embedding& emb, Patch p, int s, Tet c, int lf) {
+    if (m.tet_uvw.empty()) return;
+    transport_core(m, crossing(emb.complex(), p, s), c, 1u << lf);
 }
 
 void toggle_tet(TetMesh& m, Embedding& emb, Patch p, Tet c, int exclude_lf) {
@@ -231,7 +249,7 @@ PatchShiftResult patch_shift(TetMesh& m, Embedding& emb, Patch p, Tet c, ShiftSt
             r.why = ShiftRefusal::refinement_failed;
             return r;
         }
-        ++st.tet_splits;
+        ++st.tet_splits, ++st.by_rule[3];
         dirty.push_back(sr.v);
         target = sr.tets[lf];  // child lf keeps face lf (F) and has the new vertex as its apex
         r.refined = true;

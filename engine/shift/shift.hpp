@@ -26,11 +26,13 @@
 ///   arc_patch_shift(a, f)    ARCPATCHSHIFT (Alg. 1) for a face f with one edge e on arc a: the arc moves
 ///                            onto f's other two edges, and every patch around e is pulled along (see below).
 ///
-/// NODEARCPATCHSHIFT (Alg. 2) is not here yet (issue 4 continues).
+///   node_arc_patch_shift(n, e)  NODEARCPATCHSHIFT (Alg. 2) along the end edge e of one of n's arcs, for
+///                            an interior node (see below).
 ///
 /// Every operator takes the mesh and the embedding; the embedding must be the mesh's listener (directly
 /// or behind a CheckingListener) so refinement keeps it in sync. Refinement vertices are appended to a
 /// caller-owned dirty list; derefine() later removes those no longer needed.
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -45,6 +47,9 @@ struct ShiftStats {
     std::uint64_t arc_patch_shifts = 0, node_arc_patch_shifts = 0;      ///< main operators completed
     std::uint64_t tet_splits = 0, face_splits = 0, edge_splits = 0;
     std::uint64_t collapses = 0;  ///< de-refinement edge collapses
+    /// Splits by the refinement rule of App. A.2 that asked for them (index 0..3 = rules I..IV); the dome
+    /// of NODEARCPATCHSHIFT counts its spoke splits as I, face splits as II, tet splits as IV.
+    std::array<std::uint64_t, 4> by_rule{};
 };
 
 enum class ShiftRefusal : std::uint8_t {
@@ -110,9 +115,33 @@ struct ArcPatchShiftResult {
     [[nodiscard]] bool ok() const { return why == ShiftRefusal::none; }
 };
 /// Pre (checked): see above. Post on success: a valid embedding stays valid; a has f's other two edges
-/// instead of e. Cost O(sum over swept patches of the run lengths · refinement).
+/// instead of e. Cost O(sum over swept patches of the run lengths · refinement). `node_apex`: NODEARCPATCHSHIFT
+/// connects an arc to the moved node's vertex this way, so that vertex is accepted as f's apex (rule III
+/// would otherwise route the arc around it); the caller then fixes the arc's end.
 ArcPatchShiftResult arc_patch_shift(TetMesh& m, Embedding& emb, Arc a, HalfFace f, ShiftStats& st,
-                                    std::vector<Vert>& dirty);
+                                    std::vector<Vert>& dirty, Vert node_apex = {});
+
+/// NODEARCPATCHSHIFT, as the paper's Alg. 2 without a last-successor arc: NODESHIFT moves n from v to
+/// w across e (e leaves its arc a0); then, until v is free, (1) every other arc of n reachable through a
+/// patch p at e — walking p's fan at v from e to the arc's edge — is reconnected: rule I splits the fan's
+/// inner spokes whose outer vertex is on a node or arc, ARCPATCHSHIFTs along the fan bring the arc to
+/// w (the last one accepts the node's vertex as its apex), and e leaves the arc; (2) each patch still at v
+/// is lifted off through a dome (the tets of one block at v between its faces there): floor out, ceiling
+/// in, the dome's tets to the other block, after refining the dome's ceiling (split a spoke to a ceiling
+/// vertex that is not free, 1:3 a face through v whose outer edge lies on a cell, 1:4 a tet whose
+/// ceiling is a patch face). Refusals (before anything changes): bad_id, not_incident (e not the end edge of
+/// one of n's arcs at v), fixed_cell (n, another arc of n, or a patch at v is fixed or on the boundary;
+/// loops at n), not_supported (e on no arc; w already a node — the arc collapse's last step, issue 5; v on
+/// the boundary; a loop arc). refinement_failed afterwards leaves the embedding invalid (an arc of n not
+/// reachable through a patch at e, a split refused in floating point).
+struct NodeArcPatchShiftResult {
+    ShiftRefusal why = ShiftRefusal::none;
+    std::uint32_t arcs_reconnected = 0, domes = 0;
+    const char* stage = nullptr;  ///< for refinement_failed: the step that could not be completed
+    [[nodiscard]] bool ok() const { return why == ShiftRefusal::none; }
+};
+NodeArcPatchShiftResult node_arc_patch_shift(TetMesh& m, Embedding& emb, Node n, Edge e, ShiftStats& st,
+                                             std::vector<Vert>& dirty);
 
 // ---- de-refinement (A.2, last paragraph) ------------------------------------------------------------
 

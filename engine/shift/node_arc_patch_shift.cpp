@@ -1,0 +1,426 @@
+// NODEARCPATCHSHIFT (paper Alg. 2, Sec. 5.2.2, App. A.2 rule I) and the dome lift-off it ends with.
+#include <algorithm>
+#include <array>
+
+#include "mesh/ops.hpp"
+#include "shift/detail.hpp"
+#include "shift/shift.hpp"
+#include "shift/wheel.hpp"
+
+namespace hexc {
+
+using local::edge_of;
+using shift_detail::free_vertex;
+using shift_detail::Wheel;
+
+namespace {
+
+constexpr std::uint8_t kFixed = flag_feature | flag_singular | flag_critical;
+
+/// The vertex of face h other than a and b.
+Vert third(const TetMesh& m, HalfFace h, Vert a, Vert b) {
+    for (const Vert x : m.hf_verts(h))
+        if (x != a && x != b) return x;
+    return {};
+}
+
+/// The other face of patch p around edge g than the one with outer vertex `not_x` (a half-face of it), or
+/// invalid when g has not exactly two faces of p.
+HalfFace other_patch_face(const TetMesh& m, const Embedding& emb, Edge g, Patch p, Vert a, Vert not_x) {
+    Wheel w;
+    w.load(m, g);
+    HalfFace found;
+    int n = 0;
+    for (int i = 0; i < w.n_faces(); ++i) {
+        const HalfFace h = w.any(i);
+        if (emb.patch_of(h) != p) continue;
+        ++n;
+        if (third(m, h, a, m.edge_v(g, 0) == a ? m.edge_v(g, 1) : m.edge_v(g, 0)) != not_x) found = h;
+    }
+    return n == 2 ? found : HalfFace{};
+}
+
+/// The fan of patch p at v from face f0 (which has edge (v, w)) away from w: fan[0] = f0, each next face
+/// shares the previous one's other spoke; ends at the first spoke on an arc (its arc in `arc`, the face
+/// holding it last) or returns false (the fan closes, or p is not manifold there).
+bool patch_fan(const TetMesh& m, const Embedding& emb, HalfFace f0, Vert v, Vert w, std::vector<HalfFace>& fan, Arc& arc) {
+    const Patch p = emb.patch_of(f0);
+    fan.assign(1, f0);
+    Vert prev = w, x = third(m, f0, v, w);
+    for (int guard = 0; guard < 4096; ++guard) {
+        const Edge spoke = m.find_edge(v, x);
+        if (emb.arc_of(spoke).valid()) {
+            arc = emb.arc_of(spoke);
+            return true;
+        }
+        if (x == w) return false;  // closed fan: no arc of p at v
+        const HalfFace next = other_patch_face(m, emb, spoke, p, v, prev);
+        if (!next.valid()) return false;
+        fan.push_back(next);
+        prev = x;
+        x = third(m, next, v, x);
+    }
+    return false;
+}
+
+/// Rule I for a fan at v (fan[0] at the node's new vertex w): every inner spoke (v, x) whose outer vertex
+/// x is not inside the patch (on a node or an arc) is split at its midpoint. Returns true after a split.
+bool refine_fan(TetMesh& m, const Embedding& emb, const std::vector<HalfFace>& fan, Vert v, Vert w, ShiftStats& st,
+                std::vector<Vert>& dirty, bool& fail) {
+    Vert prev = w;
+    for (std::size_t j = 0; j + 1 < fan.size(); ++j) {
+        const Vert x = third(m, fan[j], v, prev);  // spoke (v, x) is shared by fan[j] and fan[j + 1]
+        if (!emb.node_of(x).valid() && emb.arc_edges_at(x) == 0) {
+            prev = x;
+            continue;
+        }
+        const Edge spoke = m.find_edge(v, x);
+        const SplitEdgeResult r = split_edge(m, spoke, 0.5);
+        if (!r.ok()) return fail = true;
+        ++st.edge_splits, ++st.by_rule[0];
+        dirty.push_back(r.v);
+        return true;
+    }
+    // the face at w: its edge (w, x) must not be on an arc (rule III for the last step)
+    const Vert x = third(m, fan[0], v, w);
+    if (emb.arc_of(m.find_edge(w, x)).valid()) {
+        const SplitFaceResult r = split_face(m, fan[0], Eigen::Vector3d::Constant(1.0 / 3.0));
+        if (!r.ok()) return fail = true;
+        ++st.face_splits, ++st.by_rule[2];
+        dirty.push_back(r.v);
+        return true;
+    }
+    return false;
+}
+
+/// The arc's end at vertex v given its node n moved (arc_node end index), or -1.
+int end_at_node(const Complex& cx, Arc a, Node n) { return cx.arc_node[a.v][0] == n ? 0 : cx.arc_node[a.v][1] == n ? 1 : -1; }
+
+/// Records where NODEARCPATCHSHIFT stopped; returns refinement_failed.
+ShiftRefusal failed(const char*& stage, const char* what) {
+    stage = what;
+    return ShiftRefusal::refinement_failed;
+}
+
+/// Patch p's face at edge g (a half-face of it), or invalid.
+HalfFace patch_face_at(const TetMesh& m, const Embedding& emb, Edge g, Patch p) {
+    Wheel w;
+    w.load(m, g);
+    for (int i = 0; i < w.n_faces(); ++i)
+        if (emb.patch_of(w.any(i)) == p) return w.any(i);
+    return {};
+}
+
+/// Reconnects arc a (an end at node n, whose old vertex is v, new vertex w) along patch p's fan from its
+/// edge at v to p's face at edge (v, w): rule I first, then one ARCPATCHSHIFT per fan face, farthest
+/// first (faces are found again at every step: refinement renumbers them), then (v, w) leaves the arc.
+ShiftRefusal reconnect_arc(TetMesh& m, Embedding& emb, Node n, Arc a, Patch p, Vert v, Vert w, ShiftStats& st,
+                           std::vector<Vert>& dirty, const char*& stage) {
+    const Edge e = m.find_edge(v, w);
+    std::vector<HalfFace> fan;
+    Arc found;
+    for (int guard = 0;; ++guard) {
+        const HalfFace f0 = patch_face_at(m, emb, e, p);
+        if (guard > 256 || !f0.valid() || !patch_fan(m, emb, f0, v, w, fan, found) || found != a)
+            return failed(stage, "reconnect: the fan from e no longer reaches the arc");
+        bool fail = false;
+        if (!refine_fan(m, emb, fan, v, w, st, dirty, fail)) break;
+        if (fail) return failed(stage, "reconnect: a rule-I split was refused");
+    }
+    // the arc's edge at v: the spoke of the fan's last face that is on the arc
+    Edge g;
+    for (const Vert x : m.hf_verts(fan.back()))
+        if (x != v && emb.arc_of(m.find_edge(v, x)) == a) g = m.find_edge(v, x);
+    for (int guard = 0; guard < 4096; ++guard) {
+        const HalfFace f = patch_face_at(m, emb, g, p);
+        if (!f.valid()) return failed(stage, "reconnect: the patch has no face at the arc's edge");
+        const Vert x = third(m, f, m.edge_v(g, 0), m.edge_v(g, 1));
+        const ArcPatchShiftResult r = arc_patch_shift(m, emb, a, f, st, dirty, x == w ? w : Vert{});
+        if (!r.ok()) return failed(stage, "reconnect: an ARCPATCHSHIFT along the fan was refused");
+        if (r.apex != x) return failed(stage, "reconnect: rule III fired inside the fan");
+        if (x == w) {
+            emb.assign_edge(m, e, Arc{});
+            const Vert y = m.edge_v(g, 0) == v ? m.edge_v(g, 1) : m.edge_v(g, 0);
+            const Edge at_w = m.find_edge(w, y);
+            if (end_at_node(emb.complex(), a, n) == 0) emb.set_arc_ends(a, at_w, emb.arc_last(a));
+            else emb.set_arc_ends(a, emb.arc_first(a), at_w);
+            return ShiftRefusal::none;
+        }
+        g = m.find_edge(v, x);
+    }
+    return failed(stage, "reconnect: the fan does not end");
+}
+
+/// The tets of block b at v reachable from tet t0 across faces through v that are in no patch.
+void dome_of(const TetMesh& m, const Embedding& emb, Vert v, Tet t0, std::vector<Tet>& dome) {
+    dome.assign(1, t0);
+    for (std::size_t i = 0; i < dome.size(); ++i) {
+        const Tet t = dome[i];
+        const int lv = m.local_vert(t, v);
+        for (int lf = 0; lf < 4; ++lf) {
+            if (lf == lv || emb.patch_of(hf(t, lf)).valid()) continue;
+            const HalfFace o = m.opp(hf(t, lf));
+            if (o.valid() && std::find(dome.begin(), dome.end(), tet_of(o)) == dome.end()) dome.push_back(tet_of(o));
+        }
+    }
+}
+
+/// The dome of t0 at v for lifting p (dome_shift) and its floor's rim; returns -1 when it cannot be
+/// shifted (the floor holds another patch or an arc edge; `keep`, the moved node's vertex, would need its
+/// spoke split), else how many ceiling elements refinement must free first (vertices off the rim that are
+/// not free, rim-to-rim ceiling edges on a cell, ceiling faces in a patch).
+int analyse_dome(const TetMesh& m, const Embedding& emb, Patch p, Vert v, Vert keep, Tet t0, std::vector<Tet>& dome,
+                 std::vector<Vert>& rim) {
+    dome_of(m, emb, v, t0, dome);
+    rim.clear();
+    for (const Tet t : dome) {
+        const int lv = m.local_vert(t, v);
+        for (int lf = 0; lf < 4; ++lf) {
+            if (lf == lv) continue;
+            const Patch q = emb.patch_of(hf(t, lf));
+            if (!q.valid()) continue;
+            if (q != p) return -1;
+            for (int i = 0; i < 4; ++i) {
+                if (i == lf || i == lv) continue;
+                if (emb.arc_of(m.edge(t, edge_of[lv][i])).valid()) return -1;
+                rim.push_back(m.vert(t, i));
+            }
+        }
+    }
+    auto on_rim = [&](Vert x) { return std::find(rim.begin(), rim.end(), x) != rim.end(); };
+    int bad = 0;
+    for (const Tet t : dome) {
+        const int lv = m.local_vert(t, v);
+        for (int i = 0; i < 4; ++i) {
+            const Vert x = m.vert(t, i);
+            if (i == lv || on_rim(x) || free_vertex(emb, x)) continue;
+            if (x == keep) return -1;
+            ++bad;
+        }
+        for (int lf = 0; lf < 4; ++lf) {
+            if (lf == lv || emb.patch_of(hf(t, lf)).valid()) continue;
+            int a = -1, b = -1;
+            for (int i = 0; i < 4; ++i)
+                if (i != lf && i != lv) (a < 0 ? a : b) = i;
+            const Edge ce = m.edge(t, edge_of[a][b]);
+            bad += on_rim(m.vert(t, a)) && on_rim(m.vert(t, b)) && (emb.arc_of(ce).valid() || emb.patch_faces_at(ce) > 0);
+        }
+        bad += emb.patch_of(hf(t, lv)).valid();
+    }
+    return bad;
+}
+
+/// A tet at v with a face of p through v that sees p from `side`, or invalid.
+Tet seed_at(const TetMesh& m, const Embedding& emb, Vert v, Patch p, int side) {
+    std::vector<Tet> star;
+    m.vert_star(v, star);
+    for (const Tet t : star)
+        for (int lf = 0; lf < 4; ++lf)
+            if (m.vert(t, lf) != v && emb.halfpatch_of(hf(t, lf)) == HalfPatch(p, side)) return t;
+    return {};
+}
+
+/// Lifts patch p off vertex v through the dome of tet t0 (a tet at v with a face of p through v): the
+/// floor (the dome's faces through v, all in p) leaves p, the ceiling (the faces opposite v) joins it,
+/// the dome's tets move to p's other block. Refines first (rules I, II, IV on the dome): a ceiling vertex
+/// off the floor's rim that is not free -> split its spoke; a ceiling edge between two rim vertices that
+/// lies on a patch or arc -> split the face (v, x, y) 1:3; a ceiling face in a patch -> split its tet 1:4.
+/// Returns none, not_supported (the floor holds another patch, or an arc edge; the ceiling holds `keep`,
+/// the moved node's vertex, off the rim), or refinement_failed.
+ShiftRefusal dome_shift(TetMesh& m, Embedding& emb, Patch p, Vert v, Vert keep, Tet t0, ShiftStats& st,
+                        std::vector<Vert>& dirty, const char*& stage) {
+    int side = -1;
+    for (int lf = 0; lf < 4 && side < 0; ++lf)
+        if (emb.patch_of(hf(t0, lf)) == p && m.vert(t0, lf) != v) side = emb.halfpatch_of(hf(t0, lf)).side();
+    if (side < 0) return ShiftRefusal::not_incident;
+    std::vector<Tet> dome;
+    std::vector<Vert> rim;
+    for (int guard = 0;; ++guard) {
+        if (analyse_dome(m, emb, p, v, keep, t0, dome, rim) < 0) return ShiftRefusal::not_supported;
+        // each split turns one element of the ceiling free, so the count is bounded by the ceiling's size
+        if (guard > 4 * static_cast<int>(dome.size()) + 64) return failed(stage, "dome: refinement does not end");
+        auto on_rim = [&](Vert x) { return std::find(rim.begin(), rim.end(), x) != rim.end(); };
+        bool split = false;
+        for (const Tet t : dome) {
+            const int lv = m.local_vert(t, v);
+            // ceiling vertices off the rim: must be free
+            for (int i = 0; i < 4 && !split; ++i) {
+                const Vert x = m.vert(t, i);
+                if (i == lv || on_rim(x) || free_vertex(emb, x)) continue;
+                const SplitEdgeResult r = split_edge(m, m.edge(t, edge_of[lv][i]), 0.5);
+                if (!r.ok()) return failed(stage, "dome: a spoke split was refused");
+                ++st.edge_splits, ++st.by_rule[0], dirty.push_back(r.v), split = true;
+            }
+            // ceiling edges between rim vertices whose face through v is inside the dome: must be free
+            for (int lf = 0; lf < 4 && !split; ++lf) {
+                if (lf == lv || emb.patch_of(hf(t, lf)).valid()) continue;
+                int a = -1, b = -1;
+                for (int i = 0; i < 4; ++i)
+                    if (i != lf && i != lv) (a < 0 ? a : b) = i;
+                const Edge ce = m.edge(t, edge_of[a][b]);
+                if (!on_rim(m.vert(t, a)) || !on_rim(m.vert(t, b))) continue;
+                if (!emb.arc_of(ce).valid() && emb.patch_faces_at(ce) == 0) continue;
+                const SplitFaceResult r = split_face(m, hf(t, lf), Eigen::Vector3d::Constant(1.0 / 3.0));
+                if (!r.ok()) return failed(stage, "dome: a face split was refused");
+                ++st.face_splits, ++st.by_rule[1], dirty.push_back(r.v), split = true;
+            }
+            // the ceiling face itself already in a patch
+            if (!split && emb.patch_of(hf(t, lv)).valid()) {
+                const SplitTetResult r = split_tet(m, t, Eigen::Vector4d::Constant(0.25));
+                if (!r.ok()) return failed(stage, "dome: a tet split was refused");
+                ++st.tet_splits, ++st.by_rule[3], dirty.push_back(r.v), split = true;
+            }
+            if (split) break;
+        }
+        if (!split) break;
+        // splits renumber tets: seed again at a tet with a face of p through v seen from the same side
+        t0 = seed_at(m, emb, v, p, side);
+        if (!t0.valid()) return failed(stage, "dome: no seed after refinement");
+    }
+    // the shift: all dome tets at once
+    const Complex& cx = emb.complex();
+    const int s = side;
+    const Block from = cx.patch_block[p.v][s], to = cx.patch_block[p.v][1 - s];
+    // charts first, in flood order from the floor, each tet against a neighbour already in `to`'s chart
+    std::vector<char> done(dome.size(), 0);
+    for (std::size_t pass = 0; pass < dome.size(); ++pass)
+        for (std::size_t i = 0; i < dome.size(); ++i) {
+            if (done[i]) continue;
+            const Tet t = dome[i];
+            for (int lf = 0; lf < 4 && !done[i]; ++lf) {
+                const HalfFace o = m.opp(hf(t, lf));
+                if (!o.valid()) continue;
+                const auto it = std::find(dome.begin(), dome.end(), tet_of(o));
+                const bool ref = emb.patch_of(hf(t, lf)) == p || (it != dome.end() && done[it - dome.begin()]);
+                if (!ref) continue;
+                shift_detail::transport_chart_from(m, emb, p, s, t, lf);
+                done[i] = 1;
+            }
+        }
+    HalfFace new_side0;
+    Tet outside;
+    for (const Tet t : dome) {
+        const int lv = m.local_vert(t, v);
+        for (int lf = 0; lf < 4; ++lf) {
+            const HalfFace h = hf(t, lf);
+            if (emb.patch_of(h) == p) emb.assign_face(m, h, HalfPatch{});
+            else if (lf == lv) {
+                emb.assign_face(m, h, HalfPatch(p, 1 - s));
+                new_side0 = s == 1 ? h : m.opp(h);
+                if (m.opp(h).valid()) outside = tet_of(m.opp(h));
+            }
+        }
+        emb.move_tet(t, to);
+        ++st.patch_shifts;
+    }
+    if (std::find(dome.begin(), dome.end(), emb.block_anchor(from)) != dome.end() && outside.valid())
+        emb.set_block_anchor(from, outside);
+    if (new_side0.valid()) emb.set_patch_anchor(p, new_side0);
+    return ShiftRefusal::none;
+}
+
+}  // namespace
+
+NodeArcPatchShiftResult node_arc_patch_shift(TetMesh& m, Embedding& emb, Node n, Edge e, ShiftStats& st,
+                                             std::vector<Vert>& dirty) {
+    NodeArcPatchShiftResult res;
+    auto refuse = [&](ShiftRefusal why) {
+        res.why = why;
+        return res;
+    };
+    const Complex& cx = emb.complex();
+    if (!n.valid() || n.v >= cx.n_nodes() || !m.alive(e)) return refuse(ShiftRefusal::bad_id);
+    const Vert v = emb.node_vert(n);
+    if (m.edge_v(e, 0) != v && m.edge_v(e, 1) != v) return refuse(ShiftRefusal::not_incident);
+    const Vert w = m.edge_v(e, 0) == v ? m.edge_v(e, 1) : m.edge_v(e, 0);
+    if (cx.node_flags[n.v] & kFixed) return refuse(ShiftRefusal::fixed_cell);
+    const Arc a0 = emb.arc_of(e);
+    // along one of its arcs, one edge: the arc's end edge at n, and not onto another node
+    if (!a0.valid()) return refuse(ShiftRefusal::not_supported);
+    const int end0 = end_at_node(cx, a0, n);
+    if (end0 < 0 || (end0 == 0 ? emb.arc_first(a0) : emb.arc_last(a0)) != e) return refuse(ShiftRefusal::not_incident);
+    if (cx.arc_node[a0.v][0] == cx.arc_node[a0.v][1]) return refuse(ShiftRefusal::not_supported);  // a loop
+    if (emb.node_of(w).valid()) return refuse(ShiftRefusal::not_supported);  // the arc collapse's last edge
+    if (m.is_boundary(v)) return refuse(ShiftRefusal::not_supported);        // boundary nodes: not yet
+    // every other cell at n moves: none may be fixed, and none may be a loop at n
+    for (const HalfArc h : cx.node_halfarcs[n.v]) {
+        const Arc a = h.arc();
+        if (a == a0) continue;
+        if ((cx.arc_flags[a.v] & kFixed) || cx.arc_node[a.v][0] == cx.arc_node[a.v][1]) return refuse(ShiftRefusal::fixed_cell);
+        for (const Patch p : cx.arc_patches[a.v])
+            if (cx.is_boundary(p) || (cx.patch_flags[p.v] & kFixed)) return refuse(ShiftRefusal::fixed_cell);
+    }
+    {
+        std::vector<Tet> star;
+        m.vert_star(v, star);
+        for (const Tet t : star)
+            for (int lf = 0; lf < 4; ++lf) {
+                const Patch p = emb.patch_of(hf(t, lf));
+                if (p.valid() && (cx.is_boundary(p) || (cx.patch_flags[p.v] & kFixed))) return refuse(ShiftRefusal::fixed_cell);
+            }
+    }
+
+    // ---- NODESHIFT ----
+    if (const ShiftRefusal why = node_shift_base(m, emb, n, e, st); why != ShiftRefusal::none) return refuse(why);
+    {
+        // a0 now ends at w: its edge there
+        std::vector<Tet> star;
+        m.vert_star(w, star);
+        Edge at_w;
+        for (const Tet t : star)
+            for (int k = 0; k < 6; ++k)
+                if (emb.arc_of(m.edge(t, k)) == a0 && (m.edge_v(m.edge(t, k), 0) == w || m.edge_v(m.edge(t, k), 1) == w))
+                    at_w = m.edge(t, k);
+        if (end0 == 0) emb.set_arc_ends(a0, at_w, emb.arc_last(a0));
+        else emb.set_arc_ends(a0, emb.arc_first(a0), at_w);
+    }
+
+    // ---- reconnect arcs through the patches at e, then lift patches off v, until v is free ----
+    std::vector<HalfFace> fan;
+    std::vector<Tet> star;
+    for (int round = 0;; ++round) {
+        if (round > 64) return refuse(failed(res.stage, "more than 64 rounds"));
+        bool changed = false;
+        Wheel wh;
+        wh.load(m, e);
+        for (int i = 0; i < wh.n_faces() && !changed; ++i) {
+            const HalfFace f0 = wh.any(i);
+            Arc a;
+            if (!emb.patch_of(f0).valid() || !patch_fan(m, emb, f0, v, w, fan, a)) continue;
+            if (end_at_node(cx, a, n) < 0) continue;  // an arc passing by, not one of n's
+            const ShiftRefusal why = reconnect_arc(m, emb, n, a, emb.patch_of(f0), v, w, st, dirty, res.stage);
+            if (why != ShiftRefusal::none) return refuse(why);
+            ++res.arcs_reconnected;
+            changed = true;
+        }
+        if (changed) continue;
+        if (emb.patch_faces_at(v) == 0) break;
+        // patches still at v: lift one off through the dome that needs the least refinement
+        m.vert_star(v, star);
+        Tet best_t;
+        Patch best_p;
+        int best = -1;
+        std::vector<Tet> dome;
+        std::vector<Vert> rim;
+        std::vector<HalfPatch> tried;
+        for (const Tet t : star)
+            for (int lf = 0; lf < 4; ++lf) {
+                const HalfPatch hp = emb.halfpatch_of(hf(t, lf));
+                if (!hp.valid() || m.vert(t, lf) == v || std::find(tried.begin(), tried.end(), hp) != tried.end()) continue;
+                tried.push_back(hp);
+                const int cost = analyse_dome(m, emb, hp.patch(), v, w, t, dome, rim);
+                if (cost >= 0 && (best < 0 || cost < best)) best = cost, best_t = t, best_p = hp.patch();
+            }
+        if (best < 0) break;
+        const ShiftRefusal why = dome_shift(m, emb, best_p, v, w, best_t, st, dirty, res.stage);
+        if (why != ShiftRefusal::none) return refuse(why == ShiftRefusal::refinement_failed ? why : failed(res.stage, "dome: the chosen dome became unshiftable"));
+        ++res.domes;
+    }
+    if (emb.arc_edges_at(v) != 0)
+        return refuse(failed(res.stage, "an arc of the node is not reachable through a patch at e (arcs through blocks: not yet)"));
+    if (emb.patch_faces_at(v) != 0) return refuse(failed(res.stage, "a patch stays at the old vertex: no shiftable dome"));
+    ++st.node_arc_patch_shifts;
+    return res;
+}
+
+}  // namespace hexc
