@@ -396,3 +396,31 @@ TEST_CASE("node_arc_patch_shift/the centre node of 8 blocks moves one edge along
                 ", toggles ", st.patch_shifts, ", tets ", tets0, " -> ", tets_before_derefine, " -> ", md->mesh.n_tets());
     }
 }
+
+TEST_CASE("node_arc_patch_shift/a boundary node moves along the boundary only, and stays inside a boundary patch") {
+    auto md = octants();
+    // the node at the centre of a boundary face: four boundary arcs and one interior arc
+    Node n;
+    for (std::uint32_t k = 0; k < md->cx.n_nodes() && !n.valid(); ++k)
+        if (md->cx.node_halfarcs[k].size() == 5 && md->mesh.is_boundary(md->emb.node_vert(Node{k}))) n = Node{k};
+    REQUIRE(n.valid());
+    const Vert v = md->emb.node_vert(n);
+    Edge along, inward;
+    for (const HalfArc h : md->cx.node_halfarcs[n.v]) {
+        const Edge e = end_edge(*md, h);
+        (md->mesh.is_boundary(e) ? along : inward) = e;
+    }
+    REQUIRE(along.valid());
+    REQUIRE(inward.valid());
+    ShiftStats st;
+    std::vector<Vert> dirty;
+    CHECK(node_arc_patch_shift(md->mesh, md->emb, n, inward, st, dirty).why == ShiftRefusal::boundary_cell);
+    const NodeArcPatchShiftResult r = node_arc_patch_shift(md->mesh, md->emb, n, along, st, dirty);
+    REQUIRE_MESSAGE(r.ok(), std::string(to_string(r.why)), " ", r.stage ? r.stage : "");
+    CHECK(r.arcs_reconnected == 4);
+    CHECK(md->emb.node_vert(n) != v);
+    CHECK_FALSE(md->emb.on_arc(v));
+    CHECK(md->emb.on_patch(v));  // inside the boundary patch that grew over it
+    const std::string x = violations(*md);
+    CHECK_MESSAGE(x.empty(), x);
+}

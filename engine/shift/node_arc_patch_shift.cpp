@@ -210,6 +210,24 @@ int analyse_dome(const TetMesh& m, const Embedding& emb, Patch p, Vert v, Vert k
     return bad;
 }
 
+/// Whether the old node vertex v (on no arc any more) is where it may stay: inside a block, or, on the
+/// boundary, inside one boundary patch with no other patch at v.
+bool v_settled(const TetMesh& m, const Embedding& emb, Vert v, bool boundary) {
+    if (emb.patch_faces_at(v) == 0) return true;
+    if (!boundary) return false;
+    std::vector<Tet> star;
+    m.vert_star(v, star);
+    Patch only;
+    for (const Tet t : star)
+        for (int lf = 0; lf < 4; ++lf) {
+            const Patch p = emb.patch_of(hf(t, lf));
+            if (!p.valid() || m.vert(t, lf) == v) continue;
+            if (only.valid() && p != only) return false;
+            only = p;
+        }
+    return emb.complex().is_boundary(only);
+}
+
 /// A tet at v with a face of p through v that sees p from `side`, or invalid.
 Tet seed_at(const TetMesh& m, const Embedding& emb, Vert v, Patch p, int side) {
     std::vector<Tet> star;
@@ -341,14 +359,20 @@ NodeArcPatchShiftResult node_arc_patch_shift(TetMesh& m, Embedding& emb, Node n,
     if (end0 < 0 || (end0 == 0 ? emb.arc_first(a0) : emb.arc_last(a0)) != e) return refuse(ShiftRefusal::not_incident);
     if (cx.arc_node[a0.v][0] == cx.arc_node[a0.v][1]) return refuse(ShiftRefusal::not_supported);  // a loop
     if (emb.node_of(w).valid()) return refuse(ShiftRefusal::not_supported);  // the arc collapse's last edge
-    if (m.is_boundary(v)) return refuse(ShiftRefusal::not_supported);        // boundary nodes: not yet
+    // A.1: a boundary node moves only along a boundary edge; its boundary patches stay on the boundary
+    // (ARCPATCHSHIFT keeps boundary arcs in boundary patches) and are never lifted off
+    const bool boundary = m.is_boundary(v);
+    if (boundary && !m.is_boundary(e)) return refuse(ShiftRefusal::boundary_cell);
+    auto fixed_patch = [&](Patch p) {
+        return (cx.patch_flags[p.v] & flag_feature) || ((cx.patch_flags[p.v] & kFixed) && !cx.is_boundary(p));
+    };
     // every other cell at n moves: none may be fixed, and none may be a loop at n
     for (const HalfArc h : cx.node_halfarcs[n.v]) {
         const Arc a = h.arc();
         if (a == a0) continue;
         if ((cx.arc_flags[a.v] & kFixed) || cx.arc_node[a.v][0] == cx.arc_node[a.v][1]) return refuse(ShiftRefusal::fixed_cell);
         for (const Patch p : cx.arc_patches[a.v])
-            if (cx.is_boundary(p) || (cx.patch_flags[p.v] & kFixed)) return refuse(ShiftRefusal::fixed_cell);
+            if (fixed_patch(p)) return refuse(ShiftRefusal::fixed_cell);
     }
     {
         std::vector<Tet> star;
@@ -356,7 +380,7 @@ NodeArcPatchShiftResult node_arc_patch_shift(TetMesh& m, Embedding& emb, Node n,
         for (const Tet t : star)
             for (int lf = 0; lf < 4; ++lf) {
                 const Patch p = emb.patch_of(hf(t, lf));
-                if (p.valid() && (cx.is_boundary(p) || (cx.patch_flags[p.v] & kFixed))) return refuse(ShiftRefusal::fixed_cell);
+                if (p.valid() && fixed_patch(p)) return refuse(ShiftRefusal::fixed_cell);
             }
     }
 
@@ -394,7 +418,7 @@ NodeArcPatchShiftResult node_arc_patch_shift(TetMesh& m, Embedding& emb, Node n,
             changed = true;
         }
         if (changed) continue;
-        if (emb.patch_faces_at(v) == 0) break;
+        if (v_settled(m, emb, v, boundary)) break;
         // patches still at v: lift one off through the dome that needs the least refinement
         m.vert_star(v, star);
         Tet best_t;
@@ -407,6 +431,7 @@ NodeArcPatchShiftResult node_arc_patch_shift(TetMesh& m, Embedding& emb, Node n,
             for (int lf = 0; lf < 4; ++lf) {
                 const HalfPatch hp = emb.halfpatch_of(hf(t, lf));
                 if (!hp.valid() || m.vert(t, lf) == v || std::find(tried.begin(), tried.end(), hp) != tried.end()) continue;
+                if (cx.is_boundary(hp.patch())) continue;  // boundary patches never leave the boundary
                 tried.push_back(hp);
                 const int cost = analyse_dome(m, emb, hp.patch(), v, w, t, dome, rim);
                 if (cost >= 0 && (best < 0 || cost < best)) best = cost, best_t = t, best_p = hp.patch();
@@ -418,7 +443,8 @@ NodeArcPatchShiftResult node_arc_patch_shift(TetMesh& m, Embedding& emb, Node n,
     }
     if (emb.arc_edges_at(v) != 0)
         return refuse(failed(res.stage, "an arc of the node is not reachable through a patch at e (arcs through blocks: not yet)"));
-    if (emb.patch_faces_at(v) != 0) return refuse(failed(res.stage, "a patch stays at the old vertex: no shiftable dome"));
+    if (!v_settled(m, emb, v, boundary))
+        return refuse(failed(res.stage, "a patch stays at the old vertex: no shiftable dome"));
     ++st.node_arc_patch_shifts;
     return res;
 }

@@ -27,7 +27,7 @@
 ///                            onto f's other two edges, and every patch around e is pulled along (see below).
 ///
 ///   node_arc_patch_shift(n, e)  NODEARCPATCHSHIFT (Alg. 2) along the end edge e of one of n's arcs, for
-///                            an interior node (see below).
+///                            interior and boundary nodes (see below).
 ///
 /// Every operator takes the mesh and the embedding; the embedding must be the mesh's listener (directly
 /// or behind a CheckingListener) so refinement keeps it in sync. Refinement vertices are appended to a
@@ -121,7 +121,9 @@ struct ArcPatchShiftResult {
 ArcPatchShiftResult arc_patch_shift(TetMesh& m, Embedding& emb, Arc a, HalfFace f, ShiftStats& st,
                                     std::vector<Vert>& dirty, Vert node_apex = {});
 
-/// NODEARCPATCHSHIFT, as the paper's Alg. 2 without a last-successor arc: NODESHIFT moves n from v to
+/// NODEARCPATCHSHIFT, as the paper's Alg. 2 without a last-successor arc (A.1 for boundary nodes: e must
+/// be a boundary edge, boundary arcs move only through boundary patches, boundary patches are never
+/// lifted and v ends inside one of them): NODESHIFT moves n from v to
 /// w across e (e leaves its arc a0); then, until v is free, (1) every other arc of n reachable through a
 /// patch p at e — walking p's fan at v from e to the arc's edge — is reconnected: rule I splits the fan's
 /// inner spokes whose outer vertex is on a node or arc, ARCPATCHSHIFTs along the fan bring the arc to
@@ -130,9 +132,9 @@ ArcPatchShiftResult arc_patch_shift(TetMesh& m, Embedding& emb, Arc a, HalfFace 
 /// in, the dome's tets to the other block, after refining the dome's ceiling (split a spoke to a ceiling
 /// vertex that is not free, 1:3 a face through v whose outer edge lies on a cell, 1:4 a tet whose
 /// ceiling is a patch face). Refusals (before anything changes): bad_id, not_incident (e not the end edge of
-/// one of n's arcs at v), fixed_cell (n, another arc of n, or a patch at v is fixed or on the boundary;
-/// loops at n), not_supported (e on no arc; w already a node — the arc collapse's last step, issue 5; v on
-/// the boundary; a loop arc). refinement_failed afterwards leaves the embedding invalid (an arc of n not
+/// one of n's arcs at v), boundary_cell (a boundary node along an interior edge), fixed_cell (n, another
+/// arc of n, or a patch at v is a feature or critical cell; loops at n), not_supported (e on no arc; w
+/// already a node — the arc collapse's last step, issue 5; a loop arc). refinement_failed afterwards leaves the embedding invalid (an arc of n not
 /// reachable through a patch at e, a split refused in floating point).
 struct NodeArcPatchShiftResult {
     ShiftRefusal why = ShiftRefusal::none;
