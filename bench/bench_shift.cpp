@@ -2,6 +2,9 @@
 ///
 /// BM_patch_shift/tets:T      per iteration: 256 patch_shift calls, each on a random interior patch
 ///                            across the tet on a random side of a random one of its faces;
+/// BM_node_arc_patch_shift/tets:T  per iteration: 64 node_arc_patch_shift calls, each on a random node
+///                            along the end edge of a random one of its arcs (refused: critical nodes,
+///                            one-edge arcs onto another node, ...);
 /// BM_arc_patch_shift/tets:T  per iteration: 256 arc_patch_shift calls, each on a random arc across a
 ///                            random face around a random edge of its path (many are refused by their
 ///                            preconditions: boundary creases, a boundary arc across an interior face...).
@@ -42,7 +45,7 @@ struct Run {
     std::uint64_t calls = 0, applied = 0;
     double op_s = 0, derefine_s = 0;
     ShiftStats st;
-    std::vector<Vert> dirty;
+    DirtyVerts dirty;
 };
 
 void report(benchmark::State& state, const Run& r, const Model& md) {
@@ -111,7 +114,26 @@ void BM_arc_patch_shift(benchmark::State& state) {
     report(state, r, md);
 }
 
+void BM_node_arc_patch_shift(benchmark::State& state) {
+    Model& md = *cached_model(2, static_cast<std::uint32_t>(state.range(0)));
+    TetMesh& m = md.mesh;
+    std::mt19937_64 rng(13);
+    Run r;
+    for (auto _ : state) {
+        for (int k = 0; k < 64; ++k) {
+            const Node n{static_cast<std::uint32_t>(rng() % md.cx.n_nodes())};
+            const auto& out = md.cx.node_halfarcs[n.v];
+            const HalfArc h = out[rng() % out.size()];
+            const Edge e = h.reversed() ? md.emb.arc_last(h.arc()) : md.emb.arc_first(h.arc());
+            timed_call(r, m, [&] { return node_arc_patch_shift(m, md.emb, n, e, r.st, r.dirty).ok(); });
+        }
+    }
+    state.SetIterationTime(r.op_s + r.derefine_s);
+    report(state, r, md);
+}
+
 }  // namespace
 
+BENCHMARK(BM_node_arc_patch_shift)->ArgName("tets")->Arg(10000)->Arg(100000)->Arg(1000000)->UseManualTime()->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_patch_shift)->ArgName("tets")->Arg(10000)->Arg(100000)->Arg(1000000)->UseManualTime()->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_arc_patch_shift)->ArgName("tets")->Arg(10000)->Arg(100000)->Arg(1000000)->UseManualTime()->Unit(benchmark::kMicrosecond);

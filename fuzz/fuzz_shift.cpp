@@ -69,7 +69,7 @@ bool run_case(ByteSource& in, const Options& opt, Stats& st) {
     const Complex& cx = md.cx;
     const std::uint32_t t0 = m.n_tets();
     std::uint32_t peak = t0;
-    std::vector<Vert> dirty;
+    DirtyVerts dirty;
     std::vector<HalfFace> faces;
     std::vector<Patch> interior;
     for (std::uint32_t p = 0; p < cx.n_patches(); ++p)

@@ -86,7 +86,7 @@ TEST_CASE("arc_patch_shift/across a patch face: that patch shrinks, its coplanar
     const Patch q0 = md->emb.patch_of(f);
     const std::uint32_t q0_faces = faces_of(*md, q0);
     ShiftStats st;
-    std::vector<Vert> dirty;
+    DirtyVerts dirty;
     const ArcPatchShiftResult r = arc_patch_shift(md->mesh, md->emb, a, f, st, dirty);
     REQUIRE_MESSAGE(r.ok(), std::string(to_string(r.why)));
     CHECK(md->emb.arc_of(e) != a);
@@ -107,7 +107,7 @@ TEST_CASE("arc_patch_shift/into a block: every patch follows, the farther ones i
     const HalfFace f = spoke(*md, e, false);
     REQUIRE(f.valid());
     ShiftStats st;
-    std::vector<Vert> dirty;
+    DirtyVerts dirty;
     const ArcPatchShiftResult r = arc_patch_shift(md->mesh, md->emb, a, f, st, dirty);
     REQUIRE_MESSAGE(r.ok(), std::string(to_string(r.why)));
     CHECK(r.swept == 3);          // 4 patches: 3 sweep, J takes f
@@ -137,7 +137,7 @@ TEST_CASE("arc_patch_shift/rule III: an apex on another cell is split away (1:3)
     // the overlap rule III prevents: moved onto the apex, the arc would touch the cells already there
     REQUIRE((md->emb.patch_faces_at(apex) > 0 || md->emb.arc_edges_at(apex) > 0));
     ShiftStats st;
-    std::vector<Vert> dirty;
+    DirtyVerts dirty;
     const std::uint32_t verts = md->mesh.vert_capacity();
     const ArcPatchShiftResult r = arc_patch_shift(md->mesh, md->emb, a, f, st, dirty);
     REQUIRE_MESSAGE(r.ok(), std::string(to_string(r.why)));
@@ -153,7 +153,7 @@ TEST_CASE("arc_patch_shift/refusals leave the mesh and the embedding as they wer
     const Edge e = inner_edge(*md, a);
     const HalfFace f = spoke(*md, e, false);
     ShiftStats st;
-    std::vector<Vert> dirty;
+    DirtyVerts dirty;
     const std::uint32_t tets = md->mesh.n_tets();
     CHECK(arc_patch_shift(md->mesh, md->emb, Arc{999}, f, st, dirty).why == ShiftRefusal::bad_id);
     // a face without an edge of a
@@ -199,7 +199,7 @@ TEST_CASE("arc_patch_shift/a boundary arc moves across a boundary face, its boun
     for (std::uint32_t b = 0; b < md->cx.n_arcs(); ++b)
         if (md->mesh.is_boundary(md->emb.arc_first(Arc{b}))) md->cx.arc_flags[b] |= flag_boundary;
     ShiftStats st;
-    std::vector<Vert> dirty;
+    DirtyVerts dirty;
     int moved = 0;
     for (std::uint32_t b = 0; b < md->cx.n_arcs(); ++b) {
         const Arc a{b};
@@ -230,7 +230,7 @@ TEST_CASE("arc_patch_shift/random sequences on the cross with de-refinement stay
     const std::uint32_t t0 = md->mesh.n_tets();
     std::mt19937_64 rng(7);
     ShiftStats st;
-    std::vector<Vert> dirty;
+    DirtyVerts dirty;
     std::vector<Edge> edges;
     std::vector<Vert> verts;
     int done = 0;
@@ -305,7 +305,7 @@ TEST_CASE("arc_patch_shift/on a real sample with chart transitions: tets moved b
     REQUIRE(chart_problem(*md).empty());
     std::mt19937_64 rng(5);
     ShiftStats st;
-    std::vector<Vert> dirty;
+    DirtyVerts dirty;
     std::vector<Edge> edges;
     std::vector<Vert> verts;
     std::vector<HalfFace> faces;
@@ -377,7 +377,7 @@ TEST_CASE("node_arc_patch_shift/the centre node of 8 blocks moves one edge along
         const Vert v = md->emb.node_vert(n);
         const std::uint32_t tets0 = md->mesh.n_tets();
         ShiftStats st;
-        std::vector<Vert> dirty;
+        DirtyVerts dirty;
         const NodeArcPatchShiftResult r = node_arc_patch_shift(md->mesh, md->emb, n, e, st, dirty);
         REQUIRE_MESSAGE(r.ok(), std::string(to_string(r.why)));
         CHECK(md->emb.node_vert(n) != v);
@@ -413,7 +413,7 @@ TEST_CASE("node_arc_patch_shift/a boundary node moves along the boundary only, a
     REQUIRE(along.valid());
     REQUIRE(inward.valid());
     ShiftStats st;
-    std::vector<Vert> dirty;
+    DirtyVerts dirty;
     CHECK(node_arc_patch_shift(md->mesh, md->emb, n, inward, st, dirty).why == ShiftRefusal::boundary_cell);
     const NodeArcPatchShiftResult r = node_arc_patch_shift(md->mesh, md->emb, n, along, st, dirty);
     REQUIRE_MESSAGE(r.ok(), std::string(to_string(r.why)), " ", r.stage ? r.stage : "");

@@ -65,7 +65,7 @@ TEST_CASE("shift/patch_shift across a tet with a free apex: no refinement, the t
     md->emb.patch_halffaces(md->mesh, p, faces);
     const std::size_t f0 = faces.size();
     ShiftStats st;
-    std::vector<Vert> dirty;
+    DirtyVerts dirty;
     const PatchShiftResult r = patch_shift(md->mesh, md->emb, p, c, st, dirty);
     REQUIRE(r.ok());
     CHECK_FALSE(r.refined);
@@ -100,7 +100,7 @@ TEST_CASE("shift/rule IV: an apex on another cell is refined away first") {
             CHECK(patch_shift_base(probe->mesh, probe->emb, p, c, st) == ShiftRefusal::overlap);
     }
     ShiftStats st;
-    std::vector<Vert> dirty;
+    DirtyVerts dirty;
     const PatchShiftResult r = patch_shift(md->mesh, md->emb, p, c, st, dirty);
     REQUIRE(r.ok());
     CHECK(r.refined);
@@ -117,7 +117,7 @@ TEST_CASE("shift/rule IV: an apex on another cell is refined away first") {
 TEST_CASE("shift/refusals") {
     auto md = two_blocks();
     ShiftStats st;
-    std::vector<Vert> dirty;
+    DirtyVerts dirty;
     const Patch p = wall(*md);
     Patch boundary;
     for (std::uint32_t q = 0; q < md->cx.n_patches(); ++q)
@@ -180,7 +180,7 @@ TEST_CASE("shift/random patch shifts with de-refinement keep the embedding valid
     const std::uint32_t t0 = md->mesh.n_tets();
     std::mt19937_64 rng(3);
     ShiftStats st;
-    std::vector<Vert> dirty;
+    DirtyVerts dirty;
     std::vector<HalfFace> faces;
     std::uint32_t max_tets = t0;
     for (int i = 0; i < 300; ++i) {
@@ -215,7 +215,7 @@ TEST_CASE("shift/a tet moved into a block with another chart is re-expressed in 
     std::array<Vec3, 4> before;
     for (int i = 0; i < 4; ++i) before[i] = md->mesh.tet_uvw[4 * c.v + i];
     ShiftStats st;
-    std::vector<Vert> dirty;
+    DirtyVerts dirty;
     REQUIRE(patch_shift(md->mesh, md->emb, p, c, st, dirty).ok());
     REQUIRE(md->emb.block_of(c) == Block{1});
     for (int i = 0; i < 4; ++i) CHECK(md->mesh.tet_uvw[4 * c.v + i] == before[i] + Vec3(5, 0, 0));

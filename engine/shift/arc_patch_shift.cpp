@@ -84,7 +84,7 @@ bool apex_is_clean(const Embedding& emb, Vert x, Patch q0) {
 /// `sign`: splits one forbidden element and returns true, or returns false when the run is clean.
 /// `fail` is set when a split was refused.
 bool refine_run(TetMesh& m, const Embedding& emb, Wheel& wh, Vert w, Vert c, int sign, ShiftStats& st,
-                std::vector<Vert>& dirty, bool& fail) {
+                DirtyVerts& dirty, bool& fail) {
     const int j0 = wh.find(m, w), jp = wh.find(m, c);
     const int len = wh.closed ? wh.wrap(sign * (jp - j0)) : sign * (jp - j0);
     for (int s = 1; s < len; ++s) {
@@ -138,7 +138,7 @@ HalfFace side0_face_around(const TetMesh& m, const Embedding& emb, Edge x, Patch
 }  // namespace
 
 ArcPatchShiftResult arc_patch_shift(TetMesh& m, Embedding& emb, Arc a, HalfFace f, ShiftStats& st,
-                                    std::vector<Vert>& dirty, Vert node_apex) {
+                                    DirtyVerts& dirty, Vert node_apex) {
     ArcPatchShiftResult res;
     auto refuse = [&](ShiftRefusal why) {
         res.why = why;

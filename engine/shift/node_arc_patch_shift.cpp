@@ -66,7 +66,7 @@ bool patch_fan(const TetMesh& m, const Embedding& emb, HalfFace f0, Vert v, Vert
 /// Rule I for a fan at v (fan[0] at the node's new vertex w): every inner spoke (v, x) whose outer vertex
 /// x is not inside the patch (on a node or an arc) is split at its midpoint. Returns true after a split.
 bool refine_fan(TetMesh& m, const Embedding& emb, const std::vector<HalfFace>& fan, Vert v, Vert w, ShiftStats& st,
-                std::vector<Vert>& dirty, bool& fail) {
+                DirtyVerts& dirty, bool& fail) {
     Vert prev = w;
     for (std::size_t j = 0; j + 1 < fan.size(); ++j) {
         const Vert x = third(m, fan[j], v, prev);  // spoke (v, x) is shared by fan[j] and fan[j + 1]
@@ -115,7 +115,7 @@ HalfFace patch_face_at(const TetMesh& m, const Embedding& emb, Edge g, Patch p) 
 /// edge at v to p's face at edge (v, w): rule I first, then one ARCPATCHSHIFT per fan face, farthest
 /// first (faces are found again at every step: refinement renumbers them), then (v, w) leaves the arc.
 ShiftRefusal reconnect_arc(TetMesh& m, Embedding& emb, Node n, Arc a, Patch p, Vert v, Vert w, ShiftStats& st,
-                           std::vector<Vert>& dirty, const char*& stage) {
+                           DirtyVerts& dirty, const char*& stage) {
     const Edge e = m.find_edge(v, w);
     std::vector<HalfFace> fan;
     Arc found;
@@ -246,7 +246,7 @@ Tet seed_at(const TetMesh& m, const Embedding& emb, Vert v, Patch p, int side) {
 /// Returns none, not_supported (the floor holds another patch, or an arc edge; the ceiling holds `keep`,
 /// the moved node's vertex, off the rim), or refinement_failed.
 ShiftRefusal dome_shift(TetMesh& m, Embedding& emb, Patch p, Vert v, Vert keep, Tet t0, ShiftStats& st,
-                        std::vector<Vert>& dirty, const char*& stage) {
+                        DirtyVerts& dirty, const char*& stage) {
     int side = -1;
     for (int lf = 0; lf < 4 && side < 0; ++lf)
         if (emb.patch_of(hf(t0, lf)) == p && m.vert(t0, lf) != v) side = emb.halfpatch_of(hf(t0, lf)).side();
@@ -340,7 +340,7 @@ ShiftRefusal dome_shift(TetMesh& m, Embedding& emb, Patch p, Vert v, Vert keep, 
 }  // namespace
 
 NodeArcPatchShiftResult node_arc_patch_shift(TetMesh& m, Embedding& emb, Node n, Edge e, ShiftStats& st,
-                                             std::vector<Vert>& dirty) {
+                                             DirtyVerts& dirty) {
     NodeArcPatchShiftResult res;
     auto refuse = [&](ShiftRefusal why) {
         res.why = why;

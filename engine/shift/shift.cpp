@@ -219,7 +219,7 @@ bool free_vertex(const Embedding& emb, Vert v) {
 
 // ---- main operators ---------------------------------------------------------------------------------
 
-PatchShiftResult patch_shift(TetMesh& m, Embedding& emb, Patch p, Tet c, ShiftStats& st, std::vector<Vert>& dirty) {
+PatchShiftResult patch_shift(TetMesh& m, Embedding& emb, Patch p, Tet c, ShiftStats& st, DirtyVerts& dirty) {
     PatchShiftResult r;
     const Complex& cx = emb.complex();
     if (!p.valid() || p.v >= cx.n_patches() || !m.alive(c)) {
@@ -287,7 +287,8 @@ double star_quality(const TetMesh& m, const std::vector<Tet>& star, Vert v, Vert
 /// Removes refinement vertex v by the allowed edge collapse that leaves the best-shaped star, unless that
 /// star would be worse than both the current one and kMinQuality (slivers would make later splits fail
 /// in floating point). Returns whether v was removed.
-bool remove_refinement_vertex(TetMesh& m, Vert v, std::vector<Tet>& star, std::vector<Edge>& cand) {
+bool remove_refinement_vertex(TetMesh& m, Vert v, std::vector<Tet>& star, std::vector<Edge>& cand,
+                               std::vector<std::pair<double, Edge>>& ranked) {
     constexpr double kMinQuality = 1e-2;
     m.vert_star(v, star);
     cand.clear();
@@ -297,41 +298,59 @@ bool remove_refinement_vertex(TetMesh& m, Vert v, std::vector<Tet>& star, std::v
             if (c != lv && std::find(cand.begin(), cand.end(), m.edge(t, edge_of[lv][c])) == cand.end())
                 cand.push_back(m.edge(t, edge_of[lv][c]));
     }
-    const double before = star_quality(m, star, v, Vert{});
-    Edge best;
-    double best_q = -1e300;
+    // geometry first (cheap), then the full checks in decreasing shape order: the first allowed is the best
+    const double floor_q = std::min(star_quality(m, star, v, Vert{}), kMinQuality);
+    ranked.clear();
     for (const Edge e : cand) {
-        if (can_collapse_edge(m, e, v) != Refusal::none) continue;
         const Vert x = m.edge_v(e, 0) == v ? m.edge_v(e, 1) : m.edge_v(e, 0);
         const double q = star_quality(m, star, v, x);
-        if (q > best_q) best_q = q, best = e;  // first best in star order: deterministic
+        if (q >= floor_q) ranked.emplace_back(q, e);
     }
-    if (!best.valid() || best_q < std::min(before, kMinQuality)) return false;
-    return collapse_edge(m, best, v).ok();
+    // stable on ties: star order decides, so the result is deterministic
+    std::stable_sort(ranked.begin(), ranked.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+    for (const auto& [q, e] : ranked)
+        if (can_collapse_edge(m, e, v) == Refusal::none) return collapse_edge(m, e, v).ok();
+    return false;
 }
 
 }  // namespace
 
-void derefine(TetMesh& m, std::vector<Vert>& dirty, ShiftStats& st) {
-    std::vector<Vert> left;
+void derefine(TetMesh& m, DirtyVerts& dirty, ShiftStats& st) {
+    DirtyVerts left;
     std::vector<Tet> star;
     std::vector<Edge> cand;
-    for (bool progress = true; progress && !dirty.empty();) {
+    std::vector<std::pair<double, Edge>> ranked;
+    // a few passes: a removal can free a neighbour, but re-testing everything until nothing moves would
+    // cost a pass per removed vertex in long chains
+    int passes = 0;
+    for (bool progress = true; progress && !dirty.empty() && passes < 3; ++passes) {
         progress = false;
-        left.clear();
-        for (auto it = dirty.rbegin(); it != dirty.rend(); ++it) {  // newest first: the inverse order
-            const Vert v = *it;
+        left.verts.clear();
+        left.fails.clear();
+        for (std::size_t i = dirty.size(); i-- > 0;) {  // newest first: the inverse order
+            const Vert v = dirty.verts[i];
             if (!m.alive(v)) continue;
-            if (remove_refinement_vertex(m, v, star, cand)) {
+            if (remove_refinement_vertex(m, v, star, cand, ranked)) {
                 ++st.collapses;
                 progress = true;
             } else {
-                left.push_back(v);
+                left.verts.push_back(v);
+                left.fails.push_back(dirty.fails[i]);
             }
         }
-        std::reverse(left.begin(), left.end());
+        std::reverse(left.verts.begin(), left.verts.end());
+        std::reverse(left.fails.begin(), left.fails.end());
         std::swap(dirty, left);
     }
+    // one failed call more for each survivor; the long-needed ones leave the list
+    std::size_t k = 0;
+    for (std::size_t i = 0; i < dirty.size(); ++i) {
+        if (++dirty.fails[i] >= DirtyVerts::kMaxDerefineTries) continue;
+        dirty.verts[k] = dirty.verts[i];
+        dirty.fails[k++] = dirty.fails[i];
+    }
+    dirty.verts.resize(k);
+    dirty.fails.resize(k);
 }
 
 }  // namespace hexc

@@ -41,6 +41,22 @@
 
 namespace hexc {
 
+/// The refinement vertices awaiting de-refinement, each with the number of derefine() calls that could
+/// not remove it. One that stays needed through kMaxDerefineTries calls is dropped: it has become part of
+/// the cells' geometry, and retrying it forever would make every call cost the whole run's refinement
+/// instead of the last operators'.
+struct DirtyVerts {
+    static constexpr std::uint8_t kMaxDerefineTries = 4;
+    std::vector<Vert> verts;
+    std::vector<std::uint8_t> fails;
+    void push_back(Vert v) {
+        verts.push_back(v);
+        fails.push_back(0);
+    }
+    [[nodiscard]] std::size_t size() const { return verts.size(); }
+    [[nodiscard]] bool empty() const { return verts.empty(); }
+};
+
 /// What the operators did, for stats.
 struct ShiftStats {
     std::uint64_t node_shifts = 0, arc_shifts = 0, patch_shifts = 0;  ///< base operator toggles
@@ -85,7 +101,7 @@ struct PatchShiftResult {
 };
 /// Shifts non-boundary, non-feature patch p across tet c (which has a face in p), splitting c 1:4 first
 /// when the toggle alone would not keep the embedding valid (see shift_is_clean in shift.cpp). Post on success: a valid embedding stays valid. Cost O(1) (plus the split).
-PatchShiftResult patch_shift(TetMesh& m, Embedding& emb, Patch p, Tet c, ShiftStats& st, std::vector<Vert>& dirty);
+PatchShiftResult patch_shift(TetMesh& m, Embedding& emb, Patch p, Tet c, ShiftStats& st, DirtyVerts& dirty);
 
 /// ARCPATCHSHIFT as a propeller sweep around the old arc edge e = (u, v) (cross-section view: e is a
 /// point, faces around it are spokes, f the spoke towards its apex w):
@@ -119,7 +135,7 @@ struct ArcPatchShiftResult {
 /// connects an arc to the moved node's vertex this way, so that vertex is accepted as f's apex (rule III
 /// would otherwise route the arc around it); the caller then fixes the arc's end.
 ArcPatchShiftResult arc_patch_shift(TetMesh& m, Embedding& emb, Arc a, HalfFace f, ShiftStats& st,
-                                    std::vector<Vert>& dirty, Vert node_apex = {});
+                                    DirtyVerts& dirty, Vert node_apex = {});
 
 /// NODEARCPATCHSHIFT, as the paper's Alg. 2 without a last-successor arc (A.1 for boundary nodes: e must
 /// be a boundary edge, boundary arcs move only through boundary patches, boundary patches are never
@@ -143,14 +159,15 @@ struct NodeArcPatchShiftResult {
     [[nodiscard]] bool ok() const { return why == ShiftRefusal::none; }
 };
 NodeArcPatchShiftResult node_arc_patch_shift(TetMesh& m, Embedding& emb, Node n, Edge e, ShiftStats& st,
-                                             std::vector<Vert>& dirty);
+                                             DirtyVerts& dirty);
 
 // ---- de-refinement (A.2, last paragraph) ------------------------------------------------------------
 
 /// Removes the vertices of `dirty` that refinement introduced and the embedding no longer needs, by edge
 /// collapses the embedding allows (nodes never move; arc vertices only along their arc, patch vertices
-/// only within their patch). Keeps the vertices it could not remove (dead ids are dropped).
+/// only within their patch) that leave no sliver. Keeps the vertices it could not remove, up to
+/// DirtyVerts::kMaxDerefineTries calls each (dead ids are dropped).
 /// Cost O(sum of the stars tried).
-void derefine(TetMesh& m, std::vector<Vert>& dirty, ShiftStats& st);
+void derefine(TetMesh& m, DirtyVerts& dirty, ShiftStats& st);
 
 }  // namespace hexc
