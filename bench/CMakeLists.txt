@@ -10,6 +10,6 @@ add_executable(hexcollapse_bench
 target_link_libraries(hexcollapse_bench PRIVATE hexc_engine benchmark::benchmark hexc_warnings)
 # bench_io: the .hexex reader and 1:8 refinement on the largest shared sample (data via $HEXCOLLAPSE_DATA,
 # else HEXC_REPO_ROOT/../shared/data).
-target_sources(hexcollapse_bench PRIVATE bench_io.cpp)
+target_sources(hexcollapse_bench PRIVATE bench_io.cpp bench_build.cpp)
 target_link_libraries(hexcollapse_bench PRIVATE hexc_io)
 target_compile_definitions(hexcollapse_bench PRIVATE HEXC_REPO_ROOT="${PROJECT_SOURCE_DIR}")

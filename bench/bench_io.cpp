@@ -11,8 +11,7 @@
 /// Counters: tets, file_MB, MB_per_s, ns_per_tet; model_B_per_tet, the bytes the resulting model holds
 /// (mesh arrays + exact values with their limbs); and the peak resident set of the timed part:
 /// rss_peak_MiB (VmHWM, reset first via /proc/self/clear_refs) and rss_peak_B_per_tet = (VmHWM - VmRSS
-/// before) / tets, what the result and the work need. The complex builder with transitions is another
-/// part of issue 6; read + build is not measured here.
+/// before) / tets, what the result and the work need. Read + build per sample: bench_build.cpp.
 #include <benchmark/benchmark.h>
 #include <malloc.h>
 #include <unistd.h>
@@ -29,6 +28,7 @@
 #include <vector>
 
 #include "bench_clock.hpp"
+#include "bench_data.hpp"
 #include "core/str.hpp"
 #include "io/hexex.hpp"
 #include "io/refine.hpp"
@@ -37,6 +37,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using namespace hexc;
+using bench::data_root;
 using bench::now_seconds;
 
 /// SkipWithError keeps a const char*; the message must outlive the run.
@@ -44,11 +45,6 @@ void skip(benchmark::State& state, std::string msg) {
     static std::vector<std::unique_ptr<std::string>> keep;
     keep.push_back(std::make_unique<std::string>(std::move(msg)));
     state.SkipWithError(keep.back()->c_str());
-}
-
-fs::path data_root() {
-    if (const char* e = std::getenv("HEXCOLLAPSE_DATA"); e && *e) return e;
-    return fs::path(HEXC_REPO_ROOT) / ".." / "shared" / "data";
 }
 
 /// The tet count of a .hexex from its header (the line after the vertices); 0 if unreadable.
