@@ -323,7 +323,7 @@ void derefine(TetMesh& m, DirtyVerts& dirty, ShiftStats& st) {
     // a few passes: a removal can free a neighbour, but re-testing everything until nothing moves would
     // cost a pass per removed vertex in long chains
     int passes = 0;
-    for (bool progress = true; progress && !dirty.empty() && passes < 3; ++passes) {
+    for (bool progress = true; progress && !dirty.empty() && passes < 2; ++passes) {
         progress = false;
         left.verts.clear();
         left.fails.clear();

@@ -46,7 +46,7 @@ namespace hexc {
 /// the cells' geometry, and retrying it forever would make every call cost the whole run's refinement
 /// instead of the last operators'.
 struct DirtyVerts {
-    static constexpr std::uint8_t kMaxDerefineTries = 4;
+    static constexpr std::uint8_t kMaxDerefineTries = 2;
     std::vector<Vert> verts;
     std::vector<std::uint8_t> fails;
     void push_back(Vert v) {
