@@ -169,6 +169,10 @@ TEST_CASE("arc_patch_shift/refusals leave the mesh and the embedding as they wer
     md->cx.arc_flags[a.v] |= flag_feature;
     CHECK(arc_patch_shift(md->mesh, md->emb, a, f, st, dirty).why == ShiftRefusal::fixed_cell);
     md->cx.arc_flags[a.v] &= static_cast<std::uint8_t>(~flag_feature);
+    // nor singular ones (their image is the singularity, Sec. 7.3)
+    md->cx.arc_flags[a.v] |= flag_singular;
+    CHECK(arc_patch_shift(md->mesh, md->emb, a, f, st, dirty).why == ShiftRefusal::fixed_cell);
+    md->cx.arc_flags[a.v] &= static_cast<std::uint8_t>(~flag_singular);
     // a feature patch around the arc may neither sweep nor take f
     const Patch q = md->emb.patch_of(spoke(*md, e, true));
     md->cx.patch_flags[q.v] |= flag_feature;
@@ -423,4 +427,36 @@ TEST_CASE("node_arc_patch_shift/a boundary node moves along the boundary only, a
     CHECK(md->emb.on_patch(v));  // inside the boundary patch that grew over it
     const std::string x = violations(*md);
     CHECK_MESSAGE(x.empty(), x);
+}
+
+TEST_CASE("node_arc_patch_shift/refusals leave the mesh and the embedding as they were") {
+    auto md = octants();
+    const Node n = centre_node(*md);
+    const HalfArc h = md->cx.node_halfarcs[n.v][0];
+    const Edge e = end_edge(*md, h);
+    ShiftStats st;
+    DirtyVerts dirty;
+    const std::uint32_t tets = md->mesh.n_tets();
+    CHECK(node_arc_patch_shift(md->mesh, md->emb, Node{999}, e, st, dirty).why == ShiftRefusal::bad_id);
+    // an edge not at the node
+    const Edge far = md->emb.arc_first(Arc{0}) == e ? md->emb.arc_last(Arc{1}) : md->emb.arc_first(Arc{0});
+    CHECK(node_arc_patch_shift(md->mesh, md->emb, n, far, st, dirty).why == ShiftRefusal::not_incident);
+    // critical (feature, branch) nodes and nodes with a singular arc stay where they are
+    md->cx.node_flags[n.v] |= flag_critical;
+    CHECK(node_arc_patch_shift(md->mesh, md->emb, n, e, st, dirty).why == ShiftRefusal::fixed_cell);
+    md->cx.node_flags[n.v] &= static_cast<std::uint8_t>(~flag_critical);
+    const Arc other = md->cx.node_halfarcs[n.v][1].arc();
+    md->cx.arc_flags[other.v] |= flag_singular;
+    CHECK(node_arc_patch_shift(md->mesh, md->emb, n, e, st, dirty).why == ShiftRefusal::fixed_cell);
+    md->cx.arc_flags[other.v] &= static_cast<std::uint8_t>(~flag_singular);
+    // a one-edge arc would put the node onto the other node: that is the arc collapse (issue 5)
+    auto md1 = octants(1);
+    const Node n1 = centre_node(*md1);
+    REQUIRE(n1.valid());
+    const Edge e1 = end_edge(*md1, md1->cx.node_halfarcs[n1.v][0]);
+    CHECK(node_arc_patch_shift(md1->mesh, md1->emb, n1, e1, st, dirty).why == ShiftRefusal::not_supported);
+    CHECK(md->mesh.n_tets() == tets);
+    CHECK(st.node_shifts == 0);
+    CHECK(violations(*md).empty());
+    CHECK(violations(*md1).empty());
 }
