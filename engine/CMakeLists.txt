@@ -27,3 +27,13 @@ target_link_libraries(hexc_engine PUBLIC Eigen3::Eigen PkgConfig::GMPXX PRIVATE 
 if(HEXC_EXPENSIVE_CHECKS)
   target_compile_definitions(hexc_engine PUBLIC HEXC_EXPENSIVE_CHECKS=1)
 endif()
+
+# engine/quantize: integer arc lengths (issue 7); the integer programs go to Cbc (coinor-libcbc-dev).
+target_sources(hexc_engine PRIVATE
+  quantize/entities.cpp
+  quantize/block_geometry.cpp
+  quantize/separation.cpp
+  quantize/check_quantization.cpp
+  quantize/quantize.cpp
+)
+target_link_libraries(hexc_engine PRIVATE PkgConfig::CBC)

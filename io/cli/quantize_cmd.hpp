@@ -1,0 +1,24 @@
+#pragma once
+/// `hexcollapse quantize`: read → build → quantize (engine/quantize) → validate, or validate an imported
+/// .hexq instead; prints the zero elements (blocks/patches/arcs of zero extent), the hex count and times,
+/// and writes the quantization (.hexq) and a stats JSON on request, both atomically.
+#include <memory>
+#include <ostream>
+#include <span>
+#include <string>
+#include <string_view>
+
+#include "complex/model.hpp"
+
+namespace hexc::cli {
+
+/// read_hexex + build_complex (exact charts moved in); seconds spent in each go to *read_s / *build_s.
+/// Throws io::ParseError / BuildError (exit 3 in run_cli).
+[[nodiscard]] std::unique_ptr<Model> read_model(const std::string& path, double* read_s = nullptr, double* build_s = nullptr);
+
+/// Pre: args excludes "quantize". Returns an exit code of cli.hpp (1: the imported quantization is
+/// invalid); throws UsageError for bad usage, std::exception for invalid input or a failed quantization.
+int run_quantize_command(std::span<const std::string_view> args, std::ostream& out);
+[[nodiscard]] std::string quantize_usage();
+
+}  // namespace hexc::cli
