@@ -53,3 +53,7 @@ target_sources(hexc_tests PRIVATE test_cli_model.cpp)
 # engine/mesh/subdivide and io/refine: 1:8 refinement (tables, exact midpoints, walls/features, a real sample)
 # and every path of `hexcollapse refine`.
 target_sources(hexc_tests PRIVATE test_refine.cpp)
+
+# engine/quantize: hand-made T-meshes (separation that rounding breaks, a feature plane near the boundary,
+# invalid imports), generated T-meshes, and the 13 MC3D samples with the reference quantizations.
+target_sources(hexc_tests PRIVATE test_quantize.cpp test_quantize_samples.cpp)

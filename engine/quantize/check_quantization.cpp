@@ -1,5 +1,7 @@
 #include "quantize/check_quantization.hpp"
 
+#include <algorithm>
+
 #include "check/check_tmesh.hpp"
 #include "core/str.hpp"
 #include "quantize/separation.hpp"
@@ -8,7 +10,7 @@ namespace hexc {
 
 namespace {
 
-constexpr const char* kRules[] = {"quant.link", "quant.separation"};
+constexpr const char* kRules[] = {"quant.link", "quant.region", "quant.separation"};
 
 std::int64_t axis_sum(const Complex& cx, Block b, int axis) {
     std::int64_t s = 0;
@@ -35,6 +37,14 @@ std::vector<Violation> check_quantization(const Complex& cx, const CriticalEntit
         for (const Arc a : ce.link_arcs[e]) len += cx.arc_length[a.v];
         if (len < 1) {
             out.push_back({"quant.link", str(ce.name(e), " (", ce.link_arcs[e].size(), " arcs) has length 0")});
+            if (!opt.all) return out;
+        }
+    }
+    for (std::uint32_t e = 0; e < ce.size(); ++e) {
+        if (ce.kind[e] != CriticalEntities::Kind::region) continue;
+        const auto arcs = region_arcs(cx, ce, e);
+        if (std::all_of(arcs.begin(), arcs.end(), [&](Arc a) { return cx.arc_length[a.v] == 0; })) {
+            out.push_back({"quant.region", str(ce.name(e), ": all ", arcs.size(), " arcs have length 0")});
             if (!opt.all) return out;
         }
     }

@@ -5,6 +5,7 @@
 ///   quant.patch — opposite patch sides have equal sums — and quant.block — blocks are cuboids); when any
 ///   fires, the later rules do not run;
 ///   quant.link        every critical link has total length >= 1 (entities.hpp);
+///   quant.region      not every arc of a critical region has length 0 (the region would be a point);
 ///   quant.separation  no two distinct critical entities meet where the complex does not join them
 ///                     (separation.hpp); the detail names both entities and the point, e.g.
 ///                     "region of patch 3 and link of arc 7 meet at block 2 (0, 1, 0)".

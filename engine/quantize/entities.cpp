@@ -95,6 +95,16 @@ std::string CriticalEntities::name(std::uint32_t e) const {
     return str("node ", rep[e]);
 }
 
+std::vector<Arc> region_arcs(const Complex& cx, const CriticalEntities& ce, std::uint32_t e) {
+    std::vector<Arc> out;
+    for (std::uint32_t p = 0; p < cx.n_patches(); ++p)
+        if (std::binary_search(ce.patch_in[p].begin(), ce.patch_in[p].end(), e))
+            for (const HalfArc h : cx.patch_arcs[p]) out.push_back(h.arc());
+    std::sort(out.begin(), out.end());
+    out.erase(std::unique(out.begin(), out.end()), out.end());
+    return out;
+}
+
 CriticalEntities critical_entities(const Complex& cx) {
     CriticalEntities ce;
     ce.node_in.resize(cx.n_nodes());

@@ -30,6 +30,9 @@ struct CriticalEntities {
     [[nodiscard]] std::string name(std::uint32_t e) const;
 };
 
+/// The distinct arcs on the patches of region e, sorted. Cost: O(patches · cycle length).
+[[nodiscard]] std::vector<Arc> region_arcs(const Complex& cx, const CriticalEntities& ce, std::uint32_t e);
+
 /// Pre: mark_critical has run (build_complex does it), incidence is current.
 /// Cost: O(cells + cycle lengths).
 [[nodiscard]] CriticalEntities critical_entities(const Complex& cx);

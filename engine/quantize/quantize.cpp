@@ -202,12 +202,14 @@ QuantizeStats quantize(Complex& cx, const QuantizeOptions& opt) {
         st.scale = hex_scale(cx, opt.hexes);
         for (const double l : cx.arc_param_length) pb.target.push_back(st.scale * l);
     }
-    for (std::uint32_t e = 0; e < ce.size(); ++e)
-        if (ce.kind[e] == CriticalEntities::Kind::link) {
-            Form f;
-            for (const Arc a : ce.link_arcs[e]) add_to(f, Form{{a.v, 1}}, 1);
-            pb.rows_ge1.push_back(f);
-        }
+    for (std::uint32_t e = 0; e < ce.size(); ++e) {  // links >= 1; not every arc of a region 0
+        Form f;
+        if (ce.kind[e] == CriticalEntities::Kind::link)
+            for (const Arc a : ce.link_arcs[e]) f[a.v] = 1;
+        if (ce.kind[e] == CriticalEntities::Kind::region)
+            for (const Arc a : region_arcs(cx, ce, e)) f[a.v] = 1;
+        if (!f.empty()) pb.rows_ge1.push_back(std::move(f));
+    }
     const std::vector<std::int32_t> before = cx.arc_length;
     try {
         for (;;) {

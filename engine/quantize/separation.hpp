@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "complex/complex.hpp"
+#include "complex/embedding.hpp"  // CellRef
 #include "quantize/block_geometry.hpp"
 #include "quantize/entities.hpp"
 
@@ -32,12 +33,6 @@ namespace hexc {
 struct PatchPoint {
     Patch p;
     std::int64_t i = 0, j = 0;
-};
-
-/// A cell of the complex: dim 0 node, 1 arc, 2 patch.
-struct CellRef {
-    std::uint8_t dim = 0;
-    std::uint32_t id = NONE;
 };
 
 struct SeparationViolation {
