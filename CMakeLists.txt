@@ -17,7 +17,6 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)        # libeigen3-dev
 find_package(xtensor REQUIRED)                     # xtensor-dev
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(GMPXX REQUIRED IMPORTED_TARGET gmpxx gmp)   # libgmp-dev
-pkg_check_modules(CBC REQUIRED IMPORTED_TARGET cbc)            # coinor-libcbc-dev (engine/quantize)
 find_path(TETGEN_INCLUDE_DIR tetgen.h REQUIRED)    # libtet1.5-dev
 find_library(TETGEN_LIBRARY tet REQUIRED)
 add_library(TetGen::tet UNKNOWN IMPORTED)

@@ -12,3 +12,6 @@ target_link_libraries(hexcollapse_bench PRIVATE hexc_engine benchmark::benchmark
 target_sources(hexcollapse_bench PRIVATE bench_io.cpp)
 target_link_libraries(hexcollapse_bench PRIVATE hexc_io)
 target_compile_definitions(hexcollapse_bench PRIVATE HEXC_REPO_ROOT="${PROJECT_SOURCE_DIR}")
+# bench_quantize: engine/quantize on every shared sample (coarsest, 10000 hexes, the validator).
+target_sources(hexcollapse_bench PRIVATE bench_quantize.cpp)
+target_link_libraries(hexcollapse_bench PRIVATE hexc_cli)

@@ -28,7 +28,11 @@ if(HEXC_EXPENSIVE_CHECKS)
   target_compile_definitions(hexc_engine PUBLIC HEXC_EXPENSIVE_CHECKS=1)
 endif()
 
-# engine/quantize: integer arc lengths (issue 7); the integer programs go to Cbc (coinor-libcbc-dev).
+# engine/quantize: integer arc lengths (issue 7). The integer programs go to GLPK (libglpk-dev, GPL-3;
+# the default, license-compatible with the AGPL) or, with -DHEXC_ILP_SOLVER=cbc, to Cbc (coinor-libcbc-dev,
+# EPL-1.0: not GPL-compatible, for local comparison only).
+set(HEXC_ILP_SOLVER "glpk" CACHE STRING "integer program solver of engine/quantize: glpk or cbc")
+set_property(CACHE HEXC_ILP_SOLVER PROPERTY STRINGS glpk cbc)
 target_sources(hexc_engine PRIVATE
   quantize/entities.cpp
   quantize/block_geometry.cpp
@@ -36,4 +40,16 @@ target_sources(hexc_engine PRIVATE
   quantize/check_quantization.cpp
   quantize/quantize.cpp
 )
-target_link_libraries(hexc_engine PRIVATE PkgConfig::CBC)
+if(HEXC_ILP_SOLVER STREQUAL "cbc")
+  pkg_check_modules(CBC REQUIRED IMPORTED_TARGET cbc)
+  target_sources(hexc_engine PRIVATE quantize/ilp_cbc.cpp)
+  target_link_libraries(hexc_engine PRIVATE PkgConfig::CBC)
+elseif(HEXC_ILP_SOLVER STREQUAL "glpk")
+  find_path(GLPK_INCLUDE_DIR glpk.h REQUIRED)
+  find_library(GLPK_LIBRARY glpk REQUIRED)
+  target_sources(hexc_engine PRIVATE quantize/ilp_glpk.cpp)
+  target_include_directories(hexc_engine PRIVATE ${GLPK_INCLUDE_DIR})
+  target_link_libraries(hexc_engine PRIVATE ${GLPK_LIBRARY})
+else()
+  message(FATAL_ERROR "HEXC_ILP_SOLVER must be glpk or cbc, not '${HEXC_ILP_SOLVER}'")
+endif()

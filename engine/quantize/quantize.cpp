@@ -1,7 +1,5 @@
 #include "quantize/quantize.hpp"
 
-#include <Cbc_C_Interface.h>
-
 #include <chrono>
 #include <cmath>
 #include <map>
@@ -12,6 +10,7 @@
 #include "check/check_tmesh.hpp"
 #include "core/str.hpp"
 #include "quantize/block_geometry.hpp"
+#include "quantize/ilp.hpp"
 #include "quantize/separation.hpp"
 
 namespace hexc {
@@ -132,20 +131,17 @@ std::vector<std::int32_t> solve(const Problem& pb) {
     const Complex& cx = pb.cx;
     const int n = static_cast<int>(cx.n_arcs());
     const bool coarsest = pb.opt.mode == QuantizeOptions::Mode::coarsest;
-    std::unique_ptr<Cbc_Model, void (*)(Cbc_Model*)> m(Cbc_newModel(), Cbc_deleteModel);
-    Cbc_setLogLevel(m.get(), 0);
-    Cbc_setMaximumSeconds(m.get(), pb.opt.seconds_per_solve);
-    const double inf = 1e9;
-    for (int a = 0; a < n; ++a) Cbc_addCol(m.get(), "", 0, inf, coarsest ? 1 : 0, 1, 0, nullptr, nullptr);
-    if (!coarsest)  // e_a >= |x_a - t_a|
-        for (int a = 0; a < n; ++a) Cbc_addCol(m.get(), "", 0, inf, 1, 0, 0, nullptr, nullptr);
-    std::vector<int> cols;
-    std::vector<double> coefs;
+    Ilp ilp;
+    ilp.n_int = n;
+    ilp.n_cont = coarsest ? 0 : n;  // e_a >= |x_a - t_a|
+    ilp.obj.assign(static_cast<std::size_t>(n), coarsest ? 1.0 : 0.0);
+    ilp.obj.resize(static_cast<std::size_t>(ilp.n_int + ilp.n_cont), 1.0);
+    ilp.seconds = pb.opt.seconds_per_solve;
+    if (!coarsest) ilp.rel_gap = pb.opt.hexes_gap, ilp.node_limit = pb.opt.node_limit;
     auto row = [&](const Form& f, char sense, double rhs) {
-        cols.clear();
-        coefs.clear();
-        for (const auto& [a, c] : f) cols.push_back(static_cast<int>(a)), coefs.push_back(static_cast<double>(c));
-        Cbc_addRow(m.get(), "", static_cast<int>(cols.size()), cols.data(), coefs.data(), sense, rhs);
+        IlpRow r{{}, sense, rhs};
+        for (const auto& [a, c] : f) r.terms.emplace_back(static_cast<int>(a), static_cast<double>(c));
+        ilp.rows.push_back(std::move(r));
     };
     for (std::uint32_t p = 0; p < cx.n_patches(); ++p)
         for (int k = 0; k < 2; ++k) {
@@ -161,13 +157,10 @@ std::vector<std::int32_t> solve(const Problem& pb) {
             row(Form{{x, -1}, {e, 1}}, 'G', -pb.target[x]);
             row(Form{{x, 1}, {e, 1}}, 'G', pb.target[x]);
         }
-    Cbc_solve(m.get());
-    const double* x = Cbc_bestSolution(m.get());  // NULL when no integer solution was found
-    if (x == nullptr)
-        throw QuantizeError(str("quantize: the integer program has no solution (Cbc status ", Cbc_status(m.get()),
-                                ", secondary ", Cbc_secondaryStatus(m.get()), ")"));
+    const IlpResult r = solve_ilp(ilp);
+    if (!r.x) throw QuantizeError(str("quantize: the integer program has no solution (", ilp_solver_name(), ": ", r.status, ")"));
     std::vector<std::int32_t> len(static_cast<std::size_t>(n));
-    for (int a = 0; a < n; ++a) len[static_cast<std::size_t>(a)] = static_cast<std::int32_t>(std::llround(x[a]));
+    for (int a = 0; a < n; ++a) len[static_cast<std::size_t>(a)] = static_cast<std::int32_t>(std::llround((*r.x)[static_cast<std::size_t>(a)]));
     return len;
 }
 

@@ -3,8 +3,8 @@
 /// check_quantization: opposite patch sides equal, cuboid blocks, every critical link >= 1, and separation
 /// of the critical entities (separation.hpp).
 ///
-/// Algorithm (ours): an integer program solved by Cbc (COIN-OR branch and cut), with separation as lazy
-/// constraints, cutting-plane style.
+/// Algorithm (ours): an integer program (ilp.hpp: GLPK, or Cbc when configured so), with separation as
+/// lazy constraints, cutting-plane style.
 ///   variables   x_a >= 0 integer, one per arc;
 ///   rows        Σ side k - Σ side k+2 = 0 for every patch and k = 0, 1; Σ_{a in link} x_a >= 1 per
 ///               critical link; the cuts found so far;
@@ -20,7 +20,7 @@
 /// sign taken from the parametric order. When no axis qualifies (parametrically coplanar levels), the
 /// fallback cut asks one of the zero arcs of the blocks on the chain to open. Each cut excludes the current
 /// solution, so no cut repeats and the loop terminates.
-/// Deterministic: the model is built in id order and Cbc runs single-threaded.
+/// Deterministic: the model is built in id order and the solver runs single-threaded.
 #include <cstdint>
 #include <stdexcept>
 
@@ -38,7 +38,9 @@ struct QuantizeOptions {
     Mode mode = Mode::coarsest;
     std::uint64_t hexes = 0;            ///< target hex count (Mode::hexes), >= 1
     std::uint32_t max_rounds = 1000;    ///< solve/check rounds before giving up (QuantizeError)
-    double seconds_per_solve = 60;      ///< Cbc time limit per solve; the best integer solution found is used
+    double seconds_per_solve = 60;      ///< solver time limit per ILP (a safety net; see Ilp::seconds)
+    double hexes_gap = 0.01;            ///< Mode::hexes: relative optimality gap accepted (deviation Σ|x - sL|)
+    int node_limit = 500;               ///< Mode::hexes: branch-and-bound nodes per ILP once a solution exists
 };
 
 struct QuantizeStats {
