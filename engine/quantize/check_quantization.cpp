@@ -53,6 +53,10 @@ std::vector<Violation> check_quantization(const Complex& cx, const CriticalEntit
         out.push_back({"quant.block", sep.invalid});
         return out;
     }
+    if (!sep.skipped.empty()) {
+        out.push_back({"quant.separation", sep.skipped});
+        return out;
+    }
     for (const SeparationViolation& v : sep.violations)
         out.push_back({"quant.separation", str(ce.name(v.e), " and ", ce.name(v.f), " meet at block ", v.block.v, " (",
                                                v.at[0], ", ", v.at[1], ", ", v.at[2], ")")});

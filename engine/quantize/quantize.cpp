@@ -216,7 +216,7 @@ QuantizeStats quantize(Complex& cx, const QuantizeOptions& opt) {
             if (const auto v = check_tmesh(cx, {.require_quantization = true}); !v.empty())
                 throw QuantizeError(str("quantize: the solver's lengths break ", first_violation(v)));
             const SeparationResult sep = check_separation(cx, ce);
-            if (!sep.invalid.empty()) throw QuantizeError(str("quantize: ", sep.invalid));
+            if (!sep.invalid.empty() || !sep.skipped.empty()) throw QuantizeError(str("quantize: ", sep.invalid, sep.skipped));
             std::uint32_t added = 0;
             for (const SeparationViolation& v : sep.violations) {
                 bool fallback = false;

@@ -190,6 +190,11 @@ SeparationResult check_separation(const Complex& cx, const CriticalEntities& ce,
     SeparationResult res;
     const PointIndex ix(cx);
     res.points = ix.total();
+    if (res.points > kMaxSeparationPoints) {
+        res.skipped = str("the quantization has ", res.points, " integer patch points, more than the ", kMaxSeparationPoints,
+                          " the separation check handles");
+        return res;
+    }
     UnionFind uf(ix.total());
     const std::vector<Link> links = join_points(cx, ix, uf, res.invalid);
     if (!res.invalid.empty()) return res;

@@ -51,7 +51,12 @@ struct SeparationResult {
     std::vector<SeparationViolation> violations;  ///< one per entity pair, in order of discovery (deterministic)
     std::uint64_t points = 0;                     ///< integer patch points examined
     std::string invalid;  ///< non-empty when the quantization is no consistent block geometry (nothing checked)
+    std::string skipped;  ///< non-empty when there are more than kMaxSeparationPoints points (nothing checked)
 };
+
+/// The check holds ~60 bytes per integer patch point (union-find, class sort, per-block coordinates);
+/// beyond this many (~2 GB) it refuses rather than exhaust memory.
+inline constexpr std::uint64_t kMaxSeparationPoints = 30'000'000;
 
 /// Pre: the quantization passes check_tmesh's quantization phase; ce = critical_entities(cx).
 /// Stops after max_violations pairs. Cost: O(P log P) for P = Σ over patches of (W+1)(H+1) integer points

@@ -12,6 +12,7 @@
 #include "io/hexex.hpp"
 #include "io/hexq.hpp"
 #include "quantize/check_quantization.hpp"
+#include "quantize/ilp.hpp"
 #include "quantize/quantize.hpp"
 
 namespace hexc::cli {
@@ -91,7 +92,8 @@ std::string stats_json(const QuantizeCmdOptions& opt, const Model& md, const Cri
         (k == CriticalEntities::Kind::region ? regions : k == CriticalEntities::Kind::link ? links : nodes)++;
     const char* mode = !opt.import.empty() ? "import" : opt.q.mode == QuantizeOptions::Mode::coarsest ? "coarsest" : "hexes";
     std::ostringstream os;
-    os << "{\n  \"input\": " << json_string(opt.input) << ",\n  \"mode\": \"" << mode << "\",\n";
+    os << "{\n  \"input\": " << json_string(opt.input) << ",\n  \"mode\": \"" << mode << "\",\n  \"solver\": \""
+       << ilp_solver_name() << "\",\n";
     if (!opt.import.empty()) os << "  \"import\": " << json_string(opt.import) << ",\n";
     if (opt.q.mode == QuantizeOptions::Mode::hexes) os << "  \"target_hexes\": " << opt.q.hexes << ",\n  \"scale\": " << qs.scale << ",\n";
     os << "  \"complex\": {\"blocks\": " << md.cx.n_blocks() << ", \"patches\": " << md.cx.n_patches() << ", \"arcs\": "
@@ -173,9 +175,9 @@ std::string quantize_usage() {
         "\n"
         "Read a tet mesh with charts and walls, rebuild the embedded complex, and give every arc an integer\n"
         "length: opposite patch sides equal, blocks cuboids, every critical link at least 1, and boundaries,\n"
-        "features and singularities kept apart (separation). The integer programs are solved by Cbc, with\n"
-        "separation added as cuts until the validator accepts. Prints the zero elements (blocks, patches and\n"
-        "arcs of zero extent), the hex count, the validator's verdict and the times.\n"
+        "features and singularities kept apart (separation). The integer programs are solved by ", ilp_solver_name(), ",\n"
+        "with separation added as cuts until the validator accepts. Prints the zero elements (blocks, patches\n"
+        "and arcs of zero extent), the hex count, the validator's verdict and the times.\n"
         "\n"
         "Options:\n"
         "  --coarsest          as few hex layers as the constraints allow (minimum total arc length)\n"
@@ -186,7 +188,9 @@ std::string quantize_usage() {
         "  --stats S.json      write counts, zero elements and times as JSON (atomically)\n"
         "  -h, --help          print this help and exit\n"
         "\n"
-        "Each integer program may take up to ", d.seconds_per_solve, " s (then the best solution found is used).\n"
+        "--hexes stops each integer program at a ", 100 * d.hexes_gap, "% gap or after ", d.node_limit,
+        " branch-and-bound nodes; any program\n"
+        "stops after ", d.seconds_per_solve, " s (then the best solution found is used).\n"
         "Exit status: 0 valid, 1 the imported quantization is invalid (the violated constraint is printed),\n"
         "2 usage error, 3 invalid input, unreadable file, or no valid quantization found.\n");
 }
