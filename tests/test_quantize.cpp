@@ -233,6 +233,12 @@ TEST_CASE("quantize/imported quantizations: an invalid one is rejected naming th
         REQUIRE(!v.empty());
         CHECK(v[0].rule == "quant.link");
         CHECK(v[0].detail.find("has length 0") != std::string::npos);
+        // collecting everything: every rule beyond check_tmesh's fires on the all-zero quantization
+        const auto all = check_quantization(cx, {.all = true});
+        for (const char* rule : quantization_rules()) {
+            CAPTURE(rule);
+            CHECK(std::any_of(all.begin(), all.end(), [&](const Violation& x) { return x.rule == rule; }));
+        }
     }
 }
 
