@@ -48,7 +48,7 @@ std::int64_t total(const Complex& cx) {
 
 }  // namespace
 
-TEST_CASE("quantize/MC3D samples: ours valid (coarsest, 10000 hexes); the reference's import, validate, and match its README") {
+TEST_CASE("quantize/MC3D samples: ours valid (coarsest and 10000 hexes), the reference quantizations import, validate and match its README") {
     const fs::path root = data_root() / "mc3d-samples", refs = data_root() / "reference-quantizations";
     const std::vector<fs::path> files = files_under(root, ".hexex");
     if (files.empty()) {
