@@ -22,6 +22,8 @@ struct Ilp {
     int n_int = 0;            ///< integer columns 0 .. n_int-1
     int n_cont = 0;           ///< continuous columns n_int .. n_int+n_cont-1
     std::vector<double> obj;  ///< per column
+    std::vector<double> ub;   ///< per column upper bound, infinity for none; empty: none
+    std::vector<double> lb;   ///< per column lower bound; empty: 0
     std::vector<IlpRow> rows;
     double seconds = 60;      ///< time limit; the best integer solution found by then is returned (a safety
                               ///< net only: where it hits, the result depends on the machine's speed)

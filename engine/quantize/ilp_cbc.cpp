@@ -1,5 +1,6 @@
 #include <Cbc_C_Interface.h>
 
+#include <cmath>
 #include <memory>
 
 #include "core/str.hpp"
@@ -17,7 +18,9 @@ IlpResult solve_ilp(const Ilp& p) {
     Cbc_setMaximumSeconds(m.get(), p.seconds);
     const int n = p.n_int + p.n_cont;
     for (int j = 0; j < n; ++j)
-        Cbc_addCol(m.get(), "", 0, 1e30, p.obj[static_cast<std::size_t>(j)], j < p.n_int ? 1 : 0, 0, nullptr, nullptr);
+        Cbc_addCol(m.get(), "", p.lb.empty() ? 0.0 : p.lb[static_cast<std::size_t>(j)],
+                   p.ub.empty() || std::isinf(p.ub[static_cast<std::size_t>(j)]) ? 1e30 : p.ub[static_cast<std::size_t>(j)], p.obj[static_cast<std::size_t>(j)],
+                   j < p.n_int ? 1 : 0, 0, nullptr, nullptr);
     std::vector<int> cols;
     std::vector<double> vals;
     for (const IlpRow& r : p.rows) {

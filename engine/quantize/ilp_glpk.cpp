@@ -1,5 +1,6 @@
 #include <glpk.h>
 
+#include <cmath>
 #include <memory>
 
 #include "core/str.hpp"
@@ -35,7 +36,9 @@ IlpResult solve_ilp(const Ilp& p) {
     glp_set_obj_dir(lp.get(), GLP_MIN);
     if (n > 0) glp_add_cols(lp.get(), n);
     for (int j = 0; j < n; ++j) {
-        glp_set_col_bnds(lp.get(), j + 1, GLP_LO, 0.0, 0.0);
+        const double lo = p.lb.empty() ? 0.0 : p.lb[static_cast<std::size_t>(j)];
+        if (p.ub.empty() || std::isinf(p.ub[static_cast<std::size_t>(j)])) glp_set_col_bnds(lp.get(), j + 1, GLP_LO, lo, 0.0);
+        else glp_set_col_bnds(lp.get(), j + 1, GLP_DB, lo, p.ub[static_cast<std::size_t>(j)]);
         glp_set_obj_coef(lp.get(), j + 1, p.obj[static_cast<std::size_t>(j)]);
         if (j < p.n_int) glp_set_col_kind(lp.get(), j + 1, GLP_IV);
     }

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <memory>
 #include <optional>
@@ -157,7 +158,26 @@ std::vector<std::int32_t> solve(const Problem& pb) {
             row(Form{{x, -1}, {e, 1}}, 'G', -pb.target[x]);
             row(Form{{x, 1}, {e, 1}}, 'G', pb.target[x]);
         }
-    const IlpResult r = solve_ilp(ilp);
+    IlpResult r;
+    if (!coarsest) {
+        // The L1 programs are slow to branch on; the LP relaxation (fast) is nearly integral, so first look
+        // for integers within 1 of it, and only without success in the whole orthant.
+        Ilp lp = ilp;
+        lp.n_cont += lp.n_int;
+        lp.n_int = 0;
+        if (const IlpResult relaxed = solve_ilp(lp); relaxed.x) {
+            Ilp boxed = ilp;
+            boxed.lb.assign(ilp.obj.size(), 0.0);
+            boxed.ub.assign(ilp.obj.size(), std::numeric_limits<double>::infinity());
+            for (int a = 0; a < n; ++a) {
+                const double v = (*relaxed.x)[static_cast<std::size_t>(a)];
+                boxed.lb[static_cast<std::size_t>(a)] = std::max(0.0, std::floor(v + 1e-9) - 1);
+                boxed.ub[static_cast<std::size_t>(a)] = std::ceil(v - 1e-9) + 1;
+            }
+            r = solve_ilp(boxed);
+        }
+    }
+    if (!r.x) r = solve_ilp(ilp);
     if (!r.x) throw QuantizeError(str("quantize: the integer program has no solution (", ilp_solver_name(), ": ", r.status, ")"));
     std::vector<std::int32_t> len(static_cast<std::size_t>(n));
     for (int a = 0; a < n; ++a) len[static_cast<std::size_t>(a)] = static_cast<std::int32_t>(std::llround((*r.x)[static_cast<std::size_t>(a)]));
