@@ -20,6 +20,8 @@ add_library(hexc_engine
   param/charts.cpp
   param/singular.cpp
   build/build_complex.cpp
+  igm/igm.cpp
+  hex/hex_mesh.cpp
 )
 add_library(hexcollapse::engine ALIAS hexc_engine)
 target_include_directories(hexc_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -2,6 +2,8 @@
 add_library(hexc_io
   atomic_file.cpp
   hexex.cpp
+  hexmesh_out.cpp
+  hexmesh_pipeline.cpp
   hexq.cpp
   refine.cpp
   vtu.cpp
@@ -16,6 +18,7 @@ target_link_libraries(hexc_io PUBLIC hexc_engine PRIVATE hexc_warnings)
 add_library(hexc_cli
   cli/cli.cpp
   cli/demo.cpp
+  cli/mesh_cmd.cpp
   cli/model_cmds.cpp
   cli/refine_cmd.cpp
 )

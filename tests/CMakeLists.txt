@@ -53,3 +53,7 @@ target_sources(hexc_tests PRIVATE test_cli_model.cpp)
 # engine/mesh/subdivide and io/refine: 1:8 refinement (tables, exact midpoints, walls/features, a real sample)
 # and every path of `hexcollapse refine`.
 target_sources(hexc_tests PRIVATE test_refine.cpp)
+
+# engine/igm and engine/hex: the blockwise integer-grid map, hex extraction, the hex writers, `hexcollapse
+# mesh`, and the zero-free shared samples under their reference quantizations.
+target_sources(hexc_tests PRIVATE test_igm.cpp test_hex.cpp)

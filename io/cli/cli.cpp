@@ -8,6 +8,7 @@
 
 #include "cli/args.hpp"
 #include "cli/demo.hpp"
+#include "cli/mesh_cmd.hpp"
 #include "cli/model_cmds.hpp"
 #include "cli/refine_cmd.hpp"
 #include "core/str.hpp"
@@ -27,6 +28,7 @@ constexpr std::string_view main_usage =
     "Commands:\n"
     "  demo          refine/de-refine stress of the local mesh operations on a TetGen mesh\n"
     "  refine        uniform 1:8 refinement of a .hexex model, K times (exact charts, walls, features)\n"
+    "  mesh          hex mesh of a .hexex model under a zero-free quantization (.mesh, .vtu, .ovm)\n"
     "  help [CMD]    print this help, or the help of CMD\n"
     "\n"
     "Options:\n"
@@ -154,6 +156,10 @@ int run_help(std::span<const std::string_view> args, std::ostream& out) {
         out << refine_usage();
         return exit_ok;
     }
+    if (args[0] == "mesh") {
+        out << mesh_usage();
+        return exit_ok;
+    }
     throw UsageError(str("unknown command '", args[0], "'"), "");
 }
 
@@ -174,6 +180,7 @@ int dispatch(std::span<const std::string_view> args, std::ostream& out) {
     if (cmd == "generate") return run_generate_command(rest, out);
     if (cmd == "info") return run_info_command(rest, out);
     if (cmd == "refine") return run_refine_command(rest, out);
+    if (cmd == "mesh") return run_mesh_command(rest, out);
     if (cmd.starts_with("-")) throw UsageError(str("unknown option '", cmd, "'"), "");
     throw UsageError(str("unknown command '", cmd, "'"), "");
 }

@@ -1,0 +1,73 @@
+#pragma once
+/// Hex mesh extraction from a blockwise integer-grid map (paper Sec. 7.4; REFERENCE-NOTES §5 "Hex
+/// extraction"): one vertex per integer point, one hex per unit cell of each block's cuboid.
+///
+/// A vertex is named by the lowest-dimensional cell it lies on, so the blocks share it without any
+/// geometric matching: a node (id), an arc point (arc, offset 1..len-1), a patch point (patch, (i, j) of
+/// the patch's own (s, t) rectangle), a block point (block, (i, j, k) inside its cuboid). Its XYZ comes from
+/// that cell's own map: node vertex; arc polyline at offset/len of its length fraction; point location
+/// among the patch's mapped triangles; point location among the block's mapped tets; barycentric
+/// interpolation of XYZ. A point outside every mapped simplex (only where a map stayed inverted) takes
+/// the simplex with the largest least barycentric coordinate (clamped) and is counted.
+///
+/// Hexes are in VTK order: bottom (0,0,0) (1,0,0) (1,1,0) (0,1,0), then the top, in the block's chart,
+/// which is orientation-preserving (tets are positive in both XYZ and UVW).
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "complex/complex.hpp"
+#include "igm/igm.hpp"
+
+namespace hexc::hex {
+
+struct HexMesh {
+    std::vector<Vec3> pos;
+    std::vector<std::uint8_t> vert_dim;    ///< 0 node, 1 arc, 2 patch, 3 block
+    std::vector<std::uint32_t> vert_cell;  ///< the cell's id
+    std::vector<std::uint8_t> vert_flags;  ///< the cell's CellFlag bits (boundary, feature, singular)
+    std::vector<std::array<std::uint32_t, 8>> hexes;
+    std::vector<Block> hex_block;
+    /// Every unit square of every patch, once, oriented out of patch_block[p][0] (out of the domain on the
+    /// boundary): the faces that carry boundary and feature membership.
+    std::vector<std::array<std::uint32_t, 4>> quads;
+    std::vector<Patch> quad_patch;
+    std::vector<std::uint8_t> quad_flags;  ///< the patch's flags
+    std::uint32_t unlocated = 0;           ///< grid points outside every mapped simplex (fallback used)
+
+    [[nodiscard]] std::uint32_t n_verts() const { return static_cast<std::uint32_t>(pos.size()); }
+    [[nodiscard]] std::uint32_t n_hexes() const { return static_cast<std::uint32_t>(hexes.size()); }
+};
+
+/// Pre: `map` = compute_igm of a model with complex `cx`. Throws std::runtime_error naming the block and
+/// grid point if a boundary grid point lies on no node, arc or patch (an inconsistent map).
+/// Cost: O(grid points + Σ simplices · integer points in their bounding boxes).
+[[nodiscard]] HexMesh extract_hexes(const igm::IntegerGridMap& map, const Complex& cx);
+
+/// Hex count of the quantization: Σ over blocks of the product of the axis lengths.
+[[nodiscard]] std::uint64_t expected_hexes(const igm::IntegerGridMap& map);
+
+/// Scaled Jacobian of a hex in VTK order: the least, over the 8 corners, of det of the three unit edge
+/// vectors leaving the corner (oriented along +axes). 1 for a cube, <= 0 for an inverted corner.
+[[nodiscard]] double scaled_jacobian(const std::array<Vec3, 8>& p);
+
+struct Quality {
+    std::uint32_t hexes = 0, inverted = 0;  ///< inverted: scaled Jacobian <= 0
+    double min_scaled_jacobian = 0, avg_scaled_jacobian = 0;
+};
+[[nodiscard]] Quality hex_quality(const HexMesh& h);
+
+struct Conformity {
+    std::uint32_t interior_quads = 0;   ///< shared by exactly two hexes
+    std::uint32_t boundary_quads = 0;   ///< in exactly one hex
+    std::uint32_t bad_quads = 0;        ///< in more than two hexes, or a hex with repeated vertices
+    std::uint32_t boundary_not_on_patch = 0;  ///< one-hex quads that are not a boundary patch's quad
+    std::uint32_t patch_quads_not_faces = 0;  ///< patch quads that are no hex face (or, on the boundary, of two)
+    [[nodiscard]] bool ok() const { return bad_quads == 0 && boundary_not_on_patch == 0 && patch_quads_not_faces == 0; }
+};
+/// Conformity: every hex face is shared by two hexes or lies on the boundary, and the boundary faces are
+/// exactly the boundary patches' quads; every interior patch quad is a face of two hexes. O(H log H).
+[[nodiscard]] Conformity check_conforming(const HexMesh& h, const Complex& cx);
+
+}  // namespace hexc::hex

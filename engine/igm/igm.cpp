@@ -1,0 +1,838 @@
+#include "igm/igm.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <exception>
+#include <memory>
+#include <stdexcept>
+#include <thread>
+
+#include <Eigen/SparseCholesky>
+#include <Eigen/SparseCore>
+#include <Eigen/SparseLU>
+
+#include "core/str.hpp"
+#include "mesh/ops.hpp"
+
+namespace hexc::igm {
+
+namespace {
+
+using SpMat = Eigen::SparseMatrix<double>;
+using Trip = Eigen::Triplet<double>;
+
+/// The cell slot of a vertex inside an arc or a patch (NONE: not there).
+struct Slot {
+    std::uint32_t cell = NONE, index = NONE;
+};
+
+/// Everything computed before the blocks are solved: per-cell lists and maps, block frames and their
+/// fixed boundary positions. Recomputed after refinement.
+struct Prepared {
+    std::vector<ArcMap> arcs;
+    std::vector<PatchMap> patches;
+    std::vector<BlockMap> blocks;
+    std::vector<std::vector<Tet>> block_tets;
+    std::vector<Slot> vert_arc, vert_patch;  ///< per mesh vertex: open arc / open patch slot
+};
+
+std::uint32_t local_index(const std::vector<Vert>& sorted, Vert v) {
+    const auto it = std::lower_bound(sorted.begin(), sorted.end(), v);
+    return it != sorted.end() && *it == v ? static_cast<std::uint32_t>(it - sorted.begin()) : NONE;
+}
+
+int orient2d(const Vec2& a, const Vec2& b, const Vec2& c) {
+    // z-lift: det(b-a, c-a, e_z) is the 2D orientation, and a + e_z is exact
+    return orient3d(Vec3(a.x(), a.y(), 0), Vec3(b.x(), b.y(), 0), Vec3(c.x(), c.y(), 0), Vec3(a.x(), a.y(), 1));
+}
+
+// ---------------------------------------------------------------- arcs
+
+/// Vertices along each arc with fractions of cumulative XYZ length (REFERENCE-NOTES §5 step 4).
+std::vector<ArcMap> map_arcs(const TetMesh& m, const Embedding& emb, const Complex& cx) {
+    std::vector<ArcMap> out(cx.n_arcs());
+    std::vector<Edge> edges;
+    for (std::uint32_t a = 0; a < cx.n_arcs(); ++a) {
+        ArcMap& am = out[a];
+        if (!emb.arc_path(m, Arc{a}, edges, am.verts) || am.verts.size() < 2)
+            throw std::runtime_error(str("igm: arc ", a, ": its edges do not form a path between its nodes"));
+        double total = 0;
+        am.frac.push_back(0);
+        for (std::size_t i = 1; i < am.verts.size(); ++i) {
+            total += (m.pos(am.verts[i]) - m.pos(am.verts[i - 1])).norm();
+            am.frac.push_back(total);
+        }
+        for (double& f : am.frac) f = total > 0 ? f / total : 0;
+        am.frac.back() = 1;
+        for (const Vert v : am.verts) am.xyz.push_back(m.pos(v));
+    }
+    return out;
+}
+
+// ---------------------------------------------------------------- patches
+
+/// Mean-value weights (tan(α/2)/|e|) of triangle (i, j, k) at corner i towards j and k. Positive
+/// for any non-degenerate triangle; clamped away from zero for needles.
+void mean_value_corner(const Vec3& xi, const Vec3& xj, const Vec3& xk, double& wj, double& wk) {
+    const Vec3 a = xj - xi, b = xk - xi;
+    const double la = a.norm(), lb = b.norm();
+    const double sin_ab = a.cross(b).norm();  // |a||b| sin
+    const double tan_half = sin_ab > 0 ? (la * lb - a.dot(b)) / sin_ab : 1.0;
+    const double t = std::max(tan_half, 1e-12);
+    wj = t / std::max(la, 1e-300);
+    wk = t / std::max(lb, 1e-300);
+}
+
+/// The patch's boundary in (s, t): side k runs from corner k in direction k (s along side 0, t along side 1).
+void place_patch_boundary(const Complex& cx, const std::vector<ArcMap>& arcs, Patch p, PatchMap& pm,
+                          std::vector<std::uint8_t>& fixed) {
+    const std::int64_t A = cx.patch_side_length(p, 0), B = cx.patch_side_length(p, 1);
+    if (A != cx.patch_side_length(p, 2) || B != cx.patch_side_length(p, 3))
+        throw std::runtime_error(str("igm: patch ", p.v, ": opposite sides have different lengths (", A, " vs ",
+                                     cx.patch_side_length(p, 2), ", ", B, " vs ", cx.patch_side_length(p, 3),
+                                     "): the quantization is invalid"));
+    pm.len_s = A;
+    pm.len_t = B;
+    const std::array<Vec2, 4> corner{Vec2(0, 0), Vec2(double(A), 0), Vec2(double(A), double(B)), Vec2(0, double(B))};
+    const std::array<Vec2, 4> dir{Vec2(1, 0), Vec2(0, 1), Vec2(-1, 0), Vec2(0, -1)};
+    for (int k = 0; k < 4; ++k) {
+        Vec2 at = corner[k];
+        for (const HalfArc h : cx.patch_side(p, k)) {
+            const ArcMap& am = arcs[h.arc().v];
+            const double len = cx.arc_length[h.arc().v];
+            for (std::size_t i = 0; i < am.verts.size(); ++i) {
+                const double f = h.reversed() ? 1 - am.frac[i] : am.frac[i];
+                const std::uint32_t li = local_index(pm.verts, am.verts[i]);
+                if (li == NONE) throw std::runtime_error(str("igm: patch ", p.v, ": arc ", h.arc().v, " vertex ",
+                                                             am.verts[i].v, " is not on the patch"));
+                // the fixed coordinate stays exact: dir has one zero component
+                pm.st[li] = at + (f * len) * dir[k];
+                fixed[li] = 1;
+            }
+            at += len * dir[k];
+        }
+        // nodes exactly at the corners (rounding of at + f·len·dir at f = 1)
+        const Vec2 end = corner[(k + 1) % 4];
+        if ((at - end).norm() > 1e-9)
+            throw std::runtime_error(str("igm: patch ", p.v, ": side ", k, " does not close up"));
+    }
+}
+
+/// The patch's own shape in its block-0 chart, scaled per axis onto [0,A]×[0,B] (s along side 0's
+/// direction, t along side 1's): where the quantization keeps the patch's proportions this is exactly the
+/// integer map, and mean-value weights reproduce affine maps, so Tutte with weights from it returns it.
+std::vector<Vec3> patch_reference(const TetMesh& m, const Complex& cx, Patch p, const std::vector<HalfFace>& hfs,
+                                  const PatchMap& pm) {
+    const Dir ds = cx.patch_side_dir[p.v][0], dt = cx.patch_side_dir[p.v][1];
+    std::vector<Vec3> ref(pm.verts.size(), Vec3::Zero());
+    for (const HalfFace h : hfs) {
+        const Tet t = tet_of(h);
+        for (const std::uint8_t c : local::face_vert[lf_of(h)]) {
+            const Vec3& u = m.tet_uvw[4 * t.v + c];
+            ref[local_index(pm.verts, m.vert(t, c))] = Vec3(negative(ds) ? -u[axis(ds)] : u[axis(ds)],
+                                                            negative(dt) ? -u[axis(dt)] : u[axis(dt)], 0);
+        }
+    }
+    Vec3 lo = Vec3::Constant(1e300), hi = Vec3::Constant(-1e300);
+    for (const Vec3& r : ref) lo = lo.cwiseMin(r), hi = hi.cwiseMax(r);
+    const double len[2] = {double(cx.patch_side_length(p, 0)), double(cx.patch_side_length(p, 1))};
+    for (Vec3& r : ref)
+        for (int k = 0; k < 2; ++k) r[k] = hi[k] > lo[k] ? (r[k] - lo[k]) * len[k] / (hi[k] - lo[k]) : 0.0;
+    return ref;
+}
+
+/// One patch: vertices of halfpatch 0's faces, boundary from the arcs, interior by 2D Tutte with
+/// mean-value weights (positive; from the scaled chart shape, patch_reference) — a non-symmetric M-matrix:
+/// SparseLU.
+PatchMap map_patch(const TetMesh& m, const Complex& cx, const std::vector<ArcMap>& arcs, Patch p,
+                   const std::vector<HalfFace>& hfs) {
+    PatchMap pm;
+    for (const HalfFace h : hfs)
+        for (const Vert v : m.hf_verts(h)) pm.verts.push_back(v);
+    std::sort(pm.verts.begin(), pm.verts.end());
+    pm.verts.erase(std::unique(pm.verts.begin(), pm.verts.end()), pm.verts.end());
+    const std::size_t n = pm.verts.size();
+    pm.st.assign(n, Vec2::Zero());
+    for (const Vert v : pm.verts) pm.xyz.push_back(m.pos(v));
+    for (const HalfFace h : hfs) {
+        const auto f = m.hf_verts(h);
+        pm.tris.push_back({local_index(pm.verts, f[0]), local_index(pm.verts, f[1]), local_index(pm.verts, f[2])});
+    }
+    std::vector<std::uint8_t> fixed(n, 0);
+    place_patch_boundary(cx, arcs, p, pm, fixed);
+
+    std::vector<std::uint32_t> unknown(n, NONE);
+    std::uint32_t n_free = 0;
+    for (std::size_t i = 0; i < n; ++i)
+        if (!fixed[i]) unknown[i] = n_free++;
+    if (n_free > 0) {
+        std::vector<Trip> trips;
+        Eigen::MatrixX2d rhs = Eigen::MatrixX2d::Zero(n_free, 2);
+        auto add = [&](std::uint32_t i, std::uint32_t j, double w) {
+            if (unknown[i] == NONE) return;
+            trips.emplace_back(unknown[i], unknown[i], w);
+            if (unknown[j] != NONE)
+                trips.emplace_back(unknown[i], unknown[j], -w);
+            else
+                rhs.row(unknown[i]) += w * pm.st[j].transpose();
+        };
+        const std::vector<Vec3> ref = patch_reference(m, cx, p, hfs, pm);
+        for (const auto& t : pm.tris)
+            for (int c = 0; c < 3; ++c) {
+                const std::uint32_t i = t[c], j = t[(c + 1) % 3], k = t[(c + 2) % 3];
+                double wj = 0, wk = 0;
+                mean_value_corner(ref[i], ref[j], ref[k], wj, wk);
+                add(i, j, wj);
+                add(i, k, wk);
+            }
+        SpMat L(n_free, n_free);
+        L.setFromTriplets(trips.begin(), trips.end());
+        Eigen::SparseLU<SpMat> lu;
+        lu.compute(L);
+        if (lu.info() != Eigen::Success)
+            throw std::runtime_error(str("igm: patch ", p.v, ": the Tutte system is singular"));
+        const Eigen::MatrixX2d x = lu.solve(rhs);
+        for (std::size_t i = 0; i < n; ++i)
+            if (unknown[i] != NONE) pm.st[i] = x.row(unknown[i]).transpose();
+    }
+    for (const auto& t : pm.tris) pm.inverted += orient2d(pm.st[t[0]], pm.st[t[1]], pm.st[t[2]]) > 0 ? 0 : 1;
+    return pm;
+}
+
+// ---------------------------------------------------------------- blocks: frame and boundary
+
+IVec3 operator_add(const IVec3& a, const IVec3& b, std::int64_t s = 1) {
+    return {a[0] + s * b[0], a[1] + s * b[1], a[2] + s * b[2]};
+}
+Vec3 to_vec(const IVec3& a) { return Vec3(double(a[0]), double(a[1]), double(a[2])); }
+
+const IVec3* find_node(const BlockMap& bm, Node n) {
+    const auto it = std::lower_bound(bm.nodes.begin(), bm.nodes.end(), n,
+                                     [](const std::pair<Node, IVec3>& x, Node y) { return x.first < y; });
+    return it != bm.nodes.end() && it->first == n ? &it->second : nullptr;
+}
+
+/// Node positions of block b by a BFS over its boundary's halfarcs from corner 0 at the origin; a
+/// direction is the dominant axis of the arc's chord in the block chart.
+void place_block_nodes(const TetMesh& m, const Embedding& emb, const Complex& cx, Block b,
+                       const std::vector<Vec3>& uvw, BlockMap& bm) {
+    std::vector<Arc> arcs;
+    for (const HalfPatch hp : cx.block_patches[b.v])
+        for (const HalfArc h : cx.patch_arcs[hp.patch().v]) arcs.push_back(h.arc());
+    std::sort(arcs.begin(), arcs.end());
+    arcs.erase(std::unique(arcs.begin(), arcs.end()), arcs.end());
+    // adjacency: node -> (other node, step vector)
+    std::vector<std::pair<Node, std::pair<Node, IVec3>>> adj;
+    for (const Arc a : arcs) {
+        const Node n0 = cx.arc_node[a.v][0], n1 = cx.arc_node[a.v][1];
+        const std::uint32_t l0 = local_index(bm.verts, emb.node_vert(n0)), l1 = local_index(bm.verts, emb.node_vert(n1));
+        if (l0 == NONE || l1 == NONE)
+            throw std::runtime_error(str("igm: block ", b.v, ": arc ", a.v, " has an end node outside the block"));
+        const Vec3 d = uvw[l1] - uvw[l0];
+        int ax = 0;
+        for (int k = 1; k < 3; ++k)
+            if (std::abs(d[k]) > std::abs(d[ax])) ax = k;
+        IVec3 step{0, 0, 0};
+        step[ax] = d[ax] > 0 ? cx.arc_length[a.v] : -cx.arc_length[a.v];
+        adj.push_back({n0, {n1, step}});
+        adj.push_back({n1, {n0, IVec3{-step[0], -step[1], -step[2]}}});
+    }
+    std::sort(adj.begin(), adj.end(), [](const auto& x, const auto& y) {
+        return x.first != y.first ? x.first < y.first : x.second.first < y.second.first;
+    });
+    const BlockFrame& f = cx.block_frame[b.v];
+    std::vector<std::pair<Node, IVec3>> found{{f.corner[0], IVec3{0, 0, 0}}};
+    std::vector<std::pair<Node, IVec3>> queue = found;
+    auto lookup = [&](Node n) -> const IVec3* {
+        for (const auto& x : found)
+            if (x.first == n) return &x.second;
+        return nullptr;
+    };
+    for (std::size_t qi = 0; qi < queue.size(); ++qi) {
+        const auto [n, at] = queue[qi];
+        auto it = std::lower_bound(adj.begin(), adj.end(), n, [](const auto& x, Node y) { return x.first < y; });
+        for (; it != adj.end() && it->first == n; ++it) {
+            const IVec3 q = operator_add(at, it->second.second);
+            if (const IVec3* old = lookup(it->second.first)) {
+                if (*old != q)
+                    throw std::runtime_error(str("igm: block ", b.v, ": node ", it->second.first.v,
+                                                 " gets two integer positions: the quantization is invalid"));
+                continue;
+            }
+            found.push_back({it->second.first, q});
+            queue.push_back({it->second.first, q});
+        }
+    }
+    std::sort(found.begin(), found.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+    bm.nodes = std::move(found);
+    const IVec3* top = find_node(bm, f.corner[7]);
+    if (!top) throw std::runtime_error(str("igm: block ", b.v, ": corner 7 is not reached from corner 0"));
+    bm.size = *top;
+    for (int c = 0; c < 8; ++c) {
+        const IVec3* at = find_node(bm, f.corner[c]);
+        const IVec3 want{(c & 1) ? bm.size[0] : 0, (c & 2) ? bm.size[1] : 0, (c & 4) ? bm.size[2] : 0};
+        if (!at || *at != want)
+            throw std::runtime_error(str("igm: block ", b.v, ": corner ", c, " (node ", f.corner[c].v,
+                                         ") is not at its cuboid corner: the quantization is invalid"));
+    }
+    for (int k = 0; k < 3; ++k)
+        if (bm.size[k] < 1)
+            throw std::invalid_argument(str("igm: block ", b.v, " has extent ", bm.size[k], " along axis ", k,
+                                            ": zero elements present"));
+    (void)m;
+}
+
+/// The affine maps of the block's patches: origin at the patch's corner 0, e_s and e_t from corners 1, 3.
+void place_block_sides(const Complex& cx, Block b, BlockMap& bm) {
+    for (const HalfPatch hp : cx.block_patches[b.v]) {
+        const Patch p = hp.patch();
+        const std::int64_t A = cx.patch_side_length(p, 0), B = cx.patch_side_length(p, 1);
+        auto corner = [&](int k) {
+            const Node n = cx.halfarc_from(cx.patch_side(p, k).front());
+            const IVec3* at = find_node(bm, n);
+            if (!at) throw std::runtime_error(str("igm: block ", b.v, ": patch ", p.v, " corner node ", n.v, " unplaced"));
+            return *at;
+        };
+        SideMap sm;
+        sm.patch = p;
+        sm.origin = corner(0);
+        const IVec3 c1 = corner(1), c3 = corner(3);
+        for (int k = 0; k < 3; ++k) {
+            const std::int64_t ds = c1[k] - sm.origin[k], dt = c3[k] - sm.origin[k];
+            if (ds % A != 0 || dt % B != 0)
+                throw std::runtime_error(str("igm: block ", b.v, ": patch ", p.v, " is not a rectangle of its side lengths"));
+            sm.es[k] = ds / A;
+            sm.et[k] = dt / B;
+        }
+        auto unit = [](const IVec3& e) { return std::abs(e[0]) + std::abs(e[1]) + std::abs(e[2]) == 1; };
+        if (!unit(sm.es) || !unit(sm.et))
+            throw std::runtime_error(str("igm: block ", b.v, ": patch ", p.v, " is not axis-aligned in the frame"));
+        bm.sides.push_back(sm);
+    }
+    std::sort(bm.sides.begin(), bm.sides.end(), [](const SideMap& x, const SideMap& y) { return x.patch < y.patch; });
+}
+
+const SideMap* find_side(const BlockMap& bm, Patch p) {
+    for (const SideMap& s : bm.sides)
+        if (s.patch == p) return &s;
+    return nullptr;
+}
+
+/// Frame, nodes, sides and every fixed (boundary) vertex's position of block b; free vertices start at 0.
+BlockMap setup_block(const TetMesh& m, const Embedding& emb, const Complex& cx, Block b,
+                     const std::vector<Tet>& tets, const Prepared& pr) {
+    BlockMap bm;
+    for (const Tet t : tets)
+        for (int i = 0; i < 4; ++i) bm.verts.push_back(m.vert(t, i));
+    std::sort(bm.verts.begin(), bm.verts.end());
+    bm.verts.erase(std::unique(bm.verts.begin(), bm.verts.end()), bm.verts.end());
+    const std::size_t n = bm.verts.size();
+    std::vector<Vec3> uvw(n, Vec3::Zero());
+    for (const Tet t : tets) {
+        std::array<std::uint32_t, 4> q{};
+        for (int i = 0; i < 4; ++i) {
+            q[i] = local_index(bm.verts, m.vert(t, i));
+            uvw[q[i]] = m.tet_uvw[4 * t.v + i];
+        }
+        bm.tets.push_back(q);
+    }
+    for (const Vert v : bm.verts) bm.xyz.push_back(m.pos(v));
+    place_block_nodes(m, emb, cx, b, uvw, bm);
+    place_block_sides(cx, b, bm);
+    bm.igm.assign(n, Vec3::Zero());
+    bm.fixed.assign(n, 0);
+    for (std::size_t i = 0; i < n; ++i) {
+        const Vert v = bm.verts[i];
+        if (const Node nd = emb.node_of(v); nd.valid()) {
+            const IVec3* at = find_node(bm, nd);
+            if (!at) throw std::runtime_error(str("igm: block ", b.v, ": node ", nd.v, " is not on its boundary"));
+            bm.igm[i] = to_vec(*at);
+            bm.fixed[i] = 1;
+        } else if (const Slot sa = pr.vert_arc[v.v]; sa.cell != NONE) {
+            const Arc a{sa.cell};
+            const IVec3 *p0 = find_node(bm, cx.arc_node[a.v][0]), *p1 = find_node(bm, cx.arc_node[a.v][1]);
+            if (!p0 || !p1) throw std::runtime_error(str("igm: block ", b.v, ": arc ", a.v, " is not on its boundary"));
+            const double f = pr.arcs[a.v].frac[sa.index];
+            const Vec3 x0 = to_vec(*p0), x1 = to_vec(*p1);
+            bm.igm[i] = x0 + f * (x1 - x0);  // exact on the two constant axes
+            bm.fixed[i] = 1;
+        } else if (const Slot sp = pr.vert_patch[v.v]; sp.cell != NONE) {
+            const SideMap* sm = find_side(bm, Patch{sp.cell});
+            if (!sm) throw std::runtime_error(str("igm: block ", b.v, ": patch ", sp.cell, " does not face it"));
+            const Vec2& st = pr.patches[sp.cell].st[sp.index];
+            bm.igm[i] = to_vec(sm->origin) + st.x() * to_vec(sm->es) + st.y() * to_vec(sm->et);
+            bm.fixed[i] = 1;
+        }
+    }
+    return bm;
+}
+
+Prepared prepare(const TetMesh& m, const Embedding& emb, const Complex& cx) {
+    Prepared pr;
+    pr.arcs = map_arcs(m, emb, cx);
+    pr.vert_arc.assign(m.vert_capacity(), Slot{});
+    pr.vert_patch.assign(m.vert_capacity(), Slot{});
+    for (std::uint32_t a = 0; a < cx.n_arcs(); ++a)
+        for (std::size_t i = 1; i + 1 < pr.arcs[a].verts.size(); ++i)
+            pr.vert_arc[pr.arcs[a].verts[i].v] = {a, static_cast<std::uint32_t>(i)};
+    // one pass over the half-faces and tets (deterministic, id order) instead of per-cell floods
+    std::vector<std::vector<HalfFace>> patch_hfs(cx.n_patches());
+    pr.block_tets.assign(cx.n_blocks(), {});
+    for (std::uint32_t t = 0; t < m.tet_capacity(); ++t) {
+        if (!m.alive(Tet{t})) continue;
+        const Block b = emb.block_of(Tet{t});
+        if (b.valid()) pr.block_tets[b.v].push_back(Tet{t});
+        for (int lf = 0; lf < 4; ++lf) {
+            const HalfPatch hp = emb.halfpatch_of(hf(Tet{t}, lf));
+            if (hp.valid() && hp.side() == 0) patch_hfs[hp.patch().v].push_back(hf(Tet{t}, lf));
+        }
+    }
+    for (std::uint32_t p = 0; p < cx.n_patches(); ++p) {
+        pr.patches.push_back(map_patch(m, cx, pr.arcs, Patch{p}, patch_hfs[p]));
+        const PatchMap& pm = pr.patches.back();
+        for (std::size_t i = 0; i < pm.verts.size(); ++i)
+            if (!emb.on_arc(pm.verts[i]) && !emb.node_of(pm.verts[i]).valid())
+                pr.vert_patch[pm.verts[i].v] = {p, static_cast<std::uint32_t>(i)};
+    }
+    for (std::uint32_t b = 0; b < cx.n_blocks(); ++b)
+        pr.blocks.push_back(setup_block(m, emb, cx, Block{b}, pr.block_tets[b], pr));
+    return pr;
+}
+
+/// Bit k (0..3) set when st lies on patch side k.
+std::uint8_t patch_side_mask(const PatchMap& pm, const Vec2& st) {
+    return static_cast<std::uint8_t>((st.y() == 0 ? 1 : 0) | (st.x() == double(pm.len_s) ? 2 : 0) |
+                                     (st.y() == double(pm.len_t) ? 4 : 0) | (st.x() == 0 ? 8 : 0));
+}
+
+/// Bit 2k / 2k+1 set when x lies on the low / high side plane of axis k.
+std::uint8_t block_side_mask(const BlockMap& bm, const Vec3& x) {
+    std::uint8_t mask = 0;
+    for (int k = 0; k < 3; ++k) {
+        if (x[k] == 0) mask |= static_cast<std::uint8_t>(1u << (2 * k));
+        if (x[k] == double(bm.size[k])) mask |= static_cast<std::uint8_t>(1u << (2 * k + 1));
+    }
+    return mask;
+}
+
+Degeneracies find_degeneracies(const TetMesh& m, const Embedding& emb, const Complex& cx, const Prepared& pr) {
+    Degeneracies d;
+    // patch edges off the arcs with both ends on one patch side
+    for (std::uint32_t p = 0; p < cx.n_patches(); ++p) {
+        const PatchMap& pm = pr.patches[p];
+        for (const auto& t : pm.tris)
+            for (int c = 0; c < 3; ++c) {
+                const std::uint32_t i = t[c], j = t[(c + 1) % 3];
+                if ((patch_side_mask(pm, pm.st[i]) & patch_side_mask(pm, pm.st[j])) == 0) continue;
+                const Edge e = m.find_edge(pm.verts[i], pm.verts[j]);
+                if (!emb.arc_of(e).valid()) d.edges.push_back(e);
+            }
+    }
+    // block edges off the patches with both ends on one side plane; tets fixed flat or inverted
+    for (std::uint32_t b = 0; b < cx.n_blocks(); ++b) {
+        const BlockMap& bm = pr.blocks[b];
+        const auto& tets = pr.block_tets[b];
+        for (std::size_t ti = 0; ti < tets.size(); ++ti) {
+            const auto& q = bm.tets[ti];
+            bool interior_edge = false;
+            for (int k = 0; k < 6; ++k) {
+                const std::uint32_t i = q[local::edge_vert[k][0]], j = q[local::edge_vert[k][1]];
+                const Edge e = m.edge(tets[ti], k);
+                if (emb.on_patch(e)) continue;
+                interior_edge = true;
+                if (bm.fixed[i] && bm.fixed[j] &&
+                    (block_side_mask(bm, bm.igm[i]) & block_side_mask(bm, bm.igm[j])) != 0)
+                    d.edges.push_back(e);
+            }
+            if (bm.fixed[q[0]] && bm.fixed[q[1]] && bm.fixed[q[2]] && bm.fixed[q[3]] &&
+                orient3d(bm.igm[q[0]], bm.igm[q[1]], bm.igm[q[2]], bm.igm[q[3]]) <= 0) {
+                // split the longest interior edge (its midpoint becomes free), else the tet itself
+                int best = -1;
+                double best_len = -1;
+                for (int k = 0; k < 6 && interior_edge; ++k) {
+                    const Edge e = m.edge(tets[ti], k);
+                    if (emb.on_patch(e)) continue;
+                    const double len = (m.pos(m.edge_v(e, 0)) - m.pos(m.edge_v(e, 1))).squaredNorm();
+                    if (len > best_len) best = k, best_len = len;
+                }
+                if (best >= 0)
+                    d.edges.push_back(m.edge(tets[ti], best));
+                else
+                    d.tets.push_back(tets[ti]);
+            }
+        }
+    }
+    std::sort(d.edges.begin(), d.edges.end());
+    d.edges.erase(std::unique(d.edges.begin(), d.edges.end()), d.edges.end());
+    std::sort(d.tets.begin(), d.tets.end());
+    return d;
+}
+
+// ---------------------------------------------------------------- blocks: Tutte and untangling
+
+/// Interior vertices by a uniform-weight Tutte embedding (the graph Laplacian is SPD with the boundary fixed).
+void tutte_3d(BlockMap& bm, Block b) {
+    const std::size_t n = bm.verts.size();
+    std::vector<std::uint32_t> unknown(n, NONE);
+    std::uint32_t n_free = 0;
+    for (std::size_t i = 0; i < n; ++i)
+        if (!bm.fixed[i]) unknown[i] = n_free++;
+    bm.free_verts = n_free;
+    if (n_free == 0) return;
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> edges;
+    for (const auto& q : bm.tets)
+        for (const auto& ev : local::edge_vert) {
+            const std::uint32_t i = q[ev[0]], j = q[ev[1]];
+            edges.emplace_back(std::min(i, j), std::max(i, j));
+        }
+    std::sort(edges.begin(), edges.end());
+    edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+    std::vector<Trip> trips;
+    Eigen::MatrixX3d rhs = Eigen::MatrixX3d::Zero(n_free, 3);
+    auto add = [&](std::uint32_t i, std::uint32_t j) {
+        if (unknown[i] == NONE) return;
+        trips.emplace_back(unknown[i], unknown[i], 1.0);
+        if (unknown[j] != NONE)
+            trips.emplace_back(unknown[i], unknown[j], -1.0);
+        else
+            rhs.row(unknown[i]) += bm.igm[j].transpose();
+    };
+    for (const auto& [i, j] : edges) {
+        add(i, j);
+        add(j, i);
+    }
+    SpMat L(n_free, n_free);
+    L.setFromTriplets(trips.begin(), trips.end());
+    Eigen::SimplicialLDLT<SpMat> ldlt;
+    ldlt.compute(L);
+    if (ldlt.info() != Eigen::Success)
+        throw std::runtime_error(str("igm: block ", b.v, ": the Tutte system is singular (an interior vertex "
+                                     "without a path to the boundary)"));
+    const Eigen::MatrixX3d x = ldlt.solve(rhs);
+    for (std::size_t i = 0; i < n; ++i)
+        if (unknown[i] != NONE) bm.igm[i] = x.row(unknown[i]).transpose();
+}
+
+/// The reference shape of each tet: its block-chart corners scaled per axis onto the cuboid.
+std::vector<std::array<Vec3, 4>> reference_shapes(const TetMesh& m, const std::vector<Tet>& tets, const BlockMap& bm) {
+    Vec3 lo = Vec3::Constant(1e300), hi = Vec3::Constant(-1e300);
+    for (const Tet t : tets)
+        for (int i = 0; i < 4; ++i) {
+            lo = lo.cwiseMin(m.tet_uvw[4 * t.v + i]);
+            hi = hi.cwiseMax(m.tet_uvw[4 * t.v + i]);
+        }
+    Vec3 scale;
+    for (int k = 0; k < 3; ++k) scale[k] = hi[k] > lo[k] ? double(bm.size[k]) / (hi[k] - lo[k]) : 1.0;
+    std::vector<std::array<Vec3, 4>> ref;
+    ref.reserve(tets.size());
+    for (const Tet t : tets) {
+        std::array<Vec3, 4> r;
+        for (int i = 0; i < 4; ++i) r[i] = (m.tet_uvw[4 * t.v + i] - lo).cwiseProduct(scale);
+        ref.push_back(r);
+    }
+    return ref;
+}
+
+void map_block(const TetMesh& m, const std::vector<Tet>& tets, BlockMap& bm, Block b, const IgmOptions& opt) {
+    tutte_3d(bm, b);
+    bm.inverted_tutte = count_inverted(bm.igm, bm.tets);
+    bm.inverted_final = bm.inverted_tutte;
+    if (!opt.untangle || bm.free_verts == 0) return;
+    const auto ref = reference_shapes(m, tets, bm);
+    bm.untangle_rounds = untangle(bm.igm, bm.tets, ref, bm.fixed, opt);
+    bm.inverted_final = count_inverted(bm.igm, bm.tets);
+}
+
+/// Runs f(0..n-1) on up to `threads` threads; f writes only its own slot. Rethrows the lowest index's
+/// exception, so errors are deterministic too.
+template <class F>
+void parallel_for(std::size_t n, unsigned threads, F&& f) {
+    std::vector<std::exception_ptr> err(n);
+    std::atomic<std::size_t> next{0};
+    auto work = [&] {
+        for (std::size_t i; (i = next.fetch_add(1)) < n;) {
+            try {
+                f(i);
+            } catch (...) {
+                err[i] = std::current_exception();
+            }
+        }
+    };
+    const unsigned k = std::max(1u, std::min<unsigned>(threads, static_cast<unsigned>(n)));
+    std::vector<std::thread> pool;
+    for (unsigned i = 1; i < k; ++i) pool.emplace_back(work);
+    work();
+    for (auto& t : pool) t.join();
+    for (const auto& e : err)
+        if (e) std::rethrow_exception(e);
+}
+
+/// A mutable copy of the mesh with a copy of the embedding listening, for refinement.
+struct Work {
+    TetMesh mesh;
+    Embedding emb;
+    Work(const TetMesh& m, const Embedding& e) : mesh(m), emb(e) { mesh.listener = &emb; }
+    Work(const Work&) = delete;
+    Work& operator=(const Work&) = delete;
+};
+
+}  // namespace
+
+// ---------------------------------------------------------------- untangling (Garanzha et al. 2021)
+
+namespace {
+
+struct TetRef {
+    Eigen::Matrix3d rinv;
+    double vol;
+};
+
+double chi(double eps, double d) { return 0.5 * (d + std::sqrt(eps * eps + d * d)); }
+double chi_deriv(double eps, double d) { return 0.5 * (1 + d / std::sqrt(eps * eps + d * d)); }
+
+Eigen::Matrix3d cofactor(const Eigen::Matrix3d& J) {
+    Eigen::Matrix3d c;
+    c(0, 0) = J(1, 1) * J(2, 2) - J(1, 2) * J(2, 1);
+    c(0, 1) = J(1, 2) * J(2, 0) - J(1, 0) * J(2, 2);
+    c(0, 2) = J(1, 0) * J(2, 1) - J(1, 1) * J(2, 0);
+    c(1, 0) = J(2, 1) * J(0, 2) - J(2, 2) * J(0, 1);
+    c(1, 1) = J(2, 2) * J(0, 0) - J(2, 0) * J(0, 2);
+    c(1, 2) = J(2, 0) * J(0, 1) - J(2, 1) * J(0, 0);
+    c(2, 0) = J(0, 1) * J(1, 2) - J(0, 2) * J(1, 1);
+    c(2, 1) = J(0, 2) * J(1, 0) - J(0, 0) * J(1, 2);
+    c(2, 2) = J(0, 0) * J(1, 1) - J(0, 1) * J(1, 0);
+    return c;
+}
+
+class Untangler {
+public:
+    Untangler(std::vector<Vec3>& x, const std::vector<std::array<std::uint32_t, 4>>& tets,
+              const std::vector<std::array<Vec3, 4>>& ref, const std::vector<std::uint8_t>& fixed, double theta)
+        : x_(x), tets_(tets), theta_(theta) {
+        var_.assign(x.size(), NONE);
+        for (std::size_t i = 0; i < x.size(); ++i)
+            if (!fixed[i]) var_[i] = n_var_++;
+        double total = 0;
+        for (const auto& r : ref) {
+            Eigen::Matrix3d R;
+            R << r[1] - r[0], r[2] - r[0], r[3] - r[0];
+            TetRef tr;
+            tr.vol = R.determinant() / 6;
+            tr.rinv = R.inverse();
+            total += tr.vol;
+            refs_.push_back(tr);
+        }
+        // normalise the weights so energies are O(1) per unit of volume
+        for (auto& r : refs_) r.vol /= total;
+    }
+    [[nodiscard]] std::uint32_t n_var() const { return n_var_; }
+    Eigen::VectorXd pack() const {
+        Eigen::VectorXd X(3 * n_var_);
+        for (std::size_t i = 0; i < x_.size(); ++i)
+            if (var_[i] != NONE) X.segment<3>(3 * var_[i]) = x_[i];
+        return X;
+    }
+    void unpack(const Eigen::VectorXd& X) {
+        for (std::size_t i = 0; i < x_.size(); ++i)
+            if (var_[i] != NONE) x_[i] = X.segment<3>(3 * var_[i]);
+    }
+    /// Energy at X (and its gradient into G when given); detmin receives the least det J.
+    double eval(const Eigen::VectorXd& X, double eps, Eigen::VectorXd* G, double& detmin) const {
+        if (G) G->setZero(X.size());
+        double E = 0;
+        detmin = 1e300;
+        for (std::size_t t = 0; t < tets_.size(); ++t) {
+            const auto& q = tets_[t];
+            std::array<Vec3, 4> p;
+            for (int i = 0; i < 4; ++i) p[i] = var_[q[i]] != NONE ? Vec3(X.segment<3>(3 * var_[q[i]])) : x_[q[i]];
+            Eigen::Matrix3d D;
+            D << p[1] - p[0], p[2] - p[0], p[3] - p[0];
+            const Eigen::Matrix3d J = D * refs_[t].rinv;
+            const double det = J.determinant();
+            detmin = std::min(detmin, det);
+            const double c = chi(eps, det), c23 = std::cbrt(c * c), tr = J.squaredNorm();
+            const double f = tr / c23, g = (1 + det * det) / c;
+            const double w = refs_[t].vol;
+            E += w * ((1 - theta_) * f + theta_ * g);
+            if (!G) continue;
+            const double dc = chi_deriv(eps, det);
+            const Eigen::Matrix3d cof = cofactor(J);
+            const Eigen::Matrix3d dJ =
+                w * ((1 - theta_) * (2 * J / c23 - (2.0 / 3.0) * tr / (c23 * c) * dc * cof) +
+                     theta_ * (2 * det / c - (1 + det * det) / (c * c) * dc) * cof);
+            const Eigen::Matrix3d dD = dJ * refs_[t].rinv.transpose();
+            for (int i = 1; i < 4; ++i) {
+                if (var_[q[i]] != NONE) G->segment<3>(3 * var_[q[i]]) += dD.col(i - 1);
+                if (var_[q[0]] != NONE) G->segment<3>(3 * var_[q[0]]) -= dD.col(i - 1);
+            }
+        }
+        return E;
+    }
+
+private:
+    std::vector<Vec3>& x_;
+    const std::vector<std::array<std::uint32_t, 4>>& tets_;
+    std::vector<TetRef> refs_;
+    std::vector<std::uint32_t> var_;
+    std::uint32_t n_var_ = 0;
+    double theta_;
+};
+
+/// Limited-memory BFGS with Armijo backtracking. Returns iterations run.
+std::uint32_t lbfgs(const Untangler& u, Eigen::VectorXd& X, double eps, std::uint32_t max_iter) {
+    constexpr int hist = 8;
+    std::vector<Eigen::VectorXd> S, Y;
+    std::vector<double> rho;
+    Eigen::VectorXd G, Gn;
+    double dm = 0;
+    double E = u.eval(X, eps, &G, dm);
+    std::uint32_t it = 0;
+    for (; it < max_iter; ++it) {
+        if (G.lpNorm<Eigen::Infinity>() < 1e-12) break;
+        // two-loop recursion
+        Eigen::VectorXd d = -G;
+        std::vector<double> alpha(S.size());
+        for (int i = static_cast<int>(S.size()) - 1; i >= 0; --i) {
+            alpha[i] = rho[i] * S[i].dot(d);
+            d -= alpha[i] * Y[i];
+        }
+        if (!S.empty()) d *= S.back().dot(Y.back()) / Y.back().squaredNorm();
+        for (std::size_t i = 0; i < S.size(); ++i) {
+            const double beta = rho[i] * Y[i].dot(d);
+            d += (alpha[i] - beta) * S[i];
+        }
+        double slope = G.dot(d);
+        if (!(slope < 0)) {
+            d = -G;
+            slope = -G.squaredNorm();
+            S.clear(), Y.clear(), rho.clear();
+        }
+        double step = S.empty() ? std::min(1.0, 1.0 / std::max(1e-300, G.lpNorm<Eigen::Infinity>())) : 1.0;
+        Eigen::VectorXd Xn;
+        double En = 0;
+        bool ok = false;
+        for (int ls = 0; ls < 60; ++ls, step *= 0.5) {
+            Xn = X + step * d;
+            En = u.eval(Xn, eps, nullptr, dm);
+            if (std::isfinite(En) && En <= E + 1e-4 * step * slope) {
+                ok = true;
+                break;
+            }
+        }
+        if (!ok) break;
+        u.eval(Xn, eps, &Gn, dm);
+        Eigen::VectorXd s = Xn - X, y = Gn - G;
+        const double sy = s.dot(y);
+        X = Xn;
+        G = Gn;
+        const double dE = E - En;
+        E = En;
+        if (sy > 1e-16 * s.norm() * y.norm()) {
+            S.push_back(std::move(s));
+            Y.push_back(std::move(y));
+            rho.push_back(1 / sy);
+            if (S.size() > hist) S.erase(S.begin()), Y.erase(Y.begin()), rho.erase(rho.begin());
+        }
+        if (dE <= 1e-13 * std::max(1.0, std::abs(E))) break;
+    }
+    return it;
+}
+
+}  // namespace
+
+std::uint32_t untangle(std::vector<Vec3>& x, const std::vector<std::array<std::uint32_t, 4>>& tets,
+                       const std::vector<std::array<Vec3, 4>>& ref, const std::vector<std::uint8_t>& fixed,
+                       const IgmOptions& opt) {
+    Untangler u(x, tets, ref, fixed, opt.theta);
+    if (u.n_var() == 0) return 0;
+    Eigen::VectorXd X = u.pack();
+    double detmin = 0;
+    u.eval(X, 1, nullptr, detmin);
+    double eps = std::sqrt(1e-6 + 0.04 * std::pow(std::min(detmin, 0.0), 2));
+    std::uint32_t round = 0;
+    for (; round < opt.max_rounds; ++round) {
+        const double E_prev = u.eval(X, eps, nullptr, detmin);
+        lbfgs(u, X, eps, opt.max_lbfgs);
+        const double E = u.eval(X, eps, nullptr, detmin);
+        const double sigma = std::max(1 - E / E_prev, 0.1);
+        const double mu = (1 - sigma) * chi(eps, detmin);
+        eps = detmin < mu ? 2 * std::sqrt(mu * (mu - detmin)) : 1e-13;
+        if (detmin > 0 && std::abs(E_prev - E) / E < 1e-5) {
+            ++round;
+            break;
+        }
+    }
+    u.unpack(X);
+    return round;
+}
+
+std::uint32_t count_inverted(const std::vector<Vec3>& x, const std::vector<std::array<std::uint32_t, 4>>& tets) {
+    std::uint32_t n = 0;
+    for (const auto& q : tets) n += orient3d(x[q[0]], x[q[1]], x[q[2]], x[q[3]]) > 0 ? 0 : 1;
+    return n;
+}
+
+std::uint32_t zero_arcs(const Complex& cx) {
+    std::uint32_t n = 0;
+    for (std::uint32_t a = 0; a < cx.n_arcs(); ++a) {
+        if (cx.arc_length[a] == Complex::kUnset || cx.arc_length[a] < 0)
+            throw std::invalid_argument(str("igm: arc ", a, " has no length: a quantization is needed"));
+        n += cx.arc_length[a] == 0 ? 1 : 0;
+    }
+    return n;
+}
+
+Degeneracies forced_degeneracies(const TetMesh& m, const Embedding& emb, const Complex& cx) {
+    return find_degeneracies(m, emb, cx, prepare(m, emb, cx));
+}
+
+IntegerGridMap compute_igm(const TetMesh& m, const Embedding& emb, const Complex& cx, const IgmOptions& opt) {
+    if (const std::uint32_t z = zero_arcs(cx); z > 0)
+        throw std::invalid_argument(str("igm: ", z, " arcs of length 0: zero elements present: collapse is needed"));
+    IntegerGridMap out;
+    std::unique_ptr<Work> work;
+    const TetMesh* mp = &m;
+    const Embedding* ep = &emb;
+    Prepared pr = prepare(m, emb, cx);
+    for (int round = 0; round < 6; ++round) {
+        const Degeneracies d = find_degeneracies(*mp, *ep, cx, pr);
+        if (d.empty()) break;
+        if (!work) {
+            work = std::make_unique<Work>(m, emb);
+            mp = &work->mesh;
+            ep = &work->emb;
+        }
+        for (const Edge e : d.edges)
+            if (work->mesh.alive(e) && split_edge(work->mesh, e, 0.5).ok()) ++out.splits;
+        for (const Tet t : d.tets)
+            if (work->mesh.alive(t) && split_tet(work->mesh, t, Eigen::Vector4d::Constant(0.25)).ok()) ++out.splits;
+        pr = prepare(*mp, *ep, cx);
+    }
+    const unsigned threads = opt.threads ? opt.threads : std::max(1u, std::thread::hardware_concurrency());
+    parallel_for(pr.blocks.size(), threads, [&](std::size_t b) {
+        map_block(*mp, pr.block_tets[b], pr.blocks[b], Block{static_cast<std::uint32_t>(b)}, opt);
+    });
+    out.arcs = std::move(pr.arcs);
+    out.patches = std::move(pr.patches);
+    out.blocks = std::move(pr.blocks);
+    return out;
+}
+
+std::uint32_t IntegerGridMap::bijective_blocks() const {
+    std::uint32_t n = 0;
+    for (const auto& b : blocks) n += b.bijective() ? 1 : 0;
+    return n;
+}
+
+std::uint32_t IntegerGridMap::bijective_blocks_after_tutte() const {
+    std::uint32_t n = 0;
+    for (const auto& b : blocks) n += b.inverted_tutte == 0 ? 1 : 0;
+    return n;
+}
+
+double IntegerGridMap::bijective_blocks_percent() const {
+    return blocks.empty() ? 100.0 : 100.0 * bijective_blocks() / static_cast<double>(blocks.size());
+}
+
+}  // namespace hexc::igm

@@ -1,0 +1,136 @@
+#pragma once
+/// The blockwise integer-grid map (paper Sec. 7.2, 8.2 "Mapping"; REFERENCE-NOTES §5) of a quantized
+/// T-mesh complex without zero elements: every block's tets mapped into its integer cuboid so that the
+/// blockwise maps agree on shared patches, arcs and nodes.
+///
+///   1. refine_forced_degeneracies: split the mesh edges that boundary conditions would force flat — an
+///      edge off the arcs whose two ends lie on one patch side, an edge off the patches whose two ends lie
+///      on one block side plane, an interior edge of a tet whose four (fixed) corners would map inverted
+///      or flat. Done on a copy of the mesh (the caller's model is untouched); none occur on seamless
+///      inputs without zero elements, so there is usually no copy.
+///   2. nodes: per block, integer positions by a BFS over the halfarcs of its patches (corner 0 at the
+///      origin, the next node at + length · direction; directions from the block chart); a conflict is an
+///      invalid quantization.
+///   3. arcs: vertices at fractions of the arc's cumulative XYZ length between the end nodes.
+///   4. patches: the patch's integer rectangle [0,A]×[0,B] in its own coordinates (s along side 0, t along
+///      side 1, so halfpatch 0's triangles are counter-clockwise), boundary from the arcs, interior by a
+///      2D Tutte embedding with mean-value weights (positive) taken from the patch's chart shape scaled onto
+///      the rectangle, so the map is exactly that shape where the quantization keeps proportions. One map per patch; each incident
+///      block reads it through the integer affine map (origin, e_s, e_t) of its own frame, so both blocks
+///      see the same patch map and the blockwise maps stitch.
+///   5. blocks (in parallel, one block per task, deterministic): interior vertices by a 3D Tutte embedding
+///      (uniform weights, SimplicialLDLT); then the foldover-free untangling of Garanzha et al. 2021:
+///      minimise Σ vol_ref · [(1-θ)‖J‖²/χ^{2/3} + θ(det J² + 1)/χ], χ(D, ε) = (D + √(ε² + D²))/2, over the
+///      interior vertices with L-BFGS, shrinking ε by the paper's rule; J is measured against the tet's
+///      shape in the block chart scaled per axis to the cuboid (the ideal map is then close to affine).
+///      Bijectivity (every tet positive, exact orient3d) is recorded after Tutte and after untangling.
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "complex/complex.hpp"
+#include "complex/embedding.hpp"
+#include "core/predicates.hpp"
+#include "mesh/tet_mesh.hpp"
+
+namespace hexc::igm {
+
+using IVec3 = std::array<std::int64_t, 3>;
+using Vec2 = Eigen::Vector2d;
+
+/// An arc's vertices from arc_node[a][0] to arc_node[a][1] with their fractions of its length.
+struct ArcMap {
+    std::vector<Vert> verts;
+    std::vector<double> frac;  ///< 0 at the first vertex, 1 at the last, non-decreasing
+    std::vector<Vec3> xyz;
+};
+
+/// A patch mapped onto [0,len_s]×[0,len_t].
+struct PatchMap {
+    std::int64_t len_s = 0, len_t = 0;
+    std::vector<Vert> verts;                      ///< sorted
+    std::vector<Vec2> st;
+    std::vector<Vec3> xyz;
+    std::vector<std::array<std::uint32_t, 3>> tris;  ///< halfpatch 0's faces, local indices, counter-clockwise
+    std::uint32_t inverted = 0;                   ///< triangles not strictly counter-clockwise (exact)
+};
+
+/// The integer affine map of a patch's (s, t) into a block's frame: origin + s·es + t·et.
+struct SideMap {
+    Patch patch;
+    IVec3 origin{}, es{}, et{};
+};
+
+/// One block's map into its cuboid [0,size_u]×[0,size_v]×[0,size_w].
+struct BlockMap {
+    IVec3 size{};
+    std::vector<Vert> verts;                       ///< sorted mesh vertices of the block's closure
+    std::vector<Vec3> igm, xyz;                    ///< per local vertex
+    std::vector<std::uint8_t> fixed;               ///< 1: on the block's boundary (node, arc or patch)
+    std::vector<std::array<std::uint32_t, 4>> tets;  ///< local vertex indices, mesh order (positive in XYZ)
+    std::vector<std::pair<Node, IVec3>> nodes;     ///< node positions in the frame, sorted by node
+    std::vector<SideMap> sides;                    ///< one per halfpatch facing the block
+    // ---- report ----
+    std::uint32_t free_verts = 0;
+    std::uint32_t inverted_tutte = 0, inverted_final = 0;  ///< tets not strictly positive (exact orient3d)
+    std::uint32_t untangle_rounds = 0;
+    [[nodiscard]] bool bijective() const { return inverted_final == 0; }
+};
+
+struct IgmOptions {
+    unsigned threads = 0;           ///< 0: std::thread::hardware_concurrency(); results do not depend on it
+    bool untangle = true;           ///< run the optimisation after Tutte (always, also on bijective maps)
+    std::uint32_t max_rounds = 40;  ///< outer ε rounds of the untangler
+    std::uint32_t max_lbfgs = 300;  ///< L-BFGS iterations per round
+    double theta = 0.5;             ///< shape vs volume weight of the Garanzha energy
+};
+
+struct IntegerGridMap {
+    std::vector<ArcMap> arcs;
+    std::vector<PatchMap> patches;
+    std::vector<BlockMap> blocks;
+    std::uint32_t splits = 0;  ///< edges / tets split by refine_forced_degeneracies
+
+    [[nodiscard]] std::uint32_t bijective_blocks() const;
+    [[nodiscard]] std::uint32_t bijective_blocks_after_tutte() const;
+    [[nodiscard]] double bijective_blocks_percent() const;
+};
+
+/// Computes the map. Pre: `cx` is a valid T-mesh complex embedded by `emb` in `m` (check_tmesh,
+/// check_embedding), tet_uvw in block charts (build_complex), every arc_length >= 1 and the quantization
+/// valid. Throws std::invalid_argument for zero or unset lengths ("arc 4 has length 0: zero elements ..."),
+/// std::runtime_error naming the block/patch/node when the quantization is inconsistent with the frames.
+/// Deterministic for any thread count.
+[[nodiscard]] IntegerGridMap compute_igm(const TetMesh& m, const Embedding& emb, const Complex& cx,
+                                         const IgmOptions& opt = {});
+
+/// The number of arcs with length 0 (zero elements need collapse first). Throws std::invalid_argument
+/// naming the first arc without a length.
+[[nodiscard]] std::uint32_t zero_arcs(const Complex& cx);
+
+// ---- building blocks, exposed for tests ----
+
+/// Edges (or, with no interior edge, tets) whose mapping the boundary conditions force degenerate
+/// (rules of step 1). Pre: as compute_igm. Returned sorted.
+struct Degeneracies {
+    std::vector<Edge> edges;
+    std::vector<Tet> tets;
+    [[nodiscard]] bool empty() const { return edges.empty() && tets.empty(); }
+};
+[[nodiscard]] Degeneracies forced_degeneracies(const TetMesh& m, const Embedding& emb, const Complex& cx);
+
+/// Garanzha et al.'s untangler on one tet mesh with fixed vertices: positions `x` (in/out), reference
+/// shapes `ref` (4 corners per tet, positive), `fixed[v]` nonzero for fixed vertices. Returns the rounds
+/// run. Post: x changed only at free vertices.
+std::uint32_t untangle(std::vector<Vec3>& x, const std::vector<std::array<std::uint32_t, 4>>& tets,
+                       const std::vector<std::array<Vec3, 4>>& ref, const std::vector<std::uint8_t>& fixed,
+                       const IgmOptions& opt);
+
+/// Tets of `tets` at positions `x` that are not strictly positive (exact orient3d).
+[[nodiscard]] std::uint32_t count_inverted(const std::vector<Vec3>& x,
+                                           const std::vector<std::array<std::uint32_t, 4>>& tets);
+
+}  // namespace hexc::igm

@@ -1,0 +1,291 @@
+/// engine/hex and io/hexmesh_*: hex extraction from the integer-grid map (exact counts, conformity, no
+/// inverted hexes, feature membership), the three writers, `hexcollapse mesh`, and the zero-free shared
+/// samples under their reference quantizations.
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <map>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "cli_run.hpp"
+#include "core/str.hpp"
+#include "hex/hex_mesh.hpp"
+#include "igm/igm.hpp"
+#include "io/hexmesh_out.hpp"
+#include "io/hexmesh_pipeline.hpp"
+#include "synth/tmesh_gen.hpp"
+#include "test_files.hpp"
+
+using namespace hexc;
+using namespace hexc::test_files;
+namespace fs = std::filesystem;
+
+namespace {
+
+io::HexRun generated_run(std::uint32_t blocks, synth::Domain domain, std::uint64_t seed, bool features) {
+    synth::TMeshOptions o;
+    o.blocks = blocks;
+    o.domain = domain;
+    o.seed = seed;
+    o.features = features;
+    o.target_tets = 2500;
+    synth::GeneratedTMesh g = synth::generate_tmesh(o);
+    synth::random_quantization(g.info, g.model->cx, seed + 3, 0.0);
+    io::HexRun run;
+    run.model = std::move(g.model);
+    io::mesh_model(run);
+    return run;
+}
+
+/// Σ over blocks of the product of the frame's axis lengths (read off the frame's lowest edges).
+std::uint64_t quantization_hexes(const Complex& cx) {
+    std::uint64_t n = 0;
+    for (std::uint32_t b = 0; b < cx.n_blocks(); ++b) {
+        std::uint64_t p = 1;
+        for (int k = 0; k < 3; ++k) {
+            std::int64_t s = 0;
+            for (const HalfArc h : cx.block_frame[b].edge_arcs[block_edge_index(k, false, false)]) s += cx.arc_length[h.arc().v];
+            p *= static_cast<std::uint64_t>(s);
+        }
+        n += p;
+    }
+    return n;
+}
+
+void check_valid(const io::HexRun& run) {
+    const Complex& cx = run.model->cx;
+    CHECK(run.hexes.n_hexes() == quantization_hexes(cx));
+    CHECK(run.quality.hexes == run.hexes.n_hexes());
+    CHECK(run.quality.inverted == 0);
+    CHECK(run.quality.min_scaled_jacobian > 0);
+    CHECK(run.conformity.ok());
+    CHECK(run.conformity.bad_quads == 0);
+    CHECK(run.conformity.boundary_not_on_patch == 0);
+    CHECK(run.conformity.patch_quads_not_faces == 0);
+    CHECK(run.hexes.unlocated == 0);
+    CHECK(run.map.bijective_blocks() == cx.n_blocks());
+    // Euler characteristic of a conforming hex mesh of a ball-like domain is checked through the face
+    // count: 6H = 2·interior + boundary
+    CHECK(6ull * run.hexes.n_hexes() == 2ull * run.conformity.interior_quads + run.conformity.boundary_quads);
+}
+
+}  // namespace
+
+TEST_CASE("hex/cube, L-shape and a multi-block model: exact counts, conforming, nothing inverted") {
+    {
+        INFO("cube");
+        const auto run = generated_run(1, synth::Domain::box, 1, false);
+        check_valid(run);
+        CHECK(run.quality.min_scaled_jacobian > 0.999);  // identity charts of a box: a regular grid
+    }
+    {
+        INFO("L");
+        const auto run = generated_run(3, synth::Domain::L, 2, false);
+        check_valid(run);
+    }
+    {
+        INFO("multi-block with T-junctions and features");
+        const auto run = generated_run(16, synth::Domain::box, 6, true);
+        check_valid(run);
+        const Complex& cx = run.model->cx;
+        // feature surfaces are covered by hex faces: every feature patch contributes its A·B quads
+        std::map<std::uint32_t, std::uint64_t> feature_quads;
+        for (std::size_t q = 0; q < run.hexes.quads.size(); ++q)
+            if (run.hexes.quad_flags[q] & flag_feature) ++feature_quads[run.hexes.quad_patch[q].v];
+        std::uint32_t feature_patches = 0;
+        for (std::uint32_t p = 0; p < cx.n_patches(); ++p) {
+            if (!(cx.patch_flags[p] & flag_feature)) continue;
+            ++feature_patches;
+            CHECK(feature_quads[p] == std::uint64_t(cx.patch_side_length(Patch{p}, 0) * cx.patch_side_length(Patch{p}, 1)));
+        }
+        CHECK(feature_patches > 0);
+        // vertices carry their cell: those on feature arcs are feature vertices, positions on the arc
+        for (std::uint32_t v = 0; v < run.hexes.n_verts(); ++v) {
+            const std::uint32_t c = run.hexes.vert_cell[v];
+            switch (run.hexes.vert_dim[v]) {
+                case 0: CHECK(run.hexes.vert_flags[v] == cx.node_flags[c]); break;
+                case 1: CHECK(run.hexes.vert_flags[v] == cx.arc_flags[c]); break;
+                case 2: CHECK(run.hexes.vert_flags[v] == cx.patch_flags[c]); break;
+                default: CHECK(run.hexes.vert_flags[v] == cx.block_flags[c]);
+            }
+        }
+    }
+}
+
+TEST_CASE("hex/scaled Jacobian of a unit cube, a sheared and an inverted hex") {
+    std::array<Vec3, 8> p{Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(1, 1, 0), Vec3(0, 1, 0),
+                          Vec3(0, 0, 1), Vec3(1, 0, 1), Vec3(1, 1, 1), Vec3(0, 1, 1)};
+    CHECK(hex::scaled_jacobian(p) == doctest::Approx(1.0));
+    auto q = p;
+    for (int c = 4; c < 8; ++c) q[c].x() += 1;  // 45° shear
+    CHECK(hex::scaled_jacobian(q) == doctest::Approx(std::sqrt(0.5)));
+    std::swap(p[0], p[4]);
+    std::swap(p[1], p[5]);
+    std::swap(p[2], p[6]);
+    std::swap(p[3], p[7]);  // mirrored
+    CHECK(hex::scaled_jacobian(p) < 0);
+}
+
+TEST_CASE("hex/writers: .mesh, .vtu, .ovm are consistent, byte-stable and atomic") {
+    const auto run = generated_run(5, synth::Domain::box, 9, true);
+    const hex::HexMesh& h = run.hexes;
+    TempDir d;
+    for (const char* ext : {".mesh", ".vtu", ".ovm"}) {
+        const fs::path p = d.path / (std::string("m") + ext);
+        io::write_hex_mesh(p, h);
+        const std::string a = slurp(p);
+        io::write_hex_mesh(p, h);
+        CHECK(slurp(p) == a);
+    }
+    CHECK(d.entries() == std::vector<std::string>{"m.mesh", "m.ovm", "m.vtu"});  // no temp files left
+    CHECK_THROWS_AS(io::write_hex_mesh(d.path / "m.obj", h), std::invalid_argument);
+    CHECK_THROWS_AS(io::write_hex_mesh(d.path / "missing" / "m.vtu", h), std::runtime_error);
+
+    {  // Medit: counts and 1-based hexes with block refs
+        std::istringstream in(slurp(d.path / "m.mesh"));
+        std::string word;
+        std::size_t nv = 0, nq = 0, nh = 0;
+        while (in >> word) {
+            if (word == "Vertices") in >> nv;
+            if (word == "Quadrilaterals") in >> nq;
+            if (word == "Hexahedra") {
+                in >> nh;
+                std::uint32_t x = 0, lo = ~0u, hi = 0;
+                for (std::size_t i = 0; i < nh; ++i)
+                    for (int c = 0; c < 9; ++c) {
+                        in >> x;
+                        if (c < 8) lo = std::min(lo, x), hi = std::max(hi, x);
+                    }
+                CHECK(lo == 1);
+                CHECK(hi == h.n_verts());
+            }
+        }
+        CHECK(nv == h.n_verts());
+        CHECK(nh == h.n_hexes());
+        CHECK(nq > 0);
+    }
+    {  // OVM: read back; every face in at most two cells, twice only through opposite half-faces, and each
+       // cell's half-face normal points into the cell
+        std::istringstream in(slurp(d.path / "m.ovm"));
+        std::string line;
+        std::getline(in, line);
+        CHECK(line == "OVM ASCII");
+        std::string word;
+        std::size_t n = 0;
+        in >> word >> n;
+        REQUIRE(word == "Vertices");
+        std::vector<Vec3> pos(n);
+        for (auto& p : pos) in >> p[0] >> p[1] >> p[2];
+        in >> word >> n;
+        REQUIRE(word == "Edges");
+        std::vector<std::array<std::uint32_t, 2>> edges(n);
+        for (auto& e : edges) in >> e[0] >> e[1];
+        in >> word >> n;
+        REQUIRE(word == "Faces");
+        std::vector<std::vector<std::uint32_t>> faces(n);  // vertex cycles
+        for (auto& f : faces) {
+            int k = 0;
+            in >> k;
+            for (int i = 0; i < k; ++i) {
+                std::uint32_t he = 0;
+                in >> he;
+                const auto& e = edges[he / 2];
+                f.push_back(he % 2 ? e[1] : e[0]);
+            }
+        }
+        in >> word >> n;
+        REQUIRE(word == "Polyhedra");
+        CHECK(n == h.n_hexes());
+        std::map<std::uint32_t, std::vector<std::uint32_t>> uses;
+        for (std::size_t c = 0; c < n; ++c) {
+            int k = 0;
+            in >> k;
+            REQUIRE(k == 6);
+            std::vector<std::uint32_t> hfs(6);
+            Vec3 centre = Vec3::Zero();
+            for (auto& x : hfs) {
+                in >> x;
+                for (const auto v : faces[x / 2]) centre += pos[v] / 24.0;
+            }
+            for (const auto x : hfs) {
+                auto cyc = faces[x / 2];
+                if (x % 2) std::reverse(cyc.begin(), cyc.end());
+                const Vec3 nrm = (pos[cyc[1]] - pos[cyc[0]]).cross(pos[cyc[2]] - pos[cyc[0]]);
+                CHECK(nrm.dot(centre - pos[cyc[0]]) > 0);
+                uses[x / 2].push_back(x);
+            }
+        }
+        for (const auto& [f, hs] : uses) {
+            REQUIRE(hs.size() <= 2);
+            if (hs.size() == 2) CHECK(hs[0] != hs[1]);
+        }
+        CHECK(uses.size() == faces.size());
+    }
+}
+
+TEST_CASE("cli/mesh: generated model in, valid hex mesh and stats out; zeros refused") {
+    TempDir d;
+    std::string out, err;
+    const std::string model = (d.path / "m.hexex").string();
+    REQUIRE(run({"generate", "--blocks", "6", "--tets", "2000", "--seed", "3", "--zeros", "0", "-o", model}, out, err) ==
+            0);
+    const std::string hexq = (d.path / "m.hexq").string(), vtu = (d.path / "h.vtu").string(),
+                      stats = (d.path / "s.json").string();
+    CHECK(run({"mesh", model, "--quantization", hexq, "-o", vtu, "--stats", stats}, out, err) == 0);
+    CHECK(out.find("valid") != std::string::npos);
+    CHECK(fs::exists(vtu));
+    const std::string js = slurp(stats);
+    for (const char* key : {"\"read\"", "\"build\"", "\"igm\"", "\"extract\"", "\"total\"", "\"hexes\"",
+                            "\"min_scaled_jacobian\"", "\"avg_scaled_jacobian\"", "\"inverted\": 0",
+                            "\"bijective_blocks_percent\": 100"})
+        CHECK_MESSAGE(js.find(key) != std::string::npos, key);
+    CHECK(run({"mesh", model, "--quantization", hexq, "--quiet"}, out, err) == 0);
+    CHECK(out.empty());
+    CHECK(run({"mesh", model, "--quantization", hexq, "--scale", "2", "-o", (d.path / "h.ovm").string(), "--quiet"},
+              out, err) == 0);
+    // usage errors
+    CHECK(run({"mesh", model}, out, err) == cli::exit_usage);
+    CHECK(err.find("a quantization is required") != std::string::npos);
+    CHECK(run({"mesh", model, "-q", hexq, "-o", "x.obj"}, out, err) == cli::exit_usage);
+    // zero elements: refused with the reason
+    REQUIRE(run({"generate", "--blocks", "6", "--tets", "2000", "--seed", "3", "--zeros", "0.7", "-o", model}, out,
+                err) == 0);
+    CHECK(run({"mesh", model, "--quantization", hexq}, out, err) == cli::exit_runtime);
+    CHECK(err.find("zero elements present: collapse is needed (not available yet)") != std::string::npos);
+}
+
+TEST_CASE("hex/the zero-free shared samples under their reference quantizations") {
+    const fs::path root = data_root();
+    const fs::path samples = root / "mc3d-samples", quant = root / "reference-quantizations";
+    if (!fs::is_directory(samples) || !fs::is_directory(quant)) {
+        MESSAGE(str("no shared data under ", root.string(), " (set HEXCOLLAPSE_DATA); skipping"));
+        return;
+    }
+    struct Sample {
+        const char* hexex;
+        const char* hexq;
+        std::int32_t scale;
+    };
+    // scale: the reference quantization multiplied (all five also mesh at scale 1, but double-torus's 5
+    // hexes of a genus-2 solid share faces, so it is checked at a scale where hexes are distinct)
+    for (const Sample s : {Sample{"hex-me/s01c_cube_MC.hexex", "s01c_cube.hexq", 1},
+                           Sample{"metamesh-guided-hexalab/2017_-_Explicit_Cylindrical_Maps_for_General_Tubular_Shapes_"
+                                  "cylinder_grid_MC.hexex",
+                                  "2017_-_Explicit_Cylindrical_Maps_for_General_Tubular_Shapes_cylinder_grid.hexq", 1},
+                           Sample{"singularity-constrained-fields/fanpart_MC.hexex", "fanpart.hexq", 1},
+                           Sample{"singularity-constrained-fields/sphere_MC.hexex", "sphere.hexq", 1},
+                           Sample{"singularity-constrained-fields/sphere_MC.hexex", "sphere.hexq", 3}}) {
+        CAPTURE(s.hexex);
+        CAPTURE(s.scale);
+        const io::HexRun run = io::run_hex_pipeline(samples / s.hexex, quant / s.hexq, s.scale);
+        check_valid(run);
+    }
+    // a sample with zero elements is refused
+    CHECK_THROWS_WITH_AS((void)io::run_hex_pipeline(samples / "hex-me/s07c_notch_MC.hexex", quant / "s07c_notch.hexq"),
+                         doctest::Contains("zero elements present: collapse is needed (not available yet)"),
+                         std::runtime_error);
+}
