@@ -12,3 +12,5 @@ target_link_libraries(hexcollapse_bench PRIVATE hexc_engine benchmark::benchmark
 target_sources(hexcollapse_bench PRIVATE bench_io.cpp)
 target_link_libraries(hexcollapse_bench PRIVATE hexc_io)
 target_compile_definitions(hexcollapse_bench PRIVATE HEXC_REPO_ROOT="${PROJECT_SOURCE_DIR}")
+# bench_igm: time per stage of read -> build -> igm -> hex extraction on the zero-free shared samples.
+target_sources(hexcollapse_bench PRIVATE bench_igm.cpp)

@@ -227,7 +227,7 @@ TEST_CASE("hex/writers: .mesh, .vtu, .ovm are consistent, byte-stable and atomic
     }
 }
 
-TEST_CASE("cli/mesh: generated model in, valid hex mesh and stats out; zeros refused") {
+TEST_CASE("cli/mesh: generated model in, valid hex mesh and stats out, zeros refused") {
     TempDir d;
     std::string out, err;
     const std::string model = (d.path / "m.hexex").string();

@@ -131,12 +131,20 @@ TEST_CASE("igm/zero elements and missing lengths are refused") {
                          std::invalid_argument);
 }
 
-TEST_CASE("igm/an inconsistent quantization names the block") {
+TEST_CASE("igm/an inconsistent quantization names the patch or block") {
     auto g = generated(6, synth::Domain::box, 8, false);
     Model& md = *g.model;
-    // lengthen one arc only: its block's opposite edges no longer agree
+    // lengthen one arc only: the patches and blocks along it no longer have equal opposite sides
     md.cx.arc_length[0] += 1;
-    CHECK_THROWS_AS(igm::compute_igm(md.mesh, md.emb, md.cx), std::runtime_error);
+    std::string what;
+    try {
+        (void)igm::compute_igm(md.mesh, md.emb, md.cx);
+    } catch (const std::runtime_error& e) {
+        what = e.what();
+    }
+    CAPTURE(what);
+    CHECK((what.starts_with("igm: patch ") || what.starts_with("igm: block ")));
+    CHECK(what.find("the quantization is invalid") != std::string::npos);
 }
 
 TEST_CASE("igm/untangle repairs an inverted Kuhn cube and keeps the boundary") {

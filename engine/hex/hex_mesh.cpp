@@ -81,6 +81,7 @@ std::vector<Vec3> locate_patch(const igm::PatchMap& pm, std::uint32_t& unlocated
         if (l.minCoeff() > b.score) b = {l.minCoeff(), interpolate<3>(l, {pm.xyz[t[0]], pm.xyz[t[1]], pm.xyz[t[2]]})};
     };
     for (const auto& t : pm.tris) {
+        if (!pm.st[t[0]].allFinite() || !pm.st[t[1]].allFinite() || !pm.st[t[2]].allFinite()) continue;
         Vec2 lo = pm.st[t[0]].cwiseMin(pm.st[t[1]]).cwiseMin(pm.st[t[2]]);
         Vec2 hi = pm.st[t[0]].cwiseMax(pm.st[t[1]]).cwiseMax(pm.st[t[2]]);
         const std::int64_t i0 = std::max<std::int64_t>(1, std::int64_t(std::ceil(lo.x() - 1e-9)));
@@ -123,6 +124,9 @@ std::vector<Vec3> locate_block(const igm::BlockMap& bm, std::uint32_t& unlocated
             b = {l.minCoeff(), interpolate<4>(l, {bm.xyz[t[0]], bm.xyz[t[1]], bm.xyz[t[2]], bm.xyz[t[3]]})};
     };
     for (const auto& t : bm.tets) {
+        if (!bm.igm[t[0]].allFinite() || !bm.igm[t[1]].allFinite() || !bm.igm[t[2]].allFinite() ||
+            !bm.igm[t[3]].allFinite())
+            continue;  // (a failed solve) casting NaN bounds to integers would be undefined
         Vec3 lo = bm.igm[t[0]], hi = bm.igm[t[0]];
         for (int c = 1; c < 4; ++c) lo = lo.cwiseMin(bm.igm[t[c]]), hi = hi.cwiseMax(bm.igm[t[c]]);
         std::array<std::int64_t, 3> a{}, b{};

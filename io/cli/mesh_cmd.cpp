@@ -64,12 +64,28 @@ std::optional<MeshOptions> parse_mesh(std::span<const std::string_view> args, st
     return opt;
 }
 
+/// s as the body of a JSON string.
+std::string json_escape(std::string_view s) {
+    std::string out;
+    for (const char c : s) {
+        if (c == '"' || c == '\\') {
+            out += '\\';
+            out += c;
+        } else if (static_cast<unsigned char>(c) < 0x20) {
+            out += str("\\u00", "0123456789abcdef"[(c >> 4) & 15], "0123456789abcdef"[c & 15]);
+        } else {
+            out += c;
+        }
+    }
+    return out;
+}
+
 std::string stats_json(const MeshOptions& opt, const io::HexRun& run) {
     std::ostringstream os;
     io::TextOut j(os);
     const auto& s = run.seconds;
     const auto& q = run.quality;
-    j << "{\n  \"input\": \"" << opt.input << "\",\n  \"quantization\": \"" << opt.quantization << "\",\n  \"scale\": " << opt.scale << ",\n"
+    j << "{\n  \"input\": \"" << json_escape(opt.input) << "\",\n  \"quantization\": \"" << json_escape(opt.quantization) << "\",\n  \"scale\": " << opt.scale << ",\n"
       << "  \"seconds\": {\"read\": " << s.read << ", \"build\": " << s.build << ", \"igm\": " << s.igm
       << ", \"extract\": " << s.extract << ", \"total\": " << s.total << "},\n"
       << "  \"igm\": {\"blocks\": " << run.map.blocks.size() << ", \"bijective_blocks_tutte\": "
