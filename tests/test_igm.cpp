@@ -55,7 +55,7 @@ TEST_CASE("igm/generated models map bijectively into their cuboids") {
         REQUIRE(map.blocks.size() == md.cx.n_blocks());
         const igm::Degeneracies deg = igm::forced_degeneracies(md.mesh, md.emb, md.cx);
         MESSAGE(str(name, ": forced degeneracies: ", deg.edges.size(), " edges, ", deg.tets.size(), " tets; splits ", map.splits));
-        CHECK(map.splits == deg.edges.size() + deg.tets.size());
+        CHECK(map.splits >= deg.edges.size() + deg.faces.size() + deg.tets.size());
         for (std::uint32_t b = 0; b < md.cx.n_blocks(); ++b) {
             CAPTURE(b);
             const igm::BlockMap& bm = map.blocks[b];
@@ -192,7 +192,7 @@ TEST_CASE("igm/degeneracies forced by the boundary are split on a copy, and the 
     REQUIRE_FALSE(deg.empty());
     const std::uint32_t tets = md.mesh.n_tets(), verts = md.mesh.n_verts();
     const igm::IntegerGridMap map = igm::compute_igm(md.mesh, md.emb, md.cx);
-    CHECK(map.splits >= deg.edges.size() + deg.tets.size());
+    CHECK(map.splits >= deg.edges.size() + deg.faces.size() + deg.tets.size());
     CHECK(md.mesh.n_tets() == tets);  // the caller's model is untouched
     CHECK(md.mesh.n_verts() == verts);
     std::uint32_t mapped_verts = 0;
@@ -201,4 +201,28 @@ TEST_CASE("igm/degeneracies forced by the boundary are split on a copy, and the 
         mapped_verts += static_cast<std::uint32_t>(bm.verts.size());
     }
     CHECK(mapped_verts > 0);
+}
+
+TEST_CASE("igm/a block the untangler leaves inverted is refined at its inverted tets and mapped again") {
+    // found by a sweep over generated models: one block of this one keeps an inverted tet whose corners
+    // the boundary pins (5 free vertices in 209 tets) until an edge between fixed vertices is split
+    auto g = generated(35, synth::Domain::frame, 9, true, 6000);
+    const Model& md = *g.model;
+    igm::IgmOptions no_refine;
+    no_refine.max_refinements = 0;
+    const igm::IntegerGridMap coarse = igm::compute_igm(md.mesh, md.emb, md.cx, no_refine);
+    REQUIRE(coarse.bijective_blocks() < md.cx.n_blocks());
+    const igm::IntegerGridMap map = igm::compute_igm(md.mesh, md.emb, md.cx);
+    CHECK(map.bijective_blocks() == md.cx.n_blocks());
+    CHECK(map.splits > coarse.splits);
+    std::uint32_t refined = 0;
+    for (std::size_t b = 0; b < map.blocks.size(); ++b) {
+        if (map.blocks[b].refinements == 0) {
+            CHECK(map.blocks[b].igm == coarse.blocks[b].igm);  // untouched blocks keep their maps
+        } else {
+            ++refined;
+            CHECK_FALSE(coarse.blocks[b].bijective());
+        }
+    }
+    CHECK(refined >= 1);
 }

@@ -787,6 +787,70 @@ Degeneracies forced_degeneracies(const TetMesh& m, const Embedding& emb, const C
     return find_degeneracies(m, emb, cx, prepare(m, emb, cx));
 }
 
+namespace {
+
+/// Splits of the inverted tets of the given blocks that give the untangler room: every edge off the
+/// patches with both ends fixed, else every face off the patches with three fixed corners, else the
+/// longest edge off the patches, else the tet (REFERENCE-NOTES §5 step 9.4).
+Degeneracies refinement_for_inverted(const TetMesh& m, const Embedding& emb, const Prepared& pr,
+                                     const std::vector<std::size_t>& blocks) {
+    Degeneracies d;
+    for (const std::size_t b : blocks) {
+        const BlockMap& bm = pr.blocks[b];
+        const auto& tets = pr.block_tets[b];
+        for (std::size_t ti = 0; ti < tets.size(); ++ti) {
+            const auto& q = bm.tets[ti];
+            if (orient3d(bm.igm[q[0]], bm.igm[q[1]], bm.igm[q[2]], bm.igm[q[3]]) > 0) continue;
+            const Tet t = tets[ti];
+            const std::size_t before = d.edges.size() + d.faces.size();
+            for (int k = 0; k < 6; ++k) {
+                const Edge e = m.edge(t, k);
+                if (!emb.on_patch(e) && bm.fixed[q[local::edge_vert[k][0]]] && bm.fixed[q[local::edge_vert[k][1]]])
+                    d.edges.push_back(e);
+            }
+            for (int lf = 0; lf < 4 && d.edges.size() + d.faces.size() == before; ++lf) {
+                const auto& fv = local::face_vert[lf];
+                if (!emb.halfpatch_of(hf(t, lf)).valid() && bm.fixed[q[fv[0]]] && bm.fixed[q[fv[1]]] && bm.fixed[q[fv[2]]])
+                    d.faces.push_back(hf(t, lf));
+            }
+            if (d.edges.size() + d.faces.size() != before) continue;
+            int best = -1;
+            double best_len = -1;
+            for (int k = 0; k < 6; ++k) {
+                const Edge e = m.edge(t, k);
+                if (emb.on_patch(e)) continue;
+                const double len = (m.pos(m.edge_v(e, 0)) - m.pos(m.edge_v(e, 1))).squaredNorm();
+                if (len > best_len) best = k, best_len = len;
+            }
+            if (best >= 0)
+                d.edges.push_back(m.edge(t, best));
+            else
+                d.tets.push_back(t);
+        }
+    }
+    std::sort(d.edges.begin(), d.edges.end());
+    d.edges.erase(std::unique(d.edges.begin(), d.edges.end()), d.edges.end());
+    std::sort(d.faces.begin(), d.faces.end());
+    std::sort(d.tets.begin(), d.tets.end());
+    return d;
+}
+
+/// Applies the splits to the work copy (skipping elements an earlier split of this batch replaced or
+/// refused); returns how many were made. Faces and tets go first: their ids are stable under edge splits
+/// of other elements only as long as they are alive, which is checked.
+std::uint32_t apply_splits(Work& w, const Degeneracies& d) {
+    std::uint32_t n = 0;
+    for (const HalfFace h : d.faces)
+        if (w.mesh.alive(tet_of(h)) && split_face(w.mesh, h, Eigen::Vector3d::Constant(1.0 / 3)).ok()) ++n;
+    for (const Tet t : d.tets)
+        if (w.mesh.alive(t) && split_tet(w.mesh, t, Eigen::Vector4d::Constant(0.25)).ok()) ++n;
+    for (const Edge e : d.edges)
+        if (w.mesh.alive(e) && split_edge(w.mesh, e, 0.5).ok()) ++n;
+    return n;
+}
+
+}  // namespace
+
 IntegerGridMap compute_igm(const TetMesh& m, const Embedding& emb, const Complex& cx, const IgmOptions& opt) {
     if (const std::uint32_t z = zero_arcs(cx); z > 0)
         throw std::invalid_argument(str("igm: ", z, " arcs of length 0: zero elements present: collapse is needed"));
@@ -794,25 +858,46 @@ IntegerGridMap compute_igm(const TetMesh& m, const Embedding& emb, const Complex
     std::unique_ptr<Work> work;
     const TetMesh* mp = &m;
     const Embedding* ep = &emb;
-    Prepared pr = prepare(m, emb, cx);
-    for (int round = 0; round < 6; ++round) {
-        const Degeneracies d = find_degeneracies(*mp, *ep, cx, pr);
-        if (d.empty()) break;
+    auto working_copy = [&]() -> Work& {
         if (!work) {
             work = std::make_unique<Work>(m, emb);
             mp = &work->mesh;
             ep = &work->emb;
         }
-        for (const Edge e : d.edges)
-            if (work->mesh.alive(e) && split_edge(work->mesh, e, 0.5).ok()) ++out.splits;
-        for (const Tet t : d.tets)
-            if (work->mesh.alive(t) && split_tet(work->mesh, t, Eigen::Vector4d::Constant(0.25)).ok()) ++out.splits;
+        return *work;
+    };
+    Prepared pr = prepare(m, emb, cx);
+    for (int round = 0; round < 6; ++round) {
+        const Degeneracies d = find_degeneracies(*mp, *ep, cx, pr);
+        if (d.empty()) break;
+        out.splits += apply_splits(working_copy(), d);
         pr = prepare(*mp, *ep, cx);
     }
     const unsigned threads = opt.threads ? opt.threads : std::max(1u, std::thread::hardware_concurrency());
-    parallel_for(pr.blocks.size(), threads, [&](std::size_t b) {
-        map_block(*mp, pr.block_tets[b], pr.blocks[b], Block{static_cast<std::uint32_t>(b)}, opt);
-    });
+    std::vector<std::size_t> todo(pr.blocks.size());
+    for (std::size_t b = 0; b < todo.size(); ++b) todo[b] = b;
+    for (std::uint32_t attempt = 0;; ++attempt) {
+        parallel_for(todo.size(), threads, [&](std::size_t i) {
+            const std::size_t b = todo[i];
+            map_block(*mp, pr.block_tets[b], pr.blocks[b], Block{static_cast<std::uint32_t>(b)}, opt);
+            pr.blocks[b].refinements = attempt;
+        });
+        std::vector<std::size_t> bad;
+        for (const std::size_t b : todo)
+            if (!pr.blocks[b].bijective()) bad.push_back(b);
+        if (bad.empty() || attempt == opt.max_refinements) break;
+        // refine where the map stayed inverted and map those blocks again; the other blocks' tets are
+        // untouched by splits inside these blocks (interior elements), so their maps stay valid
+        const Degeneracies d = refinement_for_inverted(*mp, *ep, pr, bad);
+        const std::uint32_t made = apply_splits(working_copy(), d);
+        if (made == 0) break;
+        out.splits += made;
+        Prepared next = prepare(*mp, *ep, cx);
+        for (std::size_t b = 0; b < next.blocks.size(); ++b)
+            if (!std::binary_search(bad.begin(), bad.end(), b)) next.blocks[b] = std::move(pr.blocks[b]);
+        pr = std::move(next);
+        todo = std::move(bad);
+    }
     out.arcs = std::move(pr.arcs);
     out.patches = std::move(pr.patches);
     out.blocks = std::move(pr.blocks);

@@ -24,6 +24,9 @@
 ///      interior vertices with L-BFGS, shrinking ε by the paper's rule; J is measured against the tet's
 ///      shape in the block chart scaled per axis to the cuboid (the ideal map is then close to affine).
 ///      Bijectivity (every tet positive, exact orient3d) is recorded after Tutte and after untangling.
+///   6. a block still inverted is refined at its inverted tets (edges off the patches between fixed
+///      vertices, else such faces, else the longest interior edge, else the tet; on the copy) and mapped
+///      again, up to max_refinements times; the other blocks keep their maps.
 #include <array>
 #include <cstdint>
 #include <string>
@@ -77,6 +80,7 @@ struct BlockMap {
     std::uint32_t free_verts = 0;
     std::uint32_t inverted_tutte = 0, inverted_final = 0;  ///< tets not strictly positive (exact orient3d)
     std::uint32_t untangle_rounds = 0;
+    std::uint32_t refinements = 0;  ///< times the block was refined where it stayed inverted and mapped again
     [[nodiscard]] bool bijective() const { return inverted_final == 0; }
 };
 
@@ -84,8 +88,10 @@ struct IgmOptions {
     unsigned threads = 0;           ///< 0: std::thread::hardware_concurrency(); results do not depend on it
     bool untangle = true;           ///< run the optimisation after Tutte (always, also on bijective maps)
     std::uint32_t max_rounds = 40;  ///< outer ε rounds of the untangler
-    std::uint32_t max_lbfgs = 300;  ///< L-BFGS iterations per round
-    double theta = 0.5;             ///< shape vs volume weight of the Garanzha energy
+    std::uint32_t max_lbfgs = 1000; ///< L-BFGS iterations per round
+    double theta = 0.1;             ///< shape vs volume weight of the Garanzha energy
+    /// Times a block that stays inverted is refined at its inverted tets and mapped again.
+    std::uint32_t max_refinements = 4;
 };
 
 struct IntegerGridMap {
@@ -117,8 +123,9 @@ struct IntegerGridMap {
 /// (rules of step 1). Pre: as compute_igm. Returned sorted.
 struct Degeneracies {
     std::vector<Edge> edges;
+    std::vector<HalfFace> faces;
     std::vector<Tet> tets;
-    [[nodiscard]] bool empty() const { return edges.empty() && tets.empty(); }
+    [[nodiscard]] bool empty() const { return edges.empty() && faces.empty() && tets.empty(); }
 };
 [[nodiscard]] Degeneracies forced_degeneracies(const TetMesh& m, const Embedding& emb, const Complex& cx);
 

@@ -146,7 +146,15 @@ int run_mesh_command(std::span<const std::string_view> args, std::ostream& out) 
             << "igm            bijective blocks after Tutte " << run.map.bijective_blocks_after_tutte() << "/"
             << run.map.blocks.size() << ", after untangling " << run.map.bijective_blocks() << "/"
             << run.map.blocks.size() << " (" << run.map.bijective_blocks_percent() << "%), splits "
-            << run.map.splits << "\n"
+            << run.map.splits << "\n";
+        for (std::size_t b = 0; b < run.map.blocks.size(); ++b) {
+            const igm::BlockMap& bm = run.map.blocks[b];
+            if (!bm.bijective())
+                out << "  block " << b << " not bijective: " << bm.inverted_final << " of " << bm.tets.size()
+                    << " tets inverted (after Tutte " << bm.inverted_tutte << "), " << bm.free_verts
+                    << " free vertices, " << bm.untangle_rounds << " untangling rounds\n";
+        }
+        out
             << "hexes          " << q.hexes << " (quantization: " << hex::expected_hexes(run.map) << "), vertices "
             << run.hexes.n_verts() << "\n"
             << "scaled Jacobian min " << q.min_scaled_jacobian << "  avg " << q.avg_scaled_jacobian << "  inverted "
