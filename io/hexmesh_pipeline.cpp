@@ -45,24 +45,25 @@ std::unique_ptr<Model> read_quantized_model(const std::filesystem::path& hexex, 
     return md;
 }
 
-void mesh_model(HexRun& run, const igm::IgmOptions& opt) {
+void mesh_model(HexRun& run, const igm::IgmOptions& opt, std::uint32_t smooth) {
     const Model& md = *run.model;
     auto t0 = Clock::now();
     run.map = igm::compute_igm(md.mesh, md.emb, md.cx, opt);
     run.seconds.igm = since(t0);
     t0 = Clock::now();
     run.hexes = hex::extract_hexes(run.map, md.cx);
+    if (smooth > 0) (void)hex::smooth_interior(run.hexes, smooth);
     run.seconds.extract = since(t0);
     run.quality = hex::hex_quality(run.hexes);
     run.conformity = hex::check_conforming(run.hexes, md.cx);
 }
 
 HexRun run_hex_pipeline(const std::filesystem::path& hexex, const std::filesystem::path& hexq, std::int32_t scale,
-                        const igm::IgmOptions& opt) {
+                        const igm::IgmOptions& opt, std::uint32_t smooth) {
     const auto t0 = Clock::now();
     HexRun run;
     run.model = read_quantized_model(hexex, hexq, scale, &run.seconds.read, &run.seconds.build);
-    mesh_model(run, opt);
+    mesh_model(run, opt, smooth);
     run.seconds.total = since(t0);
     return run;
 }

@@ -34,9 +34,11 @@ struct HexRun {
 
 /// The whole pipeline; quality and conformity are measured on the result.
 [[nodiscard]] HexRun run_hex_pipeline(const std::filesystem::path& hexex, const std::filesystem::path& hexq,
-                                      std::int32_t scale = 1, const igm::IgmOptions& opt = {});
+                                      std::int32_t scale = 1, const igm::IgmOptions& opt = {},
+                                      std::uint32_t smooth = 0);
 
-/// The map, extraction and measurements on a model already quantized (generated inputs).
-void mesh_model(HexRun& run, const igm::IgmOptions& opt = {});
+/// The map, extraction (then `smooth` rounds of hex::smooth_interior) and measurements on a model already
+/// quantized (generated inputs).
+void mesh_model(HexRun& run, const igm::IgmOptions& opt = {}, std::uint32_t smooth = 0);
 
 }  // namespace hexc::io

@@ -289,3 +289,27 @@ TEST_CASE("hex/the zero-free shared samples under their reference quantizations"
                          doctest::Contains("zero elements present: collapse is needed (not available yet)"),
                          std::runtime_error);
 }
+
+TEST_CASE("hex/smoothing moves only block-interior vertices and repairs an inverted hex") {
+    auto run = generated_run(4, synth::Domain::box, 12, true);
+    hex::HexMesh& h = run.hexes;
+    REQUIRE(hex::hex_quality(h).inverted == 0);
+    // push one interior vertex through its neighbours
+    std::uint32_t v = NONE;
+    for (std::uint32_t i = 0; i < h.n_verts() && v == NONE; ++i)
+        if (h.vert_dim[i] == 3) v = i;
+    REQUIRE(v != NONE);
+    const auto before = h.pos;
+    Vec3 far = Vec3::Zero();
+    for (const auto& x : h.hexes)
+        if (std::find(x.begin(), x.end(), v) != x.end()) far = h.pos[x[6]] - h.pos[x[0]];
+    h.pos[v] += 1.5 * far;
+    REQUIRE(hex::hex_quality(h).inverted > 0);
+    const double avg_before = hex::hex_quality(h).avg_scaled_jacobian;
+    CHECK(hex::smooth_interior(h, 3) > 0);
+    const hex::Quality q = hex::hex_quality(h);
+    CHECK(q.inverted == 0);
+    CHECK(q.avg_scaled_jacobian > avg_before);
+    for (std::uint32_t i = 0; i < h.n_verts(); ++i)
+        if (h.vert_dim[i] != 3) CHECK(h.pos[i] == before[i]);
+}

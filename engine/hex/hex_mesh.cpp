@@ -160,6 +160,11 @@ struct Numbering {
 
 Numbering number(const igm::IntegerGridMap& map, const Complex& cx) {
     Numbering nb;
+    for (std::size_t b = 0; b < map.blocks.size(); ++b)
+        for (int k = 0; k < 3; ++k)
+            if (map.blocks[b].size[k] >= (std::int64_t{1} << 21))
+                throw std::runtime_error(str("hex: block ", b, " has ", map.blocks[b].size[k], " cells along axis ", k,
+                                             ": more than the 2^21 - 1 the grid tables hold"));
     std::uint64_t n = cx.n_nodes();
     for (std::uint32_t a = 0; a < cx.n_arcs(); ++a) {
         nb.arc_base.push_back(static_cast<std::uint32_t>(n));
@@ -341,6 +346,50 @@ Quality hex_quality(const HexMesh& h) {
     q.min_scaled_jacobian = mn;
     q.avg_scaled_jacobian = sum / double(h.hexes.size());
     return q;
+}
+
+std::uint32_t smooth_interior(HexMesh& h, std::uint32_t rounds) {
+    // vertex -> hexes and vertex -> hex-edge neighbours, as sorted CSR-like lists
+    const std::uint32_t nv = h.n_verts();
+    std::vector<std::vector<std::uint32_t>> hexes_of(nv), nbrs(nv);
+    constexpr std::array<std::array<int, 2>, 12> kEdge{
+        {{0, 1}, {1, 2}, {2, 3}, {3, 0}, {4, 5}, {5, 6}, {6, 7}, {7, 4}, {0, 4}, {1, 5}, {2, 6}, {3, 7}}};
+    for (std::uint32_t i = 0; i < h.n_hexes(); ++i) {
+        for (const std::uint32_t v : h.hexes[i]) hexes_of[v].push_back(i);
+        for (const auto& e : kEdge) {
+            nbrs[h.hexes[i][e[0]]].push_back(h.hexes[i][e[1]]);
+            nbrs[h.hexes[i][e[1]]].push_back(h.hexes[i][e[0]]);
+        }
+    }
+    for (auto& n : nbrs) {
+        std::sort(n.begin(), n.end());
+        n.erase(std::unique(n.begin(), n.end()), n.end());
+    }
+    auto worst = [&](std::uint32_t v) {
+        double w = std::numeric_limits<double>::infinity();
+        for (const std::uint32_t i : hexes_of[v]) {
+            std::array<Vec3, 8> p;
+            for (int c = 0; c < 8; ++c) p[c] = h.pos[h.hexes[i][c]];
+            w = std::min(w, scaled_jacobian(p));
+        }
+        return w;
+    };
+    std::uint32_t kept = 0;
+    for (std::uint32_t r = 0; r < rounds; ++r)
+        for (std::uint32_t v = 0; v < nv; ++v) {
+            if (h.vert_dim[v] != 3 || nbrs[v].empty()) continue;
+            Vec3 avg = Vec3::Zero();
+            for (const std::uint32_t u : nbrs[v]) avg += h.pos[u];
+            avg /= double(nbrs[v].size());
+            const Vec3 old = h.pos[v];
+            const double before = worst(v);
+            h.pos[v] = avg;
+            if (worst(v) >= before)
+                ++kept;
+            else
+                h.pos[v] = old;
+        }
+    return kept;
 }
 
 Conformity check_conforming(const HexMesh& h, const Complex& cx) {

@@ -41,7 +41,8 @@ struct HexMesh {
 };
 
 /// Pre: `map` = compute_igm of a model with complex `cx`. Throws std::runtime_error naming the block and
-/// grid point if a boundary grid point lies on no node, arc or patch (an inconsistent map).
+/// grid point if a boundary grid point lies on no node, arc or patch (an inconsistent map), or a block has
+/// 2^21 or more cells along an axis (the grid tables' key).
 /// Cost: O(grid points + Σ simplices · integer points in their bounding boxes).
 [[nodiscard]] HexMesh extract_hexes(const igm::IntegerGridMap& map, const Complex& cx);
 
@@ -57,6 +58,12 @@ struct Quality {
     double min_scaled_jacobian = 0, avg_scaled_jacobian = 0;
 };
 [[nodiscard]] Quality hex_quality(const HexMesh& h);
+
+/// Optional smoothing that keeps boundary and features: only block-interior vertices (dim 3) move, each
+/// to the average of its hex-edge neighbours, and a move is kept only if the least scaled Jacobian of the
+/// vertex's hexes does not drop (so inverted hexes can only get better). Vertices in id order, `rounds`
+/// passes: deterministic. Returns the moves kept. O(rounds · hexes).
+std::uint32_t smooth_interior(HexMesh& h, std::uint32_t rounds);
 
 struct Conformity {
     std::uint32_t interior_quads = 0;   ///< shared by exactly two hexes

@@ -19,6 +19,7 @@ struct MeshOptions {
     std::string input, quantization, output, stats;
     unsigned threads = 0;
     std::int32_t scale = 1;
+    std::uint32_t smooth = 0;
     bool quiet = false;
 };
 
@@ -47,6 +48,8 @@ std::optional<MeshOptions> parse_mesh(std::span<const std::string_view> args, st
             file(opt.stats);
         } else if (name == "--scale") {
             opt.scale = parse_int<std::int32_t>(r, name, r.value(name), 1, 1000);
+        } else if (name == "--smooth") {
+            opt.smooth = parse_int<std::uint32_t>(r, name, r.value(name), 0, 1000);
         } else if (name == "--threads") {
             opt.threads = parse_int<unsigned>(r, name, r.value(name), 1, 256);
         } else if (name == "--quiet") {
@@ -85,7 +88,7 @@ std::string stats_json(const MeshOptions& opt, const io::HexRun& run) {
     io::TextOut j(os);
     const auto& s = run.seconds;
     const auto& q = run.quality;
-    j << "{\n  \"input\": \"" << json_escape(opt.input) << "\",\n  \"quantization\": \"" << json_escape(opt.quantization) << "\",\n  \"scale\": " << opt.scale << ",\n"
+    j << "{\n  \"input\": \"" << json_escape(opt.input) << "\",\n  \"quantization\": \"" << json_escape(opt.quantization) << "\",\n  \"scale\": " << opt.scale << ",\n  \"smooth\": " << opt.smooth << ",\n"
       << "  \"seconds\": {\"read\": " << s.read << ", \"build\": " << s.build << ", \"igm\": " << s.igm
       << ", \"extract\": " << s.extract << ", \"total\": " << s.total << "},\n"
       << "  \"igm\": {\"blocks\": " << run.map.blocks.size() << ", \"bijective_blocks_tutte\": "
@@ -104,7 +107,7 @@ std::string stats_json(const MeshOptions& opt, const io::HexRun& run) {
 
 std::string mesh_usage() {
     return "Usage: hexcollapse mesh MODEL.hexex --quantization Q.hexq [-o OUT.{mesh,vtu,ovm}] [--stats S.json]\n"
-           "                        [--scale K] [--threads N] [--quiet]\n"
+           "                        [--scale K] [--smooth R] [--threads N] [--quiet]\n"
            "\n"
            "Build the complex from the model's walls, apply the quantization, map every block onto its integer\n"
            "cuboid (arcs by length fraction, patches by 2D Tutte, blocks by 3D Tutte and foldover-free\n"
@@ -119,6 +122,9 @@ std::string mesh_usage() {
            "  --stats S.json          write seconds per stage and the hex quality as JSON (atomically)\n"
            "  --scale K               multiply every arc length by K (a uniformly finer quantization, K^3 times\n"
            "                          the hexes; default 1)\n"
+           "  --smooth R              R rounds of smoothing of the block-interior hex vertices (boundary and\n"
+           "                          features stay; a move is kept only if its hexes' worst scaled Jacobian\n"
+           "                          does not drop; default 0)\n"
            "  --threads N             threads mapping blocks (default: all cores; results do not depend on it)\n"
            "  --quiet                 print nothing on success\n"
            "  -h, --help              print this help and exit\n"
@@ -132,7 +138,7 @@ int run_mesh_command(std::span<const std::string_view> args, std::ostream& out) 
     if (!opt) return exit_ok;
     igm::IgmOptions io_opt;
     io_opt.threads = opt->threads;
-    io::HexRun run = io::run_hex_pipeline(opt->input, opt->quantization, opt->scale, io_opt);
+    io::HexRun run = io::run_hex_pipeline(opt->input, opt->quantization, opt->scale, io_opt, opt->smooth);
     if (!opt->output.empty()) io::write_hex_mesh(opt->output, run.hexes);
     if (!opt->stats.empty()) io::write_file_atomically(opt->stats, stats_json(*opt, run));
     const bool ok = run.quality.inverted == 0 && run.conformity.ok();
