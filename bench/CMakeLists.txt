@@ -16,3 +16,5 @@ target_compile_definitions(hexcollapse_bench PRIVATE HEXC_REPO_ROOT="${PROJECT_S
 # bench_quantize: engine/quantize on every shared sample (coarsest, 10000 hexes, the validator).
 target_sources(hexcollapse_bench PRIVATE bench_quantize.cpp)
 target_link_libraries(hexcollapse_bench PRIVATE hexc_cli)
+# bench_igm: time per stage of read -> build -> igm -> hex extraction on the zero-free shared samples.
+target_sources(hexcollapse_bench PRIVATE bench_igm.cpp)
