@@ -412,6 +412,8 @@ NodeArcPatchShiftResult node_arc_patch_shift(TetMesh& m, Embedding& emb, Node n,
             Arc a;
             if (!emb.patch_of(f0).valid() || !patch_fan(m, emb, f0, v, w, fan, a)) continue;
             if (end_at_node(cx, a, n) < 0) continue;  // an arc passing by, not one of n's
+            // A.1: a boundary arc is reconnected through a boundary patch only (else it would leave the boundary)
+            if ((cx.arc_flags[a.v] & flag_boundary) && !cx.is_boundary(emb.patch_of(f0))) continue;
             const ShiftRefusal why = reconnect_arc(m, emb, n, a, emb.patch_of(f0), v, w, st, dirty, res.stage);
             if (why != ShiftRefusal::none) return refuse(why);
             ++res.arcs_reconnected;
