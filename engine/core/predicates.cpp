@@ -29,25 +29,7 @@ int orient3d_exact(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d) {
 
 }  // namespace
 
-int orient3d(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d) {
-    // Shewchuk's static filter (errboundA) on the differences to a; see "Adaptive Precision Floating-Point
-    // Arithmetic and Fast Robust Geometric Predicates" (1997). Written here from the published bound.
-    const double bx = b[0] - a[0], by = b[1] - a[1], bz = b[2] - a[2];
-    const double cx = c[0] - a[0], cy = c[1] - a[1], cz = c[2] - a[2];
-    const double dx = d[0] - a[0], dy = d[1] - a[1], dz = d[2] - a[2];
-    const double m1 = cy * dz - cz * dy, m2 = cx * dz - cz * dx, m3 = cx * dy - cy * dx;
-    const double det = bx * m1 - by * m2 + bz * m3;
-    const double perm = std::abs(bx) * (std::abs(cy * dz) + std::abs(cz * dy)) +
-                        std::abs(by) * (std::abs(cx * dz) + std::abs(cz * dx)) +
-                        std::abs(bz) * (std::abs(cx * dy) + std::abs(cy * dx));
-    constexpr double eps = 1.1102230246251565e-16;  // 2^-53
-    constexpr double bound = (7.0 + 56.0 * eps) * eps;
-    // The bound assumes no overflow and no underflow: outside that range decide exactly.
-    constexpr double tiny = 1e-280;
-    if (std::isfinite(perm) && perm > tiny) {
-        if (det > bound * perm) return 1;
-        if (-det > bound * perm) return -1;
-    }
+int detail::orient3d_exact_sign(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d) {
     for (const Vec3* p : {&a, &b, &c, &d})
         if (!p->allFinite()) return 0;  // NB: no sign exists; callers treat 0 as "not positive"
     return orient3d_exact(a, b, c, d);

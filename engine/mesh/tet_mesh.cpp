@@ -202,25 +202,27 @@ void TetMesh::edge_ring(Edge e, std::vector<RingTet>& out) const {
         const auto& cd = local::others_even[la][lb];
         return RingTet{t, la, lb, cd[0], cd[1]};
     };
-    // Walk backwards (across the face opposite d) to the boundary, or all the way round.
+    // Walk forwards (across the face opposite c) from the anchor: all the way round for an interior
+    // edge, which then starts at the anchor's tet. One visit per tet.
     const Tet t0 = tet_of(edge_hf[e.v]);
     RingTet r = make(t0);
-    for (;;) {
-        const HalfFace back = tet_adj[4 * r.t.v + r.ld];
-        if (!back.valid()) break;
-        const Tet prev = tet_of(back);
-        if (prev == t0) { r = make(t0); break; }
-        r = make(prev);
-    }
-    const Tet start = r.t;
     for (;;) {
         out.push_back(r);
         const HalfFace next = tet_adj[4 * r.t.v + r.lc];
         if (!next.valid()) break;
         const Tet t = tet_of(next);
-        if (t == start) break;
+        if (t == t0) return;
         r = make(t);
     }
+    // Open ring: the part before t0 (backwards across the face opposite d, to the boundary) goes first.
+    const std::size_t n_fwd = out.size();
+    for (HalfFace back = tet_adj[4 * t0.v + out.front().ld]; back.valid();) {
+        r = make(tet_of(back));
+        out.push_back(r);
+        back = tet_adj[4 * r.t.v + r.ld];
+    }
+    std::rotate(out.begin(), out.begin() + static_cast<std::ptrdiff_t>(n_fwd), out.end());
+    std::reverse(out.begin(), out.begin() + static_cast<std::ptrdiff_t>(out.size() - n_fwd));
 }
 
 bool TetMesh::is_boundary(Edge e) const {
@@ -285,15 +287,7 @@ void TetMesh::vert_neighbors(Vert v, std::vector<Vert>& out) const {
         }
 }
 
-Tet TetMesh::alloc_tet() {
-    ++n_tets_;
-    if (tet_free.valid()) {
-        const Tet t = tet_free;
-        tet_free = tet_of(tet_adj[4 * t.v]);
-        if (!tet_adj[4 * t.v].valid()) tet_free = Tet{};
-        ++tet_gen[t.v];
-        return t;
-    }
+Tet TetMesh::grow_tet() {
     const Tet t{static_cast<std::uint32_t>(tet_gen.size())};
     tet_vert.resize(tet_vert.size() + 4);
     tet_adj.resize(tet_adj.size() + 4);
@@ -303,38 +297,19 @@ Tet TetMesh::alloc_tet() {
     return t;
 }
 
-Edge TetMesh::alloc_edge(Vert a, Vert b) {
-    ++n_edges_;
-    Edge e;
-    if (edge_free.valid()) {
-        e = edge_free;
-        edge_free = Edge{edge_hf[e.v].v};
-        ++edge_gen[e.v];
-    } else {
-        e = Edge{static_cast<std::uint32_t>(edge_gen.size())};
-        edge_vert.resize(edge_vert.size() + 2);
-        edge_hf.emplace_back();
-        edge_gen.push_back(0);
-    }
-    edge_vert[2 * e.v] = a;
-    edge_vert[2 * e.v + 1] = b;
+Edge TetMesh::grow_edge() {
+    const Edge e{static_cast<std::uint32_t>(edge_gen.size())};
+    edge_vert.resize(edge_vert.size() + 2);
+    edge_hf.emplace_back();
+    edge_gen.push_back(0);
     return e;
 }
 
-Vert TetMesh::alloc_vert(const Vec3& p) {
-    ++n_verts_;
-    Vert v;
-    if (vert_free.valid()) {
-        v = vert_free;
-        vert_free = Vert{vert_hf[v.v].v};
-        ++vert_gen[v.v];
-    } else {
-        v = Vert{static_cast<std::uint32_t>(vert_gen.size())};
-        vert_pos.emplace_back();
-        vert_hf.emplace_back();
-        vert_gen.push_back(0);
-    }
-    vert_pos[v.v] = p;
+Vert TetMesh::grow_vert() {
+    const Vert v{static_cast<std::uint32_t>(vert_gen.size())};
+    vert_pos.emplace_back();
+    vert_hf.emplace_back();
+    vert_gen.push_back(0);
     return v;
 }
 

@@ -156,9 +156,41 @@ public:
     void vert_neighbors(Vert v, std::vector<Vert>& out) const;
 
     // ---- element lifetime (used by the operations; keeps free lists and generations) ----
-    Tet alloc_tet();
-    Edge alloc_edge(Vert a, Vert b);
-    Vert alloc_vert(const Vec3& p);
+    // Inline: a split allocates up to ~2k+2 elements, and the free-list pop is a few instructions.
+    Tet alloc_tet() {
+        ++n_tets_;
+        if (!tet_free.valid()) return grow_tet();
+        const Tet t = tet_free;
+        const HalfFace next = tet_adj[4 * t.v];
+        tet_free = next.valid() ? tet_of(next) : Tet{};
+        ++tet_gen[t.v];
+        return t;
+    }
+    Edge alloc_edge(Vert a, Vert b) {
+        ++n_edges_;
+        Edge e = edge_free;
+        if (e.valid()) {
+            edge_free = Edge{edge_hf[e.v].v};
+            ++edge_gen[e.v];
+        } else {
+            e = grow_edge();
+        }
+        edge_vert[2 * e.v] = a;
+        edge_vert[2 * e.v + 1] = b;
+        return e;
+    }
+    Vert alloc_vert(const Vec3& p) {
+        ++n_verts_;
+        Vert v = vert_free;
+        if (v.valid()) {
+            vert_free = Vert{vert_hf[v.v].v};
+            ++vert_gen[v.v];
+        } else {
+            v = grow_vert();
+        }
+        vert_pos[v.v] = p;
+        return v;
+    }
     void free_tet(Tet t);
     void free_edge(Edge e);
     void free_vert(Vert v);
@@ -187,6 +219,11 @@ public:
     Scratch& scratch() const { return scratch_; }
 
 private:
+    /// Append one element of each kind (the free list is empty); out of line, rare after reserve().
+    Tet grow_tet();
+    Edge grow_edge();
+    Vert grow_vert();
+
     std::uint32_t n_tets_ = 0, n_edges_ = 0, n_verts_ = 0;
     MeshDelta delta_;
     mutable Scratch scratch_;
