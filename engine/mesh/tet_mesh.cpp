@@ -1,6 +1,7 @@
 #include "mesh/tet_mesh.hpp"
 
 #include "core/str.hpp"
+#include "mesh/flood_set.hpp"
 
 #ifdef __linux__
 #include <sys/mman.h>
@@ -234,17 +235,16 @@ bool TetMesh::is_boundary(Edge e) const {
 
 void TetMesh::vert_star(Vert v, std::vector<Tet>& out) const {
     out.clear();
-    auto& seen = scratch_.star_seen;
-    seen.begin();
+    FloodSet seen(scratch_.star_seen);
     const Tet t0 = tet_of(vert_hf[v.v]);
     seen.insert(t0.v);
     out.push_back(t0);
     for (std::size_t i = 0; i < out.size(); ++i) {
-        const Tet t = out[i];
-        const int lv = local_vert(t, v);
+        const Vert* q = &tet_vert[4 * out[i].v];
+        const HalfFace* a = &tet_adj[4 * out[i].v];
         for (int lf = 0; lf < 4; ++lf) {
-            if (lf == lv) continue;
-            const HalfFace n = tet_adj[4 * t.v + lf];
+            if (q[lf] == v) continue;  // the face opposite v leaves the star
+            const HalfFace n = a[lf];
             if (n.valid() && seen.insert(tet_of(n).v)) out.push_back(tet_of(n));
         }
     }

@@ -11,6 +11,7 @@
 #include <span>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/ids.hpp"
@@ -32,6 +33,14 @@ struct MeshError : std::runtime_error {
 struct RingTet {
     Tet t;
     std::uint8_t la, lb, lc, ld;
+};
+
+/// One tet of a vertex's star as reached by a flood from a seed set: the vertex's local index in it, and
+/// the star entry and local face it was reached across (parent NONE for a seed).
+struct StarTet {
+    Tet t;
+    std::uint32_t parent;
+    std::uint8_t lv, lf;
 };
 
 /// Receives every change the local operations make, after they committed, so per-element data
@@ -209,11 +218,14 @@ public:
         std::vector<Vert> verts, verts2;
         std::vector<Edge> edges;         ///< remove_vertex's candidates
         std::vector<Edge> link_edges;    ///< split_edge's new edges (v, c_i)
+        std::vector<std::pair<Edge, Edge>> merged;  ///< collapse_edge's (freed, kept) edge pairs
         EpochSet star_seen;              ///< vert_star's visited set
         EpochSet tet_seen, vert_seen;    ///< operation-local visited sets
         SmallMap map_a, map_b;           ///< operation-local maps (link vertex -> position, edge -> edge)
         std::vector<Tet> nav;            ///< private to navigation helpers (find_edge, is_boundary)
         std::vector<RingTet> nav_ring;   ///< private to navigation helpers (is_boundary, edge_link)
+        std::vector<HalfFace> hf_queue;  ///< collapse_edge's flood over star(to)
+        std::vector<StarTet> star;       ///< collapse_edge's star(from), ring tets first
         std::vector<Vec3> uvw;
     };
     Scratch& scratch() const { return scratch_; }
