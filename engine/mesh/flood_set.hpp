@@ -21,11 +21,11 @@ public:
 
     /// Pre: key != NONE. Returns true when key was not in the set yet.
     bool insert(std::uint32_t key) {
-        if (spilled_) return spill_.insert(key);
+        if (spilled_) [[unlikely]] return spilled_insert(key);
         for (std::uint32_t i = (key * 2654435761u) >> kShift;; i = (i + 1) & (kSlots - 1)) {
             if (slot_[i] == key) return false;
             if (slot_[i] == NONE) {
-                if (++count_ > kSlots / 2) return spill_and_insert(key);
+                if (++count_ > kSlots / 2) [[unlikely]] return spill_and_insert(key);
                 slot_[i] = key;
                 return true;
             }
@@ -36,7 +36,9 @@ private:
     static constexpr std::uint32_t kSlots = 256;
     static constexpr int kShift = 24;  // the top 8 bits of the multiplicative hash index kSlots slots
 
-    bool spill_and_insert(std::uint32_t key) {
+    // Out of line and cold: inlined, the EpochSet paths crowd the flood loops' registers.
+    [[gnu::noinline, gnu::cold]] bool spilled_insert(std::uint32_t key) { return spill_.insert(key); }
+    [[gnu::noinline, gnu::cold]] bool spill_and_insert(std::uint32_t key) {
         spill_.begin();
         for (const std::uint32_t x : slot_)
             if (x != NONE) spill_.insert(x);

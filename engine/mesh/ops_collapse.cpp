@@ -48,7 +48,12 @@ bool edge_has_apex(const TetMesh& m, Edge xy, Vert w) {
 /// the first hit. Uses the scratch `hf_queue` (and `star_seen` for huge stars).
 bool star_has_corner(const TetMesh& m, Vert v, const std::vector<Vert>& xs) {
     const Vert x0 = xs.front();
-    auto hit = [&](Vert w) { return w == x0 || (xs.size() > 1 && std::find(xs.begin() + 1, xs.end(), w) != xs.end()); };
+    auto hit = [&](Vert w) {
+        if (w == x0) return true;
+        for (std::size_t i = 1; i < xs.size(); ++i)
+            if (xs[i] == w) return true;
+        return false;
+    };
     const Vert* tv = m.tet_vert.data();
     const HalfFace* ta = m.tet_adj.data();
     auto& queue = m.scratch().hf_queue;  // tet reached, as the half-face it was entered by
@@ -70,6 +75,7 @@ bool star_has_corner(const TetMesh& m, Vert v, const std::vector<Vert>& xs) {
             const HalfFace n = ta[4 * t + lf];
             if (!n.valid() || !seen.insert(tet_of(n).v)) continue;
             if (hit(tv[n.v])) return true;  // the corner of tet_of(n) opposite the shared face
+            __builtin_prefetch(&ta[n.v & ~3u]);  // its adjacency, read when it leaves the queue
             queue.push_back(n);
         }
     }
@@ -123,6 +129,10 @@ Refusal decide(const TetMesh& m, Edge e, Vert from, CollapseGather& g) {
                 continue;
             }
             if (!seen.insert(tet_of(n).v)) continue;
+            // its adjacency is read when it leaves the queue; edges and charts if the collapse commits
+            __builtin_prefetch(&m.tet_adj[4 * tet_of(n).v]);
+            __builtin_prefetch(&m.tet_edge[6 * tet_of(n).v]);
+            __builtin_prefetch(&m.tet_uvw[4 * tet_of(n).v]);
             const auto ln = static_cast<std::uint8_t>(m.local_vert(tet_of(n), g.a));
             star.push_back({tet_of(n), static_cast<std::uint32_t>(i), ln, static_cast<std::uint8_t>(lf)});
         }
