@@ -12,3 +12,6 @@ target_link_libraries(hexcollapse_bench PRIVATE hexc_engine benchmark::benchmark
 target_sources(hexcollapse_bench PRIVATE bench_io.cpp)
 target_link_libraries(hexcollapse_bench PRIVATE hexc_io)
 target_compile_definitions(hexcollapse_bench PRIVATE HEXC_REPO_ROOT="${PROJECT_SOURCE_DIR}")
+# ops_callgrind: a fixed workload of one mesh operation for callgrind instruction counts (README, Performance).
+add_executable(ops_callgrind ops_callgrind.cpp)
+target_link_libraries(ops_callgrind PRIVATE hexc_engine hexc_warnings)
