@@ -11,6 +11,7 @@
 #include <span>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/ids.hpp"
@@ -32,6 +33,14 @@ struct MeshError : std::runtime_error {
 struct RingTet {
     Tet t;
     std::uint8_t la, lb, lc, ld;
+};
+
+/// One tet of a vertex's star as reached by a flood from a seed set: the vertex's local index in it, and
+/// the star entry and local face it was reached across (parent NONE for a seed).
+struct StarTet {
+    Tet t;
+    std::uint32_t parent;
+    std::uint8_t lv, lf;
 };
 
 /// Receives every change the local operations make, after they committed, so per-element data
@@ -156,9 +165,41 @@ public:
     void vert_neighbors(Vert v, std::vector<Vert>& out) const;
 
     // ---- element lifetime (used by the operations; keeps free lists and generations) ----
-    Tet alloc_tet();
-    Edge alloc_edge(Vert a, Vert b);
-    Vert alloc_vert(const Vec3& p);
+    // Inline: a split allocates up to ~2k+2 elements, and the free-list pop is a few instructions.
+    Tet alloc_tet() {
+        ++n_tets_;
+        if (!tet_free.valid()) return grow_tet();
+        const Tet t = tet_free;
+        const HalfFace next = tet_adj[4 * t.v];
+        tet_free = next.valid() ? tet_of(next) : Tet{};
+        ++tet_gen[t.v];
+        return t;
+    }
+    Edge alloc_edge(Vert a, Vert b) {
+        ++n_edges_;
+        Edge e = edge_free;
+        if (e.valid()) {
+            edge_free = Edge{edge_hf[e.v].v};
+            ++edge_gen[e.v];
+        } else {
+            e = grow_edge();
+        }
+        edge_vert[2 * e.v] = a;
+        edge_vert[2 * e.v + 1] = b;
+        return e;
+    }
+    Vert alloc_vert(const Vec3& p) {
+        ++n_verts_;
+        Vert v = vert_free;
+        if (v.valid()) {
+            vert_free = Vert{vert_hf[v.v].v};
+            ++vert_gen[v.v];
+        } else {
+            v = grow_vert();
+        }
+        vert_pos[v.v] = p;
+        return v;
+    }
     void free_tet(Tet t);
     void free_edge(Edge e);
     void free_vert(Vert v);
@@ -177,16 +218,24 @@ public:
         std::vector<Vert> verts, verts2;
         std::vector<Edge> edges;         ///< remove_vertex's candidates
         std::vector<Edge> link_edges;    ///< split_edge's new edges (v, c_i)
+        std::vector<std::pair<Edge, Edge>> merged;  ///< collapse_edge's (freed, kept) edge pairs
         EpochSet star_seen;              ///< vert_star's visited set
         EpochSet tet_seen, vert_seen;    ///< operation-local visited sets
         SmallMap map_a, map_b;           ///< operation-local maps (link vertex -> position, edge -> edge)
         std::vector<Tet> nav;            ///< private to navigation helpers (find_edge, is_boundary)
         std::vector<RingTet> nav_ring;   ///< private to navigation helpers (is_boundary, edge_link)
+        std::vector<HalfFace> hf_queue;  ///< collapse_edge's flood over star(to)
+        std::vector<StarTet> star;       ///< collapse_edge's star(from), ring tets first
         std::vector<Vec3> uvw;
     };
     Scratch& scratch() const { return scratch_; }
 
 private:
+    /// Append one element of each kind (the free list is empty); out of line, rare after reserve().
+    Tet grow_tet();
+    Edge grow_edge();
+    Vert grow_vert();
+
     std::uint32_t n_tets_ = 0, n_edges_ = 0, n_verts_ = 0;
     MeshDelta delta_;
     mutable Scratch scratch_;
