@@ -12,7 +12,7 @@
 
 #include "bench_clock.hpp"
 #include "bench_data.hpp"
-#include "build/build_complex.hpp"
+#include "io/build_model.hpp"
 #include "io/hexex.hpp"
 
 namespace {
@@ -28,12 +28,7 @@ void BM_read_build(benchmark::State& state, const fs::path& file) {
         const double t0 = now_seconds();
         io::HexexModel hm = io::read_hexex(file);
         const double t1 = now_seconds();
-        BuildInput in;
-        in.walls = hm.wall_hf;
-        in.feature_verts = hm.feature_verts;
-        in.feature_edges = hm.feature_edges;
-        in.feature_faces = hm.feature_faces;
-        md = build_complex(std::move(hm.mesh), std::move(hm.exact_uvw), in);
+        md = io::build_model(hm);
         const double t2 = now_seconds();
         read_s += t1 - t0;
         build_s += t2 - t1;

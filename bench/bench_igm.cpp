@@ -21,6 +21,7 @@
 #include "build/build_complex.hpp"
 #include "hex/hex_mesh.hpp"
 #include "igm/igm.hpp"
+#include "io/build_model.hpp"
 #include "io/hexex.hpp"
 #include "io/hexq.hpp"
 
@@ -69,12 +70,7 @@ void BM_hexmesh(benchmark::State& state) {
         io::HexexModel hm = io::read_hexex(hexex);
         double t1 = now_seconds();
         t_read += t1 - t0;
-        BuildInput in;
-        in.walls = hm.wall_hf;
-        in.feature_verts = hm.feature_verts;
-        in.feature_edges = hm.feature_edges;
-        in.feature_faces = hm.feature_faces;
-        const auto md = build_complex(std::move(hm.mesh), std::move(hm.exact_uvw), in);
+        const auto md = io::build_model(hm);
         io::read_hexq(hexq, md->mesh, md->emb, md->cx);
         for (auto& l : md->cx.arc_length) l *= scale;
         t0 = now_seconds();

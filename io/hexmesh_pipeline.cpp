@@ -6,6 +6,7 @@
 
 #include "build/build_complex.hpp"
 #include "core/str.hpp"
+#include "io/build_model.hpp"
 #include "io/hexex.hpp"
 #include "io/hexq.hpp"
 
@@ -26,12 +27,7 @@ std::unique_ptr<Model> read_quantized_model(const std::filesystem::path& hexex, 
     HexexModel hm = read_hexex(hexex);
     if (read_seconds) *read_seconds = since(t0);
     t0 = Clock::now();
-    BuildInput in;
-    in.walls = hm.wall_hf;
-    in.feature_verts = hm.feature_verts;
-    in.feature_edges = hm.feature_edges;
-    in.feature_faces = hm.feature_faces;
-    std::unique_ptr<Model> md = build_complex(std::move(hm.mesh), std::move(hm.exact_uvw), in);
+    std::unique_ptr<Model> md = io::build_model(hm);
     read_hexq(hexq, md->mesh, md->emb, md->cx);
     for (std::int32_t& l : md->cx.arc_length) {
         if (std::int64_t(l) * scale > INT32_MAX)

@@ -7,9 +7,9 @@
 
 #include "check/check_embedding.hpp"
 #include "check/check_topology.hpp"
-#include "build/build_complex.hpp"
 #include "core/str.hpp"
 #include "embedded_grid.hpp"
+#include "io/build_model.hpp"
 #include "io/hexex.hpp"
 #include "test_files.hpp"
 #include "shift/shift.hpp"
@@ -296,12 +296,7 @@ TEST_CASE("arc_patch_shift/on a real sample with chart transitions: tets moved b
         return;
     }
     io::HexexModel hm = io::read_hexex(*it);
-    BuildInput in;
-    in.walls = hm.wall_hf;
-    in.feature_verts = hm.feature_verts;
-    in.feature_edges = hm.feature_edges;
-    in.feature_faces = hm.feature_faces;
-    auto md = build_complex(std::move(hm.mesh), std::move(hm.exact_uvw), in);
+    auto md = io::build_model(hm);
     md->mesh.listener = &md->emb;
     std::size_t rotated = 0;
     for (std::uint32_t p = 0; p < md->cx.n_patches(); ++p) rotated += md->cx.patch_rotation[p] != kRotIdentity;

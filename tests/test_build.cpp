@@ -16,6 +16,7 @@
 #include "check/check_topology.hpp"
 #include "core/str.hpp"
 #include "grid_fixture.hpp"
+#include "io/build_model.hpp"
 #include "io/hexex.hpp"
 #include "mesh/ops.hpp"
 #include "param/charts.hpp"
@@ -668,13 +669,8 @@ TEST_CASE("build/MC3D samples: every one builds into a valid complex, or names t
                                      " transition faces, singular edges: ", sing.interior, " interior (", sing.valence3,
                                      " valence 3, ", sing.valence5, " valence 5), boundary ", sing.boundary_90, " at 90°, ",
                                      sing.boundary_270, " at 270°");
-        BuildInput in;
-        in.walls = hm.wall_hf;
-        in.feature_verts = hm.feature_verts;
-        in.feature_edges = hm.feature_edges;
-        in.feature_faces = hm.feature_faces;
         try {
-            const auto md = build_complex(std::move(hm.mesh), std::move(hm.exact_uvw), in);  // charts moved in
+            const auto md = io::build_model(hm);  // charts moved in
             const Complex& c = md->cx;
             std::size_t rotated = 0, t_arcs = 0, t_nodes = 0;
             for (std::uint32_t p = 0; p < c.n_patches(); ++p) rotated += c.patch_rotation[p] != kRotIdentity;

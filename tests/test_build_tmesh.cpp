@@ -11,6 +11,7 @@
 
 #include "build/build_complex.hpp"
 #include "cli/cli.hpp"
+#include "io/build_model.hpp"
 #include "io/hexex.hpp"
 #include "test_files.hpp"
 #include "check/check_embedding.hpp"
@@ -256,11 +257,7 @@ TEST_CASE("build/a generated model written as .hexex and read back rebuilds the 
     opt.features = true;
     const synth::GeneratedTMesh gen = synth::generate_tmesh(opt);
     io::HexexModel hm = io::read_hexex(file);
-    BuildInput in;
-    in.walls = hm.wall_hf;
-    in.feature_verts = hm.feature_verts;
-    in.feature_edges = hm.feature_edges;
-    in.feature_faces = hm.feature_faces;
+    BuildInput in = io::build_input(hm);
     in.exact_uvw = hm.exact_uvw;
     const auto built = build_complex(hm.mesh, in);
     CHECK(first_violation(check_tmesh(built->cx)) == "");

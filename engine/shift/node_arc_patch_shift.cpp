@@ -169,8 +169,15 @@ void dome_of(const TetMesh& m, const Embedding& emb, Vert v, Tet t0, std::vector
 /// shifted (the floor holds another patch or an arc edge; `keep`, the moved node's vertex, would need its
 /// spoke split), else how many ceiling elements refinement must free first (vertices off the rim that are
 /// not free, rim-to-rim ceiling edges on a cell, ceiling faces in a patch).
+/// The first element of a dome's ceiling that refinement must free, in scan order.
+struct DomeFix {
+    enum Kind { none, spoke, face, tet } kind = none;
+    Tet t;
+    int local = -1;  ///< spoke: the ceiling vertex's local index in t; face: the local face through v
+};
+
 int analyse_dome(const TetMesh& m, const Embedding& emb, Patch p, Vert v, Vert keep, Tet t0, std::vector<Tet>& dome,
-                 std::vector<Vert>& rim) {
+                 std::vector<Vert>& rim, DomeFix* first = nullptr) {
     dome_of(m, emb, v, t0, dome);
     rim.clear();
     for (const Tet t : dome) {
@@ -189,23 +196,32 @@ int analyse_dome(const TetMesh& m, const Embedding& emb, Patch p, Vert v, Vert k
     }
     auto on_rim = [&](Vert x) { return std::find(rim.begin(), rim.end(), x) != rim.end(); };
     int bad = 0;
+    auto note = [&](DomeFix::Kind k, Tet t, int local) {
+        if (first && bad == 0) *first = DomeFix{k, t, local};
+        ++bad;
+    };
+    if (first) *first = DomeFix{};
     for (const Tet t : dome) {
         const int lv = m.local_vert(t, v);
+        // ceiling vertices off the rim: must be free
         for (int i = 0; i < 4; ++i) {
             const Vert x = m.vert(t, i);
             if (i == lv || on_rim(x) || free_vertex(emb, x)) continue;
             if (x == keep) return -1;
-            ++bad;
+            note(DomeFix::spoke, t, i);
         }
+        // ceiling edges between rim vertices whose face through v is inside the dome: must be free
         for (int lf = 0; lf < 4; ++lf) {
             if (lf == lv || emb.patch_of(hf(t, lf)).valid()) continue;
             int a = -1, b = -1;
             for (int i = 0; i < 4; ++i)
                 if (i != lf && i != lv) (a < 0 ? a : b) = i;
             const Edge ce = m.edge(t, edge_of[a][b]);
-            bad += on_rim(m.vert(t, a)) && on_rim(m.vert(t, b)) && (emb.arc_of(ce).valid() || emb.patch_faces_at(ce) > 0);
+            if (on_rim(m.vert(t, a)) && on_rim(m.vert(t, b)) && (emb.arc_of(ce).valid() || emb.patch_faces_at(ce) > 0))
+                note(DomeFix::face, t, lf);
         }
-        bad += emb.patch_of(hf(t, lv)).valid();
+        // the ceiling face itself already in a patch
+        if (emb.patch_of(hf(t, lv)).valid()) note(DomeFix::tet, t, lv);
     }
     return bad;
 }
@@ -254,43 +270,25 @@ ShiftRefusal dome_shift(TetMesh& m, Embedding& emb, Patch p, Vert v, Vert keep, 
     std::vector<Tet> dome;
     std::vector<Vert> rim;
     for (int guard = 0;; ++guard) {
-        if (analyse_dome(m, emb, p, v, keep, t0, dome, rim) < 0) return ShiftRefusal::not_supported;
+        DomeFix fix;
+        if (analyse_dome(m, emb, p, v, keep, t0, dome, rim, &fix) < 0) return ShiftRefusal::not_supported;
+        if (fix.kind == DomeFix::none) break;
         // each split turns one element of the ceiling free, so the count is bounded by the ceiling's size
         if (guard > 4 * static_cast<int>(dome.size()) + 64) return failed(stage, "dome: refinement does not end");
-        auto on_rim = [&](Vert x) { return std::find(rim.begin(), rim.end(), x) != rim.end(); };
-        bool split = false;
-        for (const Tet t : dome) {
-            const int lv = m.local_vert(t, v);
-            // ceiling vertices off the rim: must be free
-            for (int i = 0; i < 4 && !split; ++i) {
-                const Vert x = m.vert(t, i);
-                if (i == lv || on_rim(x) || free_vertex(emb, x)) continue;
-                const SplitEdgeResult r = split_edge(m, m.edge(t, edge_of[lv][i]), 0.5);
-                if (!r.ok()) return failed(stage, "dome: a spoke split was refused");
-                ++st.edge_splits, ++st.by_rule[0], dirty.push_back(r.v), split = true;
-            }
-            // ceiling edges between rim vertices whose face through v is inside the dome: must be free
-            for (int lf = 0; lf < 4 && !split; ++lf) {
-                if (lf == lv || emb.patch_of(hf(t, lf)).valid()) continue;
-                int a = -1, b = -1;
-                for (int i = 0; i < 4; ++i)
-                    if (i != lf && i != lv) (a < 0 ? a : b) = i;
-                const Edge ce = m.edge(t, edge_of[a][b]);
-                if (!on_rim(m.vert(t, a)) || !on_rim(m.vert(t, b))) continue;
-                if (!emb.arc_of(ce).valid() && emb.patch_faces_at(ce) == 0) continue;
-                const SplitFaceResult r = split_face(m, hf(t, lf), Eigen::Vector3d::Constant(1.0 / 3.0));
-                if (!r.ok()) return failed(stage, "dome: a face split was refused");
-                ++st.face_splits, ++st.by_rule[1], dirty.push_back(r.v), split = true;
-            }
-            // the ceiling face itself already in a patch
-            if (!split && emb.patch_of(hf(t, lv)).valid()) {
-                const SplitTetResult r = split_tet(m, t, Eigen::Vector4d::Constant(0.25));
-                if (!r.ok()) return failed(stage, "dome: a tet split was refused");
-                ++st.tet_splits, ++st.by_rule[3], dirty.push_back(r.v), split = true;
-            }
-            if (split) break;
+        const int lv = m.local_vert(fix.t, v);
+        if (fix.kind == DomeFix::spoke) {
+            const SplitEdgeResult r = split_edge(m, m.edge(fix.t, edge_of[lv][fix.local]), 0.5);
+            if (!r.ok()) return failed(stage, "dome: a spoke split was refused");
+            ++st.edge_splits, ++st.by_rule[0], dirty.push_back(r.v);
+        } else if (fix.kind == DomeFix::face) {
+            const SplitFaceResult r = split_face(m, hf(fix.t, fix.local), Eigen::Vector3d::Constant(1.0 / 3.0));
+            if (!r.ok()) return failed(stage, "dome: a face split was refused");
+            ++st.face_splits, ++st.by_rule[1], dirty.push_back(r.v);
+        } else {
+            const SplitTetResult r = split_tet(m, fix.t, Eigen::Vector4d::Constant(0.25));
+            if (!r.ok()) return failed(stage, "dome: a tet split was refused");
+            ++st.tet_splits, ++st.by_rule[3], dirty.push_back(r.v);
         }
-        if (!split) break;
         // splits renumber tets: seed again at a tet with a face of p through v seen from the same side
         t0 = seed_at(m, emb, v, p, side);
         if (!t0.valid()) return failed(stage, "dome: no seed after refinement");

@@ -11,6 +11,7 @@
 #include "check/check_topology.hpp"
 #include "cli/args.hpp"
 #include "cli/cli.hpp"
+#include "io/build_model.hpp"
 #include "io/hexex.hpp"
 #include "io/hexq.hpp"
 #include "io/vtu_complex.hpp"
@@ -199,12 +200,7 @@ int run_info(const InfoOptions& opt, std::ostream& out) {
     print_mesh_counts(out, hm.mesh);
     out << "walls          " << n_walls << " (" << boundary_walls << " on the boundary)\n";
     print_param_counts(out, hm);
-    BuildInput in;
-    in.walls = hm.wall_hf;
-    in.feature_verts = hm.feature_verts;
-    in.feature_edges = hm.feature_edges;
-    in.feature_faces = hm.feature_faces;
-    const std::unique_ptr<Model> md = build_complex(std::move(hm.mesh), std::move(hm.exact_uvw), in);
+    const std::unique_ptr<Model> md = io::build_model(hm);
     bool quantized = false;
     if (!opt.quantization.empty()) {
         io::read_hexq(opt.quantization, md->mesh, md->emb, md->cx);

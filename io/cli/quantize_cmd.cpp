@@ -9,6 +9,7 @@
 #include "cli/args.hpp"
 #include "cli/cli.hpp"
 #include "io/atomic_file.hpp"
+#include "io/build_model.hpp"
 #include "io/hexex.hpp"
 #include "io/hexq.hpp"
 #include "quantize/check_quantization.hpp"
@@ -157,12 +158,7 @@ std::unique_ptr<Model> read_model(const std::string& path, double* read_s, doubl
     io::HexexModel hm = io::read_hexex(path);
     if (read_s) *read_s = now() - t;
     t = now();
-    BuildInput in;
-    in.walls = hm.wall_hf;
-    in.feature_verts = hm.feature_verts;
-    in.feature_edges = hm.feature_edges;
-    in.feature_faces = hm.feature_faces;
-    auto md = build_complex(std::move(hm.mesh), std::move(hm.exact_uvw), in);
+    auto md = io::build_model(hm);
     if (build_s) *build_s = now() - t;
     return md;
 }
