@@ -18,6 +18,9 @@ add_library(hexc_engine
   shift/shift.cpp
   shift/arc_patch_shift.cpp
   shift/node_arc_patch_shift.cpp
+  collapse/connectivity.cpp
+  collapse/embedded.cpp
+  collapse/collapse.cpp
   param/transition.cpp
   param/charts.cpp
   param/singular.cpp

@@ -295,6 +295,8 @@ std::vector<Mutation> mutations() {
         {"patch.dirs", "unset direction", cube, [](TBuilder& t) { t.c.patch_side_dir[5][3] = Dir::none; }},
         {"arc.used", "an arc on no patch", cube, [](TBuilder& t) { t.c.add_arc(Node{0}, Node{7}); }},
         {"node.used", "a node on no arc", cube, [](TBuilder& t) { t.c.add_node(); }},
+        {"dead.ref", "a deleted node still ends an arc", cube,
+         [](TBuilder& t) { t.c.node_flags[0] |= flag_dead; }},
         {"incidence.up", "a node's halfarc list loses one", cube, [](TBuilder& t) { t.c.node_halfarcs[0].pop_back(); }},
         {"incidence.up", "a cycle edited without rebuild_incidence", cube,
          [](TBuilder& t) { std::swap(t.c.patch_arcs[0], t.c.patch_arcs[1]); }},

@@ -46,10 +46,11 @@ bool check_complex_ranges(Ctx& c) {
     const auto& cx = c.cx;
     for (std::uint32_t a = 0; a < cx.n_arcs(); ++a)
         for (const Node n : cx.arc_node[a])
-            if (!n.valid() || n.v >= cx.n_nodes())
+            if (cx.alive(Arc{a}) && (!n.valid() || n.v >= cx.n_nodes()))
                 if (c.rep("emb.range", "arc ", a, ": end node ", n.v, " does not exist (node-less arcs are not supported)"))
                     return true;
     for (std::uint32_t p = 0; p < cx.n_patches(); ++p) {
+        if (!cx.alive(Patch{p})) continue;
         for (const HalfArc h : cx.patch_arcs[p])
             if (h.arc().v >= cx.n_arcs())
                 if (c.rep("emb.range", "patch ", p, ": halfarc ", h.v, " names no arc")) return true;
@@ -72,18 +73,32 @@ bool check_tag_ranges(Ctx& c) {
         const std::uint32_t b = c.tg.tet[t];
         if (b != NONE && b >= cx.n_blocks())
             if (c.rep("emb.range", "tet ", t, ": block ", b, " does not exist")) return true;
+        if (b != NONE && b < cx.n_blocks() && !cx.alive(Block{b}))
+            if (c.rep("emb.dead", "tet ", t, " is in the deleted block ", b)) return true;
         for (int lf = 0; lf < 4; ++lf) {
             const std::uint32_t hp = c.tg.hf[4 * t + lf];
             if (hp != NONE && (hp >> 1) >= cx.n_patches())
                 if (c.rep("emb.range", "half-face ", 4 * t + lf, ": patch ", hp >> 1, " does not exist")) return true;
+            if (hp != NONE && (hp >> 1) < cx.n_patches() && !cx.alive(Patch{hp >> 1}))
+                if (c.rep("emb.dead", "half-face ", 4 * t + lf, " is in the deleted patch ", hp >> 1)) return true;
         }
     }
-    for (std::uint32_t e = 0; e < m.edge_capacity(); ++e)
-        if (m.alive(Edge{e}) && c.tg.edge[e] != NONE && c.tg.edge[e] >= cx.n_arcs())
+    for (std::uint32_t e = 0; e < m.edge_capacity(); ++e) {
+        if (!m.alive(Edge{e}) || c.tg.edge[e] == NONE) continue;
+        if (c.tg.edge[e] >= cx.n_arcs()) {
             if (c.rep("emb.range", "edge ", e, ": arc ", c.tg.edge[e], " does not exist")) return true;
-    for (std::uint32_t v = 0; v < m.vert_capacity(); ++v)
-        if (m.alive(Vert{v}) && c.tg.vert[v] != NONE && c.tg.vert[v] >= cx.n_nodes())
+        } else if (!cx.alive(Arc{c.tg.edge[e]}) && c.rep("emb.dead", "edge ", e, " is in the deleted arc ", c.tg.edge[e])) {
+            return true;
+        }
+    }
+    for (std::uint32_t v = 0; v < m.vert_capacity(); ++v) {
+        if (!m.alive(Vert{v}) || c.tg.vert[v] == NONE) continue;
+        if (c.tg.vert[v] >= cx.n_nodes()) {
             if (c.rep("emb.range", "vertex ", v, ": node ", c.tg.vert[v], " does not exist")) return true;
+        } else if (!cx.alive(Node{c.tg.vert[v]}) && c.rep("emb.dead", "vertex ", v, " is the deleted node ", c.tg.vert[v])) {
+            return true;
+        }
+    }
     return false;
 }
 
@@ -221,8 +236,10 @@ bool check_nodes(Ctx& c) {
     // arc ends per node, loops twice
     std::vector<std::uint32_t> ends(cx.n_nodes(), 0);
     for (std::uint32_t a = 0; a < cx.n_arcs(); ++a)
-        for (const Node n : cx.arc_node[a]) ++ends[n.v];
+        for (const Node n : cx.arc_node[a])
+            if (cx.alive(Arc{a})) ++ends[n.v];
     for (std::uint32_t n = 0; n < cx.n_nodes(); ++n) {
+        if (!cx.alive(Node{n})) continue;
         const Vert v = c.emb.node_vert(Node{n});
         if (count[n] != 1)
             if (c.rep("node.image", "node ", n, " is embedded at ", count[n], " vertices")) return true;
@@ -249,6 +266,7 @@ bool check_arcs(Ctx& c) {
     std::vector<Edge> edges;
     std::vector<Vert> verts;
     for (std::uint32_t a = 0; a < cx.n_arcs(); ++a) {
+        if (!cx.alive(Arc{a})) continue;
         const Edge f = c.emb.arc_first(Arc{a}), l = c.emb.arc_last(Arc{a});
         if (!f.valid() || !l.valid() || !m.alive(f) || !m.alive(l) || c.tg.edge[f.v] != a || c.tg.edge[l.v] != a) {
             if (c.rep("emb.anchor", "arc ", a, ": first/last edge ", f.valid() ? std::int64_t{f.v} : -1, "/",
@@ -393,7 +411,7 @@ bool check_patches(Ctx& c) {
     }
     std::vector<HalfFace> hfs;
     for (std::uint32_t p = 0; p < c.cx.n_patches(); ++p)
-        if (check_patch(c, Patch{p}, count[p], hfs) && c.rep.stopped) return true;
+        if (c.cx.alive(Patch{p}) && check_patch(c, Patch{p}, count[p], hfs) && c.rep.stopped) return true;
     return false;
 }
 
@@ -408,6 +426,7 @@ bool check_blocks(Ctx& c) {
     std::vector<Tet> tets;
     std::vector<std::uint32_t> vstamp(m.vert_capacity(), NONE), estamp(m.edge_capacity(), NONE);
     for (std::uint32_t b = 0; b < cx.n_blocks(); ++b) {
+        if (!cx.alive(Block{b})) continue;
         const Tet t0 = c.emb.block_anchor(Block{b});
         if (!t0.valid() || !m.alive(t0) || c.tg.tet[t0.v] != b) {
             if (c.rep("emb.anchor", "block ", b, ": anchor tet ", t0.valid() ? std::int64_t{t0.v} : -1,

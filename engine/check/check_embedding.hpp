@@ -5,6 +5,8 @@
 /// Rules (each violation names the rule, the cell and the mesh element):
 ///   emb.size            tag channels and counters cover the mesh; anchors cover the complex
 ///   emb.range           every tag names an existing cell; complex incidences name existing cells
+///   emb.dead            no element is tagged with a deleted cell (flag_dead: the collapses' tombstones,
+///                       whose other rules are skipped)
 ///   emb.pair            opposite half-faces carry opposite halfpatches (2p+s / 2p+1-s) or both none
 ///   emb.counter         vert_arc_edges / vert_patch_faces / edge_patch_faces equal a recount
 ///   emb.anchor          every anchor is a live element of its cell (node_vert, arc ends, patch, block)

@@ -16,7 +16,7 @@ constexpr const char* kRules[] = {
     "store.size",  "arc.node",      "patch.arc",    "patch.block", "patch.sides",    "block.corner",
     "patch.cycle", "block.patches", "patch.dirs",   "arc.used",    "node.used",      "incidence.up", "arc.dir",
     "block.edge",  "block.side",    "block.tiling", "quant.unset", "quant.negative", "quant.patch",
-    "quant.block", "zero.arc",      "zero.patch",   "zero.block",
+    "quant.block", "zero.arc",      "zero.patch",   "zero.block",  "dead.ref",
 };
 
 using check_detail::Reporter;
@@ -134,27 +134,41 @@ bool check_sizes(const Complex& c, Reporter& rep) {
 }
 
 bool check_arc_ids(const Complex& c, Reporter& rep) {
-    for (std::uint32_t a = 0; a < c.n_arcs(); ++a)
-        for (int i = 0; i < 2; ++i)
+    for (std::uint32_t a = 0; a < c.n_arcs(); ++a) {
+        if (!c.alive(Arc{a})) continue;
+        for (int i = 0; i < 2; ++i) {
             if (c.arc_node[a][i].v >= c.n_nodes() &&
                 rep("arc.node", "arc ", a, ": end ", i, " is node ", c.arc_node[a][i].v, " of ", c.n_nodes()))
                 return true;
+            if (c.arc_node[a][i].v < c.n_nodes() && !c.alive(c.arc_node[a][i]) &&
+                rep("dead.ref", "arc ", a, ": end ", i, " is the deleted node ", c.arc_node[a][i].v))
+                return true;
+        }
+    }
     return false;
 }
 
 /// Pre: sizes agree.
-bool check_patch_ids(const Complex& c, Patch p, Reporter& rep) {
+bool check_patch_ids(const Complex& c, Patch p, bool degenerate, Reporter& rep) {
     const auto& cyc = c.patch_arcs[p.v];
     if (cyc.empty() && rep("patch.arc", "patch ", p.v, ": empty cycle")) return true;
-    for (std::size_t i = 0; i < cyc.size(); ++i)
+    for (std::size_t i = 0; i < cyc.size(); ++i) {
         if (cyc[i].arc().v >= c.n_arcs() &&
             rep("patch.arc", "patch ", p.v, ": cycle entry ", i, " is arc ", cyc[i].arc().v, " of ", c.n_arcs()))
             return true;
+        if (cyc[i].arc().v < c.n_arcs() && !c.alive(cyc[i].arc()) &&
+            rep("dead.ref", "patch ", p.v, ": cycle entry ", i, " is the deleted arc ", cyc[i].arc().v))
+            return true;
+    }
     const auto& pb = c.patch_block[p.v];
-    for (int j = 0; j < 2; ++j)
+    for (int j = 0; j < 2; ++j) {
         if (pb[j].valid() && pb[j].v >= c.n_blocks() &&
             rep("patch.block", "patch ", p.v, ": side ", j, " is block ", pb[j].v, " of ", c.n_blocks()))
             return true;
+        if (pb[j].valid() && pb[j].v < c.n_blocks() && !c.alive(pb[j]) &&
+            rep("dead.ref", "patch ", p.v, ": side ", j, " faces the deleted block ", pb[j].v))
+            return true;
+    }
     if (!pb[0].valid() && rep("patch.block", "patch ", p.v, ": no block on side 0 (blocks {NONE, ",
                               pb[1].valid() ? str(pb[1].v) : "NONE", "}); a boundary patch is {b, NONE}"))
         return true;
@@ -166,59 +180,91 @@ bool check_patch_ids(const Complex& c, Patch p, Reporter& rep) {
         rep("patch.block", "patch ", p.v, ": boundary patch with transition rotation ", rot_name(r), " (no block 1 to map to)"))
         return true;
     // Side k starts at begin[k]; the starts must be distinct and met in order walking the cycle once.
+    // While a complex is being collapsed (degenerate), a side may be empty (equal starts): the four
+    // sides must still wind exactly once around the cycle, and at least two must hold arcs.
     const auto& b = c.patch_side_begin[p.v];
     const std::size_t n = cyc.size();
     bool ok = n > 0;
     for (int k = 0; k < 4 && ok; ++k) ok = b[k] < n;
-    for (int k = 1; k < 4 && ok; ++k) ok = (b[k] + n - b[0]) % n > (b[k - 1] + n - b[0]) % n;
+    if (ok && !degenerate) {
+        for (int k = 1; k < 4 && ok; ++k) ok = (b[k] + n - b[0]) % n > (b[k - 1] + n - b[0]) % n;
+    } else if (ok) {
+        std::size_t wind = 0;
+        int non_empty = 0;
+        for (int k = 0; k < 4; ++k) {
+            const std::size_t len = (b[(k + 1) % 4] + n - b[k]) % n;
+            wind += len;
+            non_empty += len > 0;
+        }
+        ok = wind == n && non_empty >= 2;
+    }
     if (!ok && rep("patch.sides", "patch ", p.v, ": side begins ", int{b[0]}, " ", int{b[1]}, " ", int{b[2]}, " ",
-                   int{b[3]}, " are not 4 distinct indices in cyclic order into a cycle of ", n))
+                   int{b[3]}, degenerate ? " do not wind once, with two sides or more holding arcs, around a cycle of "
+                                         : " are not 4 distinct indices in cyclic order into a cycle of ", n))
         return true;
     return false;
 }
 
 /// Pre: sizes agree.
 bool check_block_ids(const Complex& c, Block b, Reporter& rep) {
-    for (const HalfPatch hp : c.block_patches[b.v])
+    // an id in range that names a deleted cell
+    auto dead = [&](const auto& x, const char* what, const auto&... where) {
+        return !c.alive(x) && rep("dead.ref", "block ", b.v, ": ", where..., " names the deleted ", what, " ", x.v);
+    };
+    for (const HalfPatch hp : c.block_patches[b.v]) {
         if (hp.patch().v >= c.n_patches() && rep("block.patches", "block ", b.v, ": halfpatch ", hp.v, " of patch ",
                                                  hp.patch().v, " of ", c.n_patches()))
             return true;
+        if (hp.patch().v < c.n_patches() && dead(hp.patch(), "patch", "block_patches")) return true;
+    }
     const BlockFrame& f = c.block_frame[b.v];
-    for (int k = 0; k < 8; ++k)
+    for (int k = 0; k < 8; ++k) {
         if (f.corner[k].v >= c.n_nodes() &&
             rep("block.corner", "block ", b.v, ": corner ", k, " is node ", f.corner[k].v, " of ", c.n_nodes()))
             return true;
+        if (f.corner[k].v < c.n_nodes() && dead(f.corner[k], "node", "corner ", k)) return true;
+    }
     for (int e = 0; e < 12; ++e) {
-        for (const HalfArc h : f.edge_arcs[e])
+        for (const HalfArc h : f.edge_arcs[e]) {
             if (h.arc().v >= c.n_arcs() && rep("block.edge", "block ", b.v, ": edge ", e, " names arc ", h.arc().v))
                 return true;
-        for (const Node n : f.edge_nodes[e])
+            if (h.arc().v < c.n_arcs() && dead(h.arc(), "arc", "edge ", e)) return true;
+        }
+        for (const Node n : f.edge_nodes[e]) {
             if (n.v >= c.n_nodes() && rep("block.edge", "block ", b.v, ": edge ", e, " names node ", n.v)) return true;
+            if (n.v < c.n_nodes() && dead(n, "node", "edge ", e)) return true;
+        }
     }
     for (int s = 0; s < 6; ++s) {
         const char* side = to_string(static_cast<Dir>(s));
-        for (const Patch p : f.side_patches[s])
+        for (const Patch p : f.side_patches[s]) {
             if (p.v >= c.n_patches() && rep("block.side", "block ", b.v, ": side ", side, " names patch ", p.v))
                 return true;
-        for (const Arc a : f.side_arcs[s])
+            if (p.v < c.n_patches() && dead(p, "patch", "side ", side)) return true;
+        }
+        for (const Arc a : f.side_arcs[s]) {
             if (a.v >= c.n_arcs() && rep("block.tiling", "block ", b.v, ": side ", side, " names arc ", a.v))
                 return true;
-        for (const Node n : f.side_nodes[s])
+            if (a.v < c.n_arcs() && dead(a, "arc", "side ", side)) return true;
+        }
+        for (const Node n : f.side_nodes[s]) {
             if (n.v >= c.n_nodes() && rep("block.tiling", "block ", b.v, ": side ", side, " names node ", n.v))
                 return true;
+            if (n.v < c.n_nodes() && dead(n, "node", "side ", side)) return true;
+        }
     }
     return false;
 }
 
 /// Returns true when anything was found (the later phases would follow bad ids).
-bool phase_ids(const Complex& c, Reporter& rep) {
+bool phase_ids(const Complex& c, bool degenerate, Reporter& rep) {
     const std::size_t before = rep.out.size();
     if (check_sizes(c, rep) || rep.out.size() > before) return true;
     if (check_arc_ids(c, rep)) return true;
     for (std::uint32_t p = 0; p < c.n_patches(); ++p)
-        if (check_patch_ids(c, Patch{p}, rep)) return true;
+        if (c.alive(Patch{p}) && check_patch_ids(c, Patch{p}, degenerate, rep)) return true;
     for (std::uint32_t b = 0; b < c.n_blocks(); ++b)
-        if (check_block_ids(c, Block{b}, rep)) return true;
+        if (c.alive(Block{b}) && check_block_ids(c, Block{b}, rep)) return true;
     return rep.out.size() > before;
 }
 
@@ -228,6 +274,7 @@ bool phase_ids(const Complex& c, Reporter& rep) {
 
 bool check_cycles(const Complex& c, Reporter& rep) {
     for (std::uint32_t p = 0; p < c.n_patches(); ++p) {
+        if (!c.alive(Patch{p})) continue;
         const auto& cyc = c.patch_arcs[p];
         for (std::size_t i = 0; i < cyc.size(); ++i) {
             const HalfArc h = cyc[i], g = cyc[(i + 1) % cyc.size()];
@@ -245,6 +292,7 @@ bool check_block_patches(const Complex& c, Reporter& rep) {
     std::vector<std::uint8_t> seen(2 * std::size_t{c.n_patches()}, 0);
     for (std::uint32_t b = 0; b < c.n_blocks(); ++b)
         for (const HalfPatch hp : c.block_patches[b]) {
+            if (!c.alive(Block{b})) break;
             if (c.halfpatch_block(hp) != Block{b}) {
                 const Block o = c.halfpatch_block(hp);
                 if (rep("block.patches", "block ", b, " lists halfpatch ", hp.v, " (patch ", hp.patch().v, " side ",
@@ -255,7 +303,7 @@ bool check_block_patches(const Complex& c, Reporter& rep) {
             if (seen[hp.v]++ && rep("block.patches", "block ", b, " lists halfpatch ", hp.v, " twice")) return true;
         }
     for (std::uint32_t p = 0; p < c.n_patches(); ++p)
-        for (int j = 0; j < 2; ++j) {
+        for (int j = 0; j < 2 && c.alive(Patch{p}); ++j) {
             const Block b = c.patch_block[p][j];
             if (b.valid() && !seen[2 * p + j] &&
                 rep("block.patches", "patch ", p, " side ", j, " faces block ", b.v, ", which does not list halfpatch ",
@@ -267,6 +315,7 @@ bool check_block_patches(const Complex& c, Reporter& rep) {
 
 bool check_dirs(const Complex& c, Reporter& rep) {
     for (std::uint32_t p = 0; p < c.n_patches(); ++p) {
+        if (!c.alive(Patch{p})) continue;
         const auto& d = c.patch_side_dir[p];
         for (int k = 0; k < 4; ++k) {
             const Dir a = d[k], b = d[(k + 1) % 4], o = d[(k + 2) % 4];
@@ -288,14 +337,16 @@ bool check_dirs(const Complex& c, Reporter& rep) {
 
 bool check_used(const Complex& c, Reporter& rep) {
     std::vector<bool> arc_used(c.n_arcs(), false), node_used(c.n_nodes(), false);
-    for (const auto& cyc : c.patch_arcs)
-        for (const HalfArc h : cyc) arc_used[h.arc().v] = true;
+    for (std::uint32_t p = 0; p < c.n_patches(); ++p)
+        for (const HalfArc h : c.patch_arcs[p])
+            if (c.alive(Patch{p})) arc_used[h.arc().v] = true;
     for (std::uint32_t a = 0; a < c.n_arcs(); ++a) {
+        if (!c.alive(Arc{a})) continue;
         if (!arc_used[a] && rep("arc.used", "arc ", a, " is on no patch")) return true;
         node_used[c.arc_node[a][0].v] = node_used[c.arc_node[a][1].v] = true;
     }
     for (std::uint32_t n = 0; n < c.n_nodes(); ++n)
-        if (!node_used[n] && rep("node.used", "node ", n, " ends no arc")) return true;
+        if (c.alive(Node{n}) && !node_used[n] && rep("node.used", "node ", n, " ends no arc")) return true;
     return false;
 }
 
@@ -304,7 +355,9 @@ bool check_upward(const Complex& c, Reporter& rep) {
     Complex fresh;
     fresh.arc_node = c.arc_node;
     fresh.patch_arcs = c.patch_arcs;
-    fresh.node_flags.resize(c.n_nodes());
+    fresh.node_flags = c.node_flags;
+    fresh.arc_flags = c.arc_flags;
+    fresh.patch_flags = c.patch_flags;
     fresh.rebuild_incidence();
     if (c.node_halfarcs.size() != c.n_nodes() || c.arc_patches.size() != c.n_arcs())
         return rep("incidence.up", "node_halfarcs has ", c.node_halfarcs.size(), " lists for ", c.n_nodes(),
@@ -332,7 +385,9 @@ struct DirSource {
 /// The direction of every arc of block b's patches, in b's frame: one entry per arc (reset after use).
 class BlockDirs {
 public:
-    explicit BlockDirs(std::uint32_t n_arcs) : src_(n_arcs) {}
+    /// `zero_free_dirs`: arcs of length 0 have no direction to agree on (degenerate mode: a pillow patch
+    /// of two zero arcs collapses one onto the other although they run along different axes).
+    BlockDirs(std::uint32_t n_arcs, const Complex* zero_free_dirs) : src_(n_arcs), zero_free_(zero_free_dirs) {}
     /// Fills the map for b; reports arc.dir for an arc two patches disagree on.
     bool build(const Complex& c, Block b, Reporter& rep) {
         for (const Arc a : touched_) src_[a.v] = {};
@@ -361,23 +416,27 @@ private:
             return false;
         }
         if (s.dir == d) return false;
+        if (zero_free_ && zero_free_->arc_length[a.v] == 0) return false;
         return rep("arc.dir", "block ", b.v, ": arc ", a.v, " runs ", to_string(s.dir), " by patch ", s.patch.v,
                    " side ", s.side, " but ", to_string(d), " by patch ", p.v, " side ", k);
     }
     std::vector<DirSource> src_;
     std::vector<Arc> touched_;
+    const Complex* zero_free_;
 };
 
-bool check_edges(const Complex& c, Block b, const BlockDirs& dirs, Reporter& rep) {
+bool check_edges(const Complex& c, Block b, const BlockDirs& dirs, bool degenerate, Reporter& rep) {
     const BlockFrame& f = c.block_frame[b.v];
     for (int e = 0; e < 12; ++e) {
         const auto& run = f.edge_arcs[e];
         const Dir along = make_dir(edge_axes(e).axis, false);
+        const Node lo = f.corner[edge_corner(e, false)], hi = f.corner[edge_corner(e, true)];
         if (run.empty()) {
+            // collapsing: a block edge of length 0 whose arcs were collapsed joins its corners into one node
+            if (degenerate && lo == hi && f.edge_nodes[e].empty()) continue;
             if (rep("block.edge", "block ", b.v, ": edge ", e, " has no arc")) return true;
             continue;
         }
-        const Node lo = f.corner[edge_corner(e, false)], hi = f.corner[edge_corner(e, true)];
         if (c.halfarc_from(run.front()) != lo &&
             rep("block.edge", "block ", b.v, ": edge ", e, " starts at node ", c.halfarc_from(run.front()).v,
                 ", not at its corner ", edge_corner(e, false), " (node ", lo.v, ")"))
@@ -390,7 +449,8 @@ bool check_edges(const Complex& c, Block b, const BlockDirs& dirs, Reporter& rep
         for (std::size_t i = 0; i < run.size(); ++i) {
             const Dir d = dirs.dir(run[i].arc());
             const Dir hd = !valid_dir(d) ? d : run[i].reversed() ? flip(d) : d;
-            if (hd != along &&
+            const bool zero_len = degenerate && c.arc_length[run[i].arc().v] == 0;
+            if (hd != along && !zero_len &&
                 rep("block.edge", "block ", b.v, ": edge ", e, " ", name(run[i]), " runs ",
                     valid_dir(hd) ? to_string(hd) : "nowhere (on no patch of the block)", ", not ", to_string(along)))
                 return true;
@@ -409,6 +469,12 @@ bool check_edges(const Complex& c, Block b, const BlockDirs& dirs, Reporter& rep
     return false;
 }
 
+/// Whether every arc has a length (the degenerate relaxations need the quantization).
+[[nodiscard]] bool lengths_set(const Complex& c) {
+    return c.arc_length.size() == c.n_arcs() &&
+           std::none_of(c.arc_length.begin(), c.arc_length.end(), [](std::int32_t l) { return l == Complex::kUnset; });
+}
+
 /// The halfpatch of p on block b's side s: p faces b there and its outward normal is s. NONE if none.
 [[nodiscard]] HalfPatch side_halfpatch(const Complex& c, Block b, int s, Patch p) {
     for (int j = 0; j < 2; ++j)
@@ -416,15 +482,47 @@ bool check_edges(const Complex& c, Block b, const BlockDirs& dirs, Reporter& rep
     return HalfPatch{};
 }
 
-bool check_sides(const Complex& c, Block b, Reporter& rep) {
+/// Whether p has zero area under a complete quantization (a side sum of 0).
+[[nodiscard]] bool zero_area(const Complex& c, Patch p) {
+    for (int k = 0; k < 2; ++k)
+        if (c.patch_side_length(p, k) == 0) return true;
+    return false;
+}
+
+/// Whether side s of block b has zero area: an in-plane edge run sums to 0 (degenerate mode, lengths set).
+[[nodiscard]] bool zero_side(const Complex& c, Block b, int s) {
+    const int a = axis(static_cast<Dir>(s));
+    for (const int e : {(a + 1) % 3, (a + 2) % 3}) {
+        std::int64_t sum = 0;
+        for (const HalfArc h : c.block_frame[b.v].edge_arcs[4 * e]) {
+            if (c.arc_length[h.arc().v] < 0) return false;
+            sum += c.arc_length[h.arc().v];
+        }
+        if (sum == 0) return true;
+    }
+    return false;
+}
+
+/// A halfpatch of p facing b, on any side: in a collapsing complex a zero-area patch's normal carries no
+/// meaning (a block flat in two axes ends with its two patches on arbitrary sides).
+[[nodiscard]] HalfPatch facing_halfpatch(const Complex& c, Block b, Patch p) {
+    for (int j = 0; j < 2; ++j)
+        if (c.patch_block[p.v][j] == b) return HalfPatch(p, j);
+    return HalfPatch{};
+}
+
+/// `zero_ok`: degenerate mode with every length set (zero-area cells are recognisable).
+bool check_sides(const Complex& c, Block b, bool degenerate, bool zero_ok, Reporter& rep) {
     const BlockFrame& f = c.block_frame[b.v];
     std::map<std::uint32_t, int> listed;  // halfpatch -> times listed on a matching side
     for (int s = 0; s < 6; ++s) {
         const char* side = to_string(static_cast<Dir>(s));
-        if (f.side_patches[s].empty() && rep("block.side", "block ", b.v, ": side ", side, " has no patch"))
+        // collapsing: a side of zero area loses its patches
+        if (!degenerate && f.side_patches[s].empty() && rep("block.side", "block ", b.v, ": side ", side, " has no patch"))
             return true;
         for (const Patch p : f.side_patches[s]) {
-            const HalfPatch hp = side_halfpatch(c, b, s, p);
+            HalfPatch hp = side_halfpatch(c, b, s, p);
+            if (hp.v == NONE && zero_ok && zero_area(c, p)) hp = facing_halfpatch(c, b, p);
             if (hp.v == NONE) {
                 if (rep("block.side", "block ", b.v, ": side ", side, " lists patch ", p.v,
                         ", which does not face the block with outward normal ", side))
@@ -448,8 +546,25 @@ bool check_sides(const Complex& c, Block b, Reporter& rep) {
 }
 
 /// One side of one block: the boundary of the union of its patches must be its 4 edge runs.
-bool check_tiling(const Complex& c, Block b, int s, Reporter& rep) {
+/// Removes pairs of opposite halfarcs (an arc run both ways) from `hs`; returns whether any was removed.
+bool cancel_opposite(std::vector<HalfArc>& hs) {
+    bool any = false;
+    for (std::size_t i = 0; i < hs.size(); ++i)
+        for (std::size_t j = i + 1; j < hs.size(); ++j)
+            if (hs[j] == hs[i].opp()) {
+                hs.erase(hs.begin() + static_cast<std::ptrdiff_t>(j));
+                hs.erase(hs.begin() + static_cast<std::ptrdiff_t>(i));
+                any = true;
+                --i;
+                break;
+            }
+    return any;
+}
+
+bool check_tiling(const Complex& c, Block b, int s, bool degenerate, bool zero_ok, Reporter& rep) {
     const BlockFrame& f = c.block_frame[b.v];
+    // collapsing: a side of zero area is being collapsed; what tiles it is not meaningful until it is gone
+    if (zero_ok && zero_side(c, b, s)) return false;
     const Dir n = static_cast<Dir>(s);
     const char* side = to_string(n);
     std::map<std::uint32_t, std::array<int, 2>> uses;  // arc -> times used forward, backward (ordered: messages)
@@ -473,7 +588,10 @@ bool check_tiling(const Complex& c, Block b, int s, Reporter& rep) {
                      " times forward and ", u[1], " times backward by the side's patches (overlap)"))
             return true;
     }
-    const std::vector<HalfArc> edges = side_boundary(f, n);
+    std::vector<HalfArc> edges = side_boundary(f, n);
+    // collapsing: two edge runs of a side of zero width hold the same arcs both ways; they cancel, and the
+    // side's interior lists are then not compared (they are rebuilt when the side is collapsed)
+    const bool thin = degenerate && cancel_opposite(edges);
     const auto got = sorted_unique(boundary), want = sorted_unique(edges);
     if (got != want || want.size() != edges.size()) {
         std::vector<HalfArc> extra, missing;
@@ -487,6 +605,7 @@ bool check_tiling(const Complex& c, Block b, int s, Reporter& rep) {
                 extra.empty() && missing.empty() ? "an edge arc is repeated" : "", ")"))
             return true;
     }
+    if (thin) return false;
     if (interior != sorted(f.side_arcs[s]) &&
         rep("block.tiling", "block ", b.v, ": side ", side, ": side_arcs (", f.side_arcs[s].size(), ") are not the ",
             interior.size(), " arcs inside the side"))
@@ -504,16 +623,21 @@ bool check_tiling(const Complex& c, Block b, int s, Reporter& rep) {
     return false;
 }
 
-bool phase_structure(const Complex& c, Reporter& rep) {
+bool phase_structure(const Complex& c, bool degenerate, Reporter& rep) {
     if (check_cycles(c, rep) || check_block_patches(c, rep) || check_dirs(c, rep) || check_used(c, rep) ||
         check_upward(c, rep))
         return true;
-    BlockDirs dirs(c.n_arcs());
+    // collapsing: zero arcs may carry two directions (only with a quantization to tell them)
+    const bool lengths = degenerate && lengths_set(c);
+    BlockDirs dirs(c.n_arcs(), lengths ? &c : nullptr);
     for (std::uint32_t i = 0; i < c.n_blocks(); ++i) {
         const Block b{i};
-        if (dirs.build(c, b, rep) || check_edges(c, b, dirs, rep) || check_sides(c, b, rep)) return true;
+        if (!c.alive(b)) continue;
+        if (dirs.build(c, b, rep) || check_edges(c, b, dirs, degenerate, rep) ||
+            check_sides(c, b, degenerate, lengths, rep))
+            return true;
         for (int s = 0; s < 6; ++s)
-            if (check_tiling(c, b, s, rep)) return true;
+            if (check_tiling(c, b, s, degenerate, lengths, rep)) return true;
     }
     return false;
 }
@@ -533,6 +657,7 @@ bool phase_structure(const Complex& c, Reporter& rep) {
 bool check_lengths(const Complex& c, Reporter& rep, bool& usable) {
     usable = true;
     for (std::uint32_t a = 0; a < c.n_arcs(); ++a) {
+        if (!c.alive(Arc{a})) continue;
         const std::int32_t l = c.arc_length[a];
         if (l == Complex::kUnset) {
             usable = false;
@@ -547,7 +672,7 @@ bool check_lengths(const Complex& c, Reporter& rep, bool& usable) {
 
 bool check_patch_sums(const Complex& c, Reporter& rep) {
     for (std::uint32_t p = 0; p < c.n_patches(); ++p)
-        for (int k = 0; k < 2; ++k) {
+        for (int k = 0; k < 2 && c.alive(Patch{p}); ++k) {
             const std::int64_t x = c.patch_side_length(Patch{p}, k), y = c.patch_side_length(Patch{p}, k + 2);
             if (x != y && rep("quant.patch", "patch ", p, ": side ", k, " sum ", x, " != side ", k + 2, " sum ", y))
                 return true;
@@ -564,6 +689,7 @@ bool check_patch_sums(const Complex& c, Reporter& rep) {
 /// on its own, because the block's grid size is read from these sums.
 bool check_block_sums(const Complex& c, Reporter& rep) {
     for (std::uint32_t b = 0; b < c.n_blocks(); ++b) {
+        if (!c.alive(Block{b})) continue;
         const BlockFrame& f = c.block_frame[b];
         for (int a = 0; a < 3; ++a) {
             const std::int64_t s0 = run_sum(c, f.edge_arcs[4 * a]);
@@ -581,15 +707,15 @@ bool check_block_sums(const Complex& c, Reporter& rep) {
 /// Pre: every length is set and non-negative.
 bool check_zeros(const Complex& c, Reporter& rep) {
     for (std::uint32_t a = 0; a < c.n_arcs(); ++a)
-        if (c.arc_length[a] == 0 && rep("zero.arc", "arc ", a, " has length 0")) return true;
+        if (c.alive(Arc{a}) && c.arc_length[a] == 0 && rep("zero.arc", "arc ", a, " has length 0")) return true;
     for (std::uint32_t p = 0; p < c.n_patches(); ++p)
-        for (int k = 0; k < 4; ++k)
+        for (int k = 0; k < 4 && c.alive(Patch{p}); ++k)
             if (c.patch_side_length(Patch{p}, k) == 0) {
                 if (rep("zero.patch", "patch ", p, ": side ", k, " sums to 0 (zero area)")) return true;
                 break;
             }
     for (std::uint32_t b = 0; b < c.n_blocks(); ++b)
-        for (int e = 0; e < 12; ++e)
+        for (int e = 0; e < 12 && c.alive(Block{b}); ++e)
             if (run_sum(c, c.block_frame[b].edge_arcs[e]) == 0) {
                 if (rep("zero.block", "block ", b, ": edge ", e, " sums to 0 (zero volume)")) return true;
                 break;
@@ -614,8 +740,8 @@ std::span<const char* const> tmesh_rules() {
 std::vector<Violation> check_tmesh(const Complex& c, TMeshCheckOptions opt) {
     std::vector<Violation> out;
     Reporter rep{out, opt.all};
-    if (phase_ids(c, rep)) return out;
-    if (phase_structure(c, rep)) return out;
+    if (phase_ids(c, opt.degenerate, rep)) return out;
+    if (phase_structure(c, opt.degenerate, rep)) return out;
     if (opt.require_quantization || opt.after_collapse) phase_quantization(c, opt, rep);
     return out;
 }

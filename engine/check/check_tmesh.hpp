@@ -50,6 +50,8 @@
 ///   zero.arc         no arc has length 0
 ///   zero.patch       no patch side sums to 0 (zero area)
 ///   zero.block       no block edge run sums to 0 (zero volume)
+///  Deleted cells (flag_dead, left by the collapses until compaction) are skipped; naming one is
+///   dead.ref         a live cell refers to a deleted one
 #include <span>
 #include <string>
 #include <vector>
@@ -63,6 +65,10 @@ struct TMeshCheckOptions {
     bool all = false;                   ///< collect every violation instead of stopping at the first
     bool require_quantization = false;  ///< run phase 3 (else arc_length is not looked at)
     bool after_collapse = false;        ///< run phases 3 and 4: the quantization must be free of zeros
+    /// A complex in the middle of the collapse (engine/collapse): patch sides, block edge runs and block
+    /// sides of length zero may be empty (an empty edge run joins its two corners into one node), and the
+    /// two edge runs of a side of zero width may hold the same arcs both ways.
+    bool degenerate = false;
 };
 
 /// Returns no violation when the complex is a valid T-mesh (under the options).

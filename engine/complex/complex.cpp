@@ -58,13 +58,13 @@ void Complex::rebuild_incidence() {
     node_halfarcs.assign(n_nodes(), {});
     arc_patches.assign(n_arcs(), {});
     for (std::uint32_t a = 0; a < n_arcs(); ++a)
-        for (int end = 0; end < 2; ++end) {
+        for (int end = 0; end < 2 && alive(Arc{a}); ++end) {
             const Node n = arc_node[a][end];
             if (n.valid() && n.v < n_nodes()) node_halfarcs[n.v].emplace_back(Arc{a}, end == 1);
         }
     for (std::uint32_t p = 0; p < n_patches(); ++p)
         for (const HalfArc h : patch_arcs[p])
-            if (h.arc().v < n_arcs()) arc_patches[h.arc().v].push_back(Patch{p});
+            if (h.arc().v < n_arcs() && alive(Patch{p})) arc_patches[h.arc().v].push_back(Patch{p});
 }
 
 std::vector<HalfArc> Complex::halfpatch_arcs(HalfPatch h) const {
@@ -76,17 +76,26 @@ std::vector<HalfArc> Complex::halfpatch_arcs(HalfPatch h) const {
     return c;
 }
 
+std::size_t Complex::patch_side_size(Patch p, int k) const {
+    const std::size_t n = patch_arcs[p.v].size();
+    if (n == 0) return 0;
+    const auto& b = patch_side_begin[p.v];
+    // side k is [b[k], b[k+1]) cyclically; equal begins mean an empty side (the checker verifies that the
+    // four sides wind once around the cycle)
+    std::size_t len = (b[(k + 1) % 4] + n - b[k] % n) % n;
+    if (len == 0) {
+        bool all_equal = true;
+        for (int j = 0; j < 4; ++j) all_equal = all_equal && b[j] % n == b[k] % n;
+        if (all_equal && k == 0) len = n;  // NB: malformed (or a one-sided cycle); keeps patch_side total
+    }
+    return len;
+}
+
 std::vector<HalfArc> Complex::patch_side(Patch p, int k) const {
     const auto& c = patch_arcs[p.v];
-    const auto& b = patch_side_begin[p.v];
     std::vector<HalfArc> out;
-    const std::size_t n = c.size();
-    const std::size_t end = b[(k + 1) % 4];
-    for (std::size_t i = b[k];; i = (i + 1) % n) {
-        if (!out.empty() && i == end) break;
-        out.push_back(c[i]);
-        if (out.size() > n) break;  // NB: malformed side table; the checker reports it
-    }
+    const std::size_t n = c.size(), len = patch_side_size(p, k);
+    for (std::size_t i = 0; i < len; ++i) out.push_back(c[(patch_side_begin[p.v][k] + i) % n]);
     return out;
 }
 

@@ -72,6 +72,9 @@ enum CellFlag : std::uint8_t {
     flag_feature = 2,
     flag_singular = 4,
     flag_critical = 8,
+    /// A cell deleted by a collapse (engine/collapse): a tombstone that keeps the other ids stable until
+    /// compact_complex renumbers. Dead cells hold no incidences and no embedding image.
+    flag_dead = 0x80,
 };
 
 /// The T-mesh frame of one block in its own chart. Corner c has bit k set when it is on the + side of
@@ -132,6 +135,14 @@ public:
 
     /// Recomputes node_halfarcs and arc_patches from arc_node and patch_arcs. O(cells + cycle lengths).
     void rebuild_incidence();
+
+    [[nodiscard]] bool alive(Node n) const { return !(node_flags[n.v] & flag_dead); }
+    [[nodiscard]] bool alive(Arc a) const { return !(arc_flags[a.v] & flag_dead); }
+    [[nodiscard]] bool alive(Patch p) const { return !(patch_flags[p.v] & flag_dead); }
+    [[nodiscard]] bool alive(Block b) const { return !(block_flags[b.v] & flag_dead); }
+    /// Number of arcs in side k of patch p (sides may be empty in a complex being collapsed: a side of
+    /// zero length whose arcs were collapsed).
+    [[nodiscard]] std::size_t patch_side_size(Patch p, int k) const;
 
     [[nodiscard]] Node halfarc_from(HalfArc h) const { return arc_node[h.arc().v][h.reversed() ? 1 : 0]; }
     [[nodiscard]] Node halfarc_to(HalfArc h) const { return arc_node[h.arc().v][h.reversed() ? 0 : 1]; }

@@ -66,6 +66,7 @@ std::vector<Violation> check_quantization(const Complex& cx, const CriticalEntit
 std::uint64_t hex_count(const Complex& cx) {
     std::uint64_t n = 0;
     for (std::uint32_t b = 0; b < cx.n_blocks(); ++b) {
+        if (!cx.alive(Block{b})) continue;
         std::uint64_t v = 1;
         for (int a = 0; a < 3; ++a) v *= static_cast<std::uint64_t>(axis_sum(cx, Block{b}, a));
         n += v;
@@ -75,11 +76,11 @@ std::uint64_t hex_count(const Complex& cx) {
 
 ZeroCounts zero_counts(const Complex& cx) {
     ZeroCounts z;
-    for (const std::int32_t l : cx.arc_length) z.arcs += l == 0;
+    for (std::uint32_t a = 0; a < cx.n_arcs(); ++a) z.arcs += cx.alive(Arc{a}) && cx.arc_length[a] == 0;
     for (std::uint32_t p = 0; p < cx.n_patches(); ++p)
-        z.patches += cx.patch_side_length(Patch{p}, 0) == 0 || cx.patch_side_length(Patch{p}, 1) == 0;
+        z.patches += cx.alive(Patch{p}) && (cx.patch_side_length(Patch{p}, 0) == 0 || cx.patch_side_length(Patch{p}, 1) == 0);
     for (std::uint32_t b = 0; b < cx.n_blocks(); ++b)
-        z.blocks += axis_sum(cx, Block{b}, 0) == 0 || axis_sum(cx, Block{b}, 1) == 0 || axis_sum(cx, Block{b}, 2) == 0;
+        z.blocks += cx.alive(Block{b}) && (axis_sum(cx, Block{b}, 0) == 0 || axis_sum(cx, Block{b}, 1) == 0 || axis_sum(cx, Block{b}, 2) == 0);
     z.hexes = hex_count(cx);
     return z;
 }

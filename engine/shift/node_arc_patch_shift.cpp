@@ -228,7 +228,23 @@ int analyse_dome(const TetMesh& m, const Embedding& emb, Patch p, Vert v, Vert k
 
 /// Whether the old node vertex v (on no arc any more) is where it may stay: inside a block, or, on the
 /// boundary, inside one boundary patch with no other patch at v.
-bool v_settled(const TetMesh& m, const Embedding& emb, Vert v, bool boundary) {
+/// With a last successor L (A.1), v stays on L: settled when L's two edges are its only arc edges and every
+/// patch at v is one of L's (they run along L through v).
+bool v_settled(const TetMesh& m, const Embedding& emb, Vert v, bool boundary, Arc last) {
+    const Complex& cx = emb.complex();
+    if (last.valid()) {
+        if (emb.arc_edges_at(v) != 2) return false;
+        std::vector<Tet> star;
+        m.vert_star(v, star);
+        for (const Tet t : star)
+            for (int lf = 0; lf < 4; ++lf) {
+                const Patch p = emb.patch_of(hf(t, lf));
+                if (p.valid() && m.vert(t, lf) != v &&
+                    std::find(cx.arc_patches[last.v].begin(), cx.arc_patches[last.v].end(), p) == cx.arc_patches[last.v].end())
+                    return false;
+            }
+        return true;
+    }
     if (emb.patch_faces_at(v) == 0) return true;
     if (!boundary) return false;
     std::vector<Tet> star;
@@ -241,7 +257,7 @@ bool v_settled(const TetMesh& m, const Embedding& emb, Vert v, bool boundary) {
             if (only.valid() && p != only) return false;
             only = p;
         }
-    return emb.complex().is_boundary(only);
+    return cx.is_boundary(only);
 }
 
 /// A tet at v with a face of p through v that sees p from `side`, or invalid.
@@ -338,7 +354,7 @@ ShiftRefusal dome_shift(TetMesh& m, Embedding& emb, Patch p, Vert v, Vert keep, 
 }  // namespace
 
 NodeArcPatchShiftResult node_arc_patch_shift(TetMesh& m, Embedding& emb, Node n, Edge e, ShiftStats& st,
-                                             DirtyVerts& dirty) {
+                                             DirtyVerts& dirty, Arc last) {
     NodeArcPatchShiftResult res;
     auto refuse = [&](ShiftRefusal why) {
         res.why = why;
@@ -361,13 +377,24 @@ NodeArcPatchShiftResult node_arc_patch_shift(TetMesh& m, Embedding& emb, Node n,
     // (ARCPATCHSHIFT keeps boundary arcs in boundary patches) and are never lifted off
     const bool boundary = m.is_boundary(v);
     if (boundary && !m.is_boundary(e)) return refuse(ShiftRefusal::boundary_cell);
+    // the last successor (A.1): another arc of n, not a loop; it takes e instead of being shifted
+    auto on_last = [&](Patch p) {
+        return last.valid() && std::find(cx.arc_patches[last.v].begin(), cx.arc_patches[last.v].end(), p) !=
+                                   cx.arc_patches[last.v].end();
+    };
+    if (last.valid()) {
+        if (last.v >= cx.n_arcs() || last == a0 || end_at_node(cx, last, n) < 0) return refuse(ShiftRefusal::not_incident);
+        if (cx.arc_node[last.v][0] == cx.arc_node[last.v][1]) return refuse(ShiftRefusal::not_supported);
+    }
+    // a fixed patch never moves; one along the last successor stays where it is
     auto fixed_patch = [&](Patch p) {
-        return (cx.patch_flags[p.v] & flag_feature) || ((cx.patch_flags[p.v] & kFixed) && !cx.is_boundary(p));
+        return !on_last(p) &&
+               ((cx.patch_flags[p.v] & flag_feature) || ((cx.patch_flags[p.v] & kFixed) && !cx.is_boundary(p)));
     };
     // every other cell at n moves: none may be fixed, and none may be a loop at n
     for (const HalfArc h : cx.node_halfarcs[n.v]) {
         const Arc a = h.arc();
-        if (a == a0) continue;
+        if (a == a0 || a == last) continue;
         if ((cx.arc_flags[a.v] & kFixed) || cx.arc_node[a.v][0] == cx.arc_node[a.v][1]) return refuse(ShiftRefusal::fixed_cell);
         for (const Patch p : cx.arc_patches[a.v])
             if (fixed_patch(p)) return refuse(ShiftRefusal::fixed_cell);
@@ -396,6 +423,12 @@ NodeArcPatchShiftResult node_arc_patch_shift(TetMesh& m, Embedding& emb, Node n,
         if (end0 == 0) emb.set_arc_ends(a0, at_w, emb.arc_last(a0));
         else emb.set_arc_ends(a0, emb.arc_first(a0), at_w);
     }
+    if (last.valid()) {
+        // A.1: the last successor just takes the traversed edge; it now ends at w and passes through v
+        emb.assign_edge(m, e, last);
+        if (end_at_node(cx, last, n) == 0) emb.set_arc_ends(last, e, emb.arc_last(last));
+        else emb.set_arc_ends(last, emb.arc_first(last), e);
+    }
 
     // ---- reconnect arcs through the patches at e, then lift patches off v, until v is free ----
     std::vector<HalfFace> fan;
@@ -409,7 +442,7 @@ NodeArcPatchShiftResult node_arc_patch_shift(TetMesh& m, Embedding& emb, Node n,
             const HalfFace f0 = wh.any(i);
             Arc a;
             if (!emb.patch_of(f0).valid() || !patch_fan(m, emb, f0, v, w, fan, a)) continue;
-            if (end_at_node(cx, a, n) < 0) continue;  // an arc passing by, not one of n's
+            if (end_at_node(cx, a, n) < 0 || a == last) continue;  // passing by, or the last successor
             // A.1: a boundary arc is reconnected through a boundary patch only (else it would leave the boundary)
             if ((cx.arc_flags[a.v] & flag_boundary) && !cx.is_boundary(emb.patch_of(f0))) continue;
             const ShiftRefusal why = reconnect_arc(m, emb, n, a, emb.patch_of(f0), v, w, st, dirty, res.stage);
@@ -418,7 +451,7 @@ NodeArcPatchShiftResult node_arc_patch_shift(TetMesh& m, Embedding& emb, Node n,
             changed = true;
         }
         if (changed) continue;
-        if (v_settled(m, emb, v, boundary)) break;
+        if (v_settled(m, emb, v, boundary, last)) break;
         // patches still at v: lift one off through the dome that needs the least refinement
         m.vert_star(v, star);
         Tet best_t;
@@ -432,6 +465,7 @@ NodeArcPatchShiftResult node_arc_patch_shift(TetMesh& m, Embedding& emb, Node n,
                 const HalfPatch hp = emb.halfpatch_of(hf(t, lf));
                 if (!hp.valid() || m.vert(t, lf) == v || std::find(tried.begin(), tried.end(), hp) != tried.end()) continue;
                 if (cx.is_boundary(hp.patch())) continue;  // boundary patches never leave the boundary
+                if (on_last(hp.patch())) continue;         // the last successor's patches run through v
                 tried.push_back(hp);
                 const int cost = analyse_dome(m, emb, hp.patch(), v, w, t, dome, rim);
                 if (cost >= 0 && (best < 0 || cost < best)) best = cost, best_t = t, best_p = hp.patch();
@@ -441,9 +475,9 @@ NodeArcPatchShiftResult node_arc_patch_shift(TetMesh& m, Embedding& emb, Node n,
         if (why != ShiftRefusal::none) return refuse(why == ShiftRefusal::refinement_failed ? why : failed(res.stage, "dome: the chosen dome became unshiftable"));
         ++res.domes;
     }
-    if (emb.arc_edges_at(v) != 0)
+    if (emb.arc_edges_at(v) != (last.valid() ? 2u : 0u))
         return refuse(failed(res.stage, "an arc of the node is not reachable through a patch at e (arcs through blocks: not yet)"));
-    if (!v_settled(m, emb, v, boundary))
+    if (!v_settled(m, emb, v, boundary, last))
         return refuse(failed(res.stage, "a patch stays at the old vertex: no shiftable dome"));
     ++st.node_arc_patch_shifts;
     return res;

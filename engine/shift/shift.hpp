@@ -158,8 +158,12 @@ struct NodeArcPatchShiftResult {
     const char* stage = nullptr;  ///< for refinement_failed: the step that could not be completed
     [[nodiscard]] bool ok() const { return why == ShiftRefusal::none; }
 };
+/// `last`: the last successor of App. A.1 — when n sits on a critical link (a domain crease, a feature or
+/// singular curve) and e's arc a0 is on it, the link's other arc at n; it takes e (so it now ends at w
+/// and passes through v) instead of being shifted, its patches stay at v, and fixed patches along it are
+/// allowed. Invalid: none (every other arc of n is reconnected).
 NodeArcPatchShiftResult node_arc_patch_shift(TetMesh& m, Embedding& emb, Node n, Edge e, ShiftStats& st,
-                                             DirtyVerts& dirty);
+                                             DirtyVerts& dirty, Arc last = {});
 
 // ---- de-refinement (A.2, last paragraph) ------------------------------------------------------------
 

@@ -143,6 +143,48 @@ std::vector<IBox> split_boxes(std::vector<IBox> leaves, std::uint32_t blocks, Rn
     return leaves;
 }
 
+/// Pre: `cells` are the macro cells in grid units. Post: the cells cut by global planes — per axis a
+/// random set of distinct grid coordinates strictly inside the domain's bounding box, as many per axis
+/// as makes about `blocks` boxes in all — so every box meets its neighbours face to face (a conforming
+/// complex: no T-junctions). Boxes are listed cell by cell, then by (x, y, z) slab.
+std::vector<IBox> grid_boxes(const std::vector<IBox>& cells, std::uint32_t blocks, Rng& rng) {
+    IBox bb = cells.front();
+    for (const IBox& c : cells)
+        for (int k = 0; k < 3; ++k) bb.lo[k] = std::min(bb.lo[k], c.lo[k]), bb.hi[k] = std::max(bb.hi[k], c.hi[k]);
+    // slabs per axis: the cube root of the blocks per macro cell, spread over the axes
+    const double per_cell = static_cast<double>(blocks) / static_cast<double>(cells.size());
+    std::array<std::vector<std::int32_t>, 3> cuts;
+    for (int k = 0; k < 3; ++k) {
+        const std::int32_t len = bb.hi[k] - bb.lo[k];
+        const double extent = static_cast<double>(len) / static_cast<double>(cells.front().hi[k] - cells.front().lo[k]);
+        auto want = static_cast<std::int32_t>(std::lround(std::cbrt(per_cell) * extent)) - 1;
+        want = std::clamp<std::int32_t>(want, 0, len - 1);
+        std::vector<std::int32_t> all;
+        for (std::int32_t c = bb.lo[k] + 1; c < bb.hi[k]; ++c) all.push_back(c);
+        for (std::int32_t i = 0; i < want && !all.empty(); ++i) {
+            const std::size_t j = rng.below(all.size());
+            cuts[k].push_back(all[j]);
+            all.erase(all.begin() + static_cast<std::ptrdiff_t>(j));
+        }
+        std::sort(cuts[k].begin(), cuts[k].end());
+    }
+    std::vector<IBox> out;
+    for (const IBox& c : cells) {
+        std::array<std::vector<std::int32_t>, 3> at;
+        for (int k = 0; k < 3; ++k) {
+            at[k].push_back(c.lo[k]);
+            for (const std::int32_t x : cuts[k])
+                if (x > c.lo[k] && x < c.hi[k]) at[k].push_back(x);
+            at[k].push_back(c.hi[k]);
+        }
+        for (std::size_t i = 0; i + 1 < at[0].size(); ++i)
+            for (std::size_t j = 0; j + 1 < at[1].size(); ++j)
+                for (std::size_t l = 0; l + 1 < at[2].size(); ++l)
+                    out.push_back({{at[0][i], at[1][j], at[2][l]}, {at[0][i + 1], at[1][j + 1], at[2][l + 1]}});
+    }
+    return out;
+}
+
 // ===================================================================================================
 // the T-mesh of a set of boxes
 
@@ -886,7 +928,8 @@ GeneratedTMesh generate_tmesh(const TMeshOptions& opt) {
     for (IBox& c : cells)
         for (int k = 0; k < 3; ++k) c.lo[k] <<= level, c.hi[k] <<= level;
     Rng split_rng(opt.seed, Stream::split);
-    const std::vector<IBox> boxes = split_boxes(std::move(cells), opt.blocks, split_rng);
+    const std::vector<IBox> boxes =
+        opt.conforming ? grid_boxes(cells, opt.blocks, split_rng) : split_boxes(std::move(cells), opt.blocks, split_rng);
 
     Complex cx;
     TMeshBuilder t(boxes, step);

@@ -50,6 +50,9 @@ struct TMeshOptions {
     std::uint32_t target_tets = 5000;   ///< approximate (TetGen's -a bound is calibrated towards it)
     std::uint64_t seed = 1;
     Domain domain = Domain::box;
+    /// Cut the domain by global planes instead of kd-splits: a conforming complex (no T-junctions) with
+    /// about `blocks` blocks, whose zero-arc collapses need no bisection.
+    bool conforming = false;
     bool features = false;
     bool singular = false;
     double radius_edge = 1.414;         ///< TetGen quality bound (-q)

@@ -1,0 +1,73 @@
+#pragma once
+/// The collapsing strategy (paper Sec. 6.2): remove every zero element of a quantized T-mesh by embedded
+/// collapses, keeping the embedding valid after every operator.
+///
+///   repeat, highest priority first, until no zero element remains:
+///     1 pillow-block collapse     a block with two halfpatches on patches with the same arcs
+///     2 pillow-patch collapse     a patch with two arcs (its other two sides collapsed: zero area)
+///     3 zero-block bisection      (not yet: issue 5 — a quasi-pillow block ends the run with an error)
+///     4 zero-patch bisection      (not yet: issue 5 — a quasi-pillow patch ends the run with an error)
+///     5 zero-arc collapse         an arc of length 0 between two distinct nodes
+///
+/// Work lists, one per class, hold candidate ids with a key (the order) and are refilled only from the
+/// cells around each operation, so no operation rescans the complex; a full rescan happens only when all
+/// lists run dry while zero elements remain (then once, before giving up with an error that names a
+/// remaining zero element and why nothing applies to it).
+///
+/// Directions (Sec. 6.2.1, App. A.1): the boundary, feature, singular or critical side is always the
+/// stationary one; an element whose both sides are locked waits (and is reported if it never unlocks).
+///   - arc collapse (from-node vanishes): locked if the from-node is feature/singular/critical, or on the
+///     boundary while the arc is not;
+///   - pillow patch: the moving arc must not be feature/singular/critical, nor boundary while the other is not;
+///   - pillow block: the vanishing patch must not be on the boundary or a feature surface.
+/// Orders: `smallest` (default) takes zero arcs by parametric length, smallest first, and moves the side
+/// with less to re-embed (the lower-valence node / arc: "least effort"); `random` shuffles candidates
+/// and picks a random unlocked direction (seeded, deterministic).
+///
+/// Without a mesh (mesh == nullptr) only the connectivity changes run: a dry run that tells which
+/// collapses a quantization needs and whether the strategy can finish (tests, `--dry-run`).
+#include <cstdint>
+#include <string>
+
+#include "collapse/connectivity.hpp"
+#include "shift/shift.hpp"
+
+namespace hexc::collapse {
+
+enum class Order : std::uint8_t { smallest, random };
+enum class CheckMode : std::uint8_t { off, end, every };
+[[nodiscard]] const char* to_string(Order o);
+[[nodiscard]] const char* to_string(CheckMode c);
+
+struct CollapseOptions {
+    Order order = Order::smallest;
+    std::uint64_t seed = 1;
+    CheckMode check = CheckMode::end;
+    /// Remove refinement vertices after every operation (App. A.2, last paragraph).
+    bool derefine = true;
+    /// Upper bound on operations (a guard against a bug cycling forever; never reached on valid input).
+    std::uint64_t max_ops = 10'000'000;
+};
+
+struct CollapseStats {
+    std::uint64_t arc_collapses = 0, patch_collapses = 0, block_collapses = 0;
+    std::uint64_t patch_bisections = 0, block_bisections = 0;
+    std::uint64_t rescans = 0;     ///< full rescans after the work lists ran dry
+    std::uint64_t checks_run = 0;  ///< invariant checks run (check_embedding + check_tmesh)
+    ShiftStats shift;              ///< refinement and shift counts of the embedded collapses
+};
+
+struct CollapseResult {
+    bool ok = false;
+    std::string error;  ///< why the run stopped, naming the element (empty when ok)
+};
+
+/// Collapses every zero element of cx. Pre: cx is a valid T-mesh with a valid quantization; when mesh is
+/// given, emb embeds cx in it (and is the mesh's listener). Post on success: no zero element remains,
+/// the complex is compacted (dead cells dropped, ids renumbered; `maps` tells where cells went) and valid
+/// (check_tmesh after_collapse), and the embedding is valid. On failure the error names the element and
+/// the complex and embedding are left valid as of the last completed operation.
+CollapseResult collapse_zeros(Complex& cx, TetMesh* mesh, Embedding* emb, const CollapseOptions& opt,
+                              CollapseStats& st, CellMaps* maps = nullptr);
+
+}  // namespace hexc::collapse
