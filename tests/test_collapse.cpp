@@ -174,3 +174,23 @@ TEST_CASE("collapse/an invalid quantization is stopped with the element named") 
     CHECK_MESSAGE(r.error.find("zero") != std::string::npos, r.error);
     (void)live_blocks(cx);
 }
+
+TEST_CASE("collapse/embedded: zero arcs, pillow patches and blocks of conforming grids collapse with the embedding valid after each") {
+    for (const synth::Domain d : {synth::Domain::box, synth::Domain::L})
+        for (const std::uint64_t seed : {1u, 2u}) {
+            CAPTURE(synth::to_string(d));
+            CAPTURE(seed);
+            auto g = conforming(d, 27, seed);
+            Model& md = *g.model;
+            synth::random_quantization(g.info, md.cx, seed, 0.4);
+            REQUIRE(check_quantization(md.cx).empty());
+            collapse::CollapseOptions opt;
+            opt.check = collapse::CheckMode::every;
+            collapse::CollapseStats st;
+            const auto r = collapse::collapse_zeros(md.cx, &md.mesh, &md.emb, opt, st);
+            MESSAGE("arc collapses ", st.arc_collapses, ", patch ", st.patch_collapses, ", block ", st.block_collapses,
+                    ", splits ", st.shift.edge_splits + st.shift.face_splits + st.shift.tet_splits, ": ", r.error);
+            CHECK(st.arc_collapses >= 1);
+            CHECK_MESSAGE(r.error.find("check_") == std::string::npos, r.error);
+        }
+}

@@ -135,11 +135,17 @@ ShiftRefusal reconnect_arc(TetMesh& m, Embedding& emb, Node n, Arc a, Patch p, V
         const HalfFace f = patch_face_at(m, emb, g, p);
         if (!f.valid()) return failed(stage, "reconnect: the patch has no face at the arc's edge");
         const Vert x = third(m, f, m.edge_v(g, 0), m.edge_v(g, 1));
+        // the last step crosses e: a last successor that took e steps off it for the shift and back on after
+        const Arc on_e = x == w ? emb.arc_of(e) : Arc{};
+        if (on_e.valid()) emb.assign_edge(m, e, Arc{});
         const ArcPatchShiftResult r = arc_patch_shift(m, emb, a, f, st, dirty, x == w ? w : Vert{});
-        if (!r.ok()) return failed(stage, "reconnect: an ARCPATCHSHIFT along the fan was refused");
-        if (r.apex != x) return failed(stage, "reconnect: rule III fired inside the fan");
+        if (!r.ok() || r.apex != x) {
+            if (on_e.valid() && !emb.arc_of(e).valid()) emb.assign_edge(m, e, on_e);
+            return failed(stage, !r.ok() ? "reconnect: an ARCPATCHSHIFT along the fan was refused"
+                                         : "reconnect: rule III fired inside the fan");
+        }
         if (x == w) {
-            emb.assign_edge(m, e, Arc{});
+            emb.assign_edge(m, e, on_e);
             const Vert y = m.edge_v(g, 0) == v ? m.edge_v(g, 1) : m.edge_v(g, 0);
             const Edge at_w = m.find_edge(w, y);
             if (end_at_node(emb.complex(), a, n) == 0) emb.set_arc_ends(a, at_w, emb.arc_last(a));
@@ -228,12 +234,12 @@ int analyse_dome(const TetMesh& m, const Embedding& emb, Patch p, Vert v, Vert k
 
 /// Whether the old node vertex v (on no arc any more) is where it may stay: inside a block, or, on the
 /// boundary, inside one boundary patch with no other patch at v.
-/// With a last successor L (A.1), v stays on L: settled when L's two edges are its only arc edges and every
-/// patch at v is one of L's (they run along L through v).
+/// With a last successor L (A.1), v stays on L: settled when L's edge at v is its only arc edge (e joins L
+/// after the lift-off) and every patch at v is one of L's (they run along L through v).
 bool v_settled(const TetMesh& m, const Embedding& emb, Vert v, bool boundary, Arc last) {
     const Complex& cx = emb.complex();
     if (last.valid()) {
-        if (emb.arc_edges_at(v) != 2) return false;
+        if (emb.arc_edges_at(v) != 1) return false;
         std::vector<Tet> star;
         m.vert_star(v, star);
         for (const Tet t : star)
@@ -423,12 +429,6 @@ NodeArcPatchShiftResult node_arc_patch_shift(TetMesh& m, Embedding& emb, Node n,
         if (end0 == 0) emb.set_arc_ends(a0, at_w, emb.arc_last(a0));
         else emb.set_arc_ends(a0, emb.arc_first(a0), at_w);
     }
-    if (last.valid()) {
-        // A.1: the last successor just takes the traversed edge; it now ends at w and passes through v
-        emb.assign_edge(m, e, last);
-        if (end_at_node(cx, last, n) == 0) emb.set_arc_ends(last, e, emb.arc_last(last));
-        else emb.set_arc_ends(last, emb.arc_first(last), e);
-    }
 
     // ---- reconnect arcs through the patches at e, then lift patches off v, until v is free ----
     std::vector<HalfFace> fan;
@@ -475,10 +475,16 @@ NodeArcPatchShiftResult node_arc_patch_shift(TetMesh& m, Embedding& emb, Node n,
         if (why != ShiftRefusal::none) return refuse(why == ShiftRefusal::refinement_failed ? why : failed(res.stage, "dome: the chosen dome became unshiftable"));
         ++res.domes;
     }
-    if (emb.arc_edges_at(v) != (last.valid() ? 2u : 0u))
+    if (emb.arc_edges_at(v) != (last.valid() ? 1u : 0u))
         return refuse(failed(res.stage, "an arc of the node is not reachable through a patch at e (arcs through blocks: not yet)"));
     if (!v_settled(m, emb, v, boundary, last))
         return refuse(failed(res.stage, "a patch stays at the old vertex: no shiftable dome"));
+    if (last.valid()) {
+        // A.1: the last successor just takes the traversed edge; it now ends at w and passes through v
+        emb.assign_edge(m, e, last);
+        if (end_at_node(cx, last, n) == 0) emb.set_arc_ends(last, e, emb.arc_last(last));
+        else emb.set_arc_ends(last, emb.arc_first(last), e);
+    }
     ++st.node_arc_patch_shifts;
     return res;
 }
