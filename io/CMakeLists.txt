@@ -22,6 +22,7 @@ add_library(hexc_cli
   cli/model_cmds.cpp
   cli/refine_cmd.cpp
   cli/quantize_cmd.cpp
+  cli/collapse_cmd.cpp
 )
 target_include_directories(hexc_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(hexc_cli PUBLIC hexc_io hexc_engine PRIVATE hexc_warnings)

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "cli/args.hpp"
+#include "cli/collapse_cmd.hpp"
 #include "cli/demo.hpp"
 #include "cli/mesh_cmd.hpp"
 #include "cli/model_cmds.hpp"
@@ -30,6 +31,7 @@ constexpr std::string_view main_usage =
     "  demo          refine/de-refine stress of the local mesh operations on a TetGen mesh\n"
     "  refine        uniform 1:8 refinement of a .hexex model, K times (exact charts, walls, features)\n"
     "  quantize      integer arc lengths for a .hexex model: coarsest, or near N hexes; or validate a .hexq\n"
+    "  collapse      collapse the zero elements of a quantized .hexex model, the embedding kept valid\n"
     "  mesh          hex mesh of a .hexex model under a zero-free quantization (.mesh, .vtu, .ovm)\n"
     "  help [CMD]    print this help, or the help of CMD\n"
     "\n"
@@ -166,6 +168,10 @@ int run_help(std::span<const std::string_view> args, std::ostream& out) {
         out << mesh_usage();
         return exit_ok;
     }
+    if (args[0] == "collapse") {
+        out << collapse_usage();
+        return exit_ok;
+    }
     throw UsageError(str("unknown command '", args[0], "'"), "");
 }
 
@@ -188,6 +194,7 @@ int dispatch(std::span<const std::string_view> args, std::ostream& out) {
     if (cmd == "refine") return run_refine_command(rest, out);
     if (cmd == "quantize") return run_quantize_command(rest, out);
     if (cmd == "mesh") return run_mesh_command(rest, out);
+    if (cmd == "collapse") return run_collapse_command(rest, out);
     if (cmd.starts_with("-")) throw UsageError(str("unknown option '", cmd, "'"), "");
     throw UsageError(str("unknown command '", cmd, "'"), "");
 }

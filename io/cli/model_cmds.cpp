@@ -64,6 +64,9 @@ std::optional<GenerateOptions> parse_generate(std::span<const std::string_view> 
         } else if (name == "--features") {
             r.no_value(name);
             opt.gen.features = true;
+        } else if (name == "--conforming") {
+            r.no_value(name);
+            opt.gen.conforming = true;
         } else if (name == "--singular") {
             r.no_value(name);
             opt.gen.singular = true;
@@ -271,6 +274,7 @@ std::string generate_usage() {
         "  --seed S                seed of every random choice (default ", d.seed, ")\n"
         "  --domain box|L|U|frame  the domain: a cube, or a union of unit cells (default ", synth::to_string(d.domain),
         ")\n"
+        "  --conforming            cut the domain by global planes instead (about N blocks, no T-junctions)\n"
         "  --features              mark feature surfaces, curves and points\n"
         "  --singular              mark a few interior arcs singular (kept in memory only; .hexex has no field)\n"
         "  --zeros P               probability of a zero step in the quantization, 0..1 (default ", g.zeros, ")\n"
