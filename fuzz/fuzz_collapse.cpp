@@ -1,0 +1,210 @@
+/// fuzz_collapse: the libFuzzer entry for the collapsing strategy and, without HEXC_LIBFUZZER, its seeded
+/// driver:
+///
+///   fuzz_collapse --seed S --cases N [--max-blocks B] [--max-tets T] [--dry-run]
+///
+/// One case decodes generator parameters — domain, block count, target tets, conforming (3 in 4) or
+/// kd-split T-mesh, features (1 in 8), the zero probability of the random valid quantization (0.2..0.6),
+/// the order (smallest or random) and its seed — generates the model (engine/synth/tmesh_gen), and runs
+/// collapse::collapse_zeros with check_embedding + check_tmesh after every operator. Outcomes:
+///   passed    every zero element collapsed; the compacted complex is a zero-free T-mesh, the embedding
+///             valid, and the hex count (the quantization's volume) unchanged;
+///   stopped   the strategy stopped at an element only a missing operator handles (patch or block
+///             bisection, feature surfaces next to zero arcs: the error says "not implemented"), or a
+///             lock the strategy names (both sides of a zero element fixed, as in the reference);
+///             counted and reported, not a failure;
+///   failed    anything else: a violated invariant, an operator that could not complete, an exception.
+/// A failure prints the case's seed and parameters and the error, writes the input and the last state as
+/// .vtu files (fuzz_collapse_<seed>_<case>_{input,state}.vtu), and exits 1. Ends with
+/// "<passed> passed, <stopped> stopped, <failed> failed".
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+
+#include "byte_source.hpp"
+#include "collapse/collapse.hpp"
+#include "core/str.hpp"
+#include "io/vtu_complex.hpp"
+#include "quantize/check_quantization.hpp"
+#include "synth/tmesh_gen.hpp"
+
+namespace {
+
+using namespace hexc;
+using hexc::fuzz::ByteSource;
+
+struct Options {
+    std::uint32_t max_blocks = 40, max_tets = 3000;
+    bool dry_run = false;
+};
+
+struct Case {
+    synth::TMeshOptions gen;
+    double zeros = 0.4;
+    std::uint64_t qseed = 1;
+    collapse::CollapseOptions col;
+    [[nodiscard]] std::string describe() const {
+        return str("domain ", synth::to_string(gen.domain), ", blocks ", gen.blocks, ", tets ", gen.target_tets, ", seed ",
+                   gen.seed, gen.conforming ? ", conforming" : ", T-mesh", gen.features ? ", features" : "", ", zeros ",
+                   zeros, ", quantization seed ", qseed, ", order ", collapse::to_string(col.order), " (seed ", col.seed, ")");
+    }
+};
+
+Case decode(ByteSource& in, const Options& opt) {
+    Case c;
+    c.gen.domain = static_cast<synth::Domain>(in.below(4));
+    const std::uint32_t min_blocks = c.gen.domain == synth::Domain::frame ? 8 : 5;
+    c.gen.blocks = min_blocks + in.below(std::max<std::uint32_t>(1, opt.max_blocks - min_blocks + 1));
+    c.gen.target_tets = 800 + in.below(std::max<std::uint32_t>(1, opt.max_tets - 799));
+    c.gen.conforming = in.below(4) != 0;
+    c.gen.features = in.below(8) == 0;
+    c.gen.seed = in.u32();
+    c.zeros = 0.2 + 0.4 * in.below(101) / 100.0;
+    c.qseed = in.u32();
+    c.col.order = in.below(2) == 0 ? collapse::Order::smallest : collapse::Order::random;
+    c.col.seed = in.u32();
+    c.col.check = collapse::CheckMode::every;
+    return c;
+}
+
+enum class Outcome { passed, stopped, failed };
+
+struct Stats {
+    std::uint64_t passed = 0, stopped = 0, arc = 0, patch = 0, block = 0, checks = 0, tets0 = 0, tets1 = 0;
+    ShiftStats shift;
+    std::string message;
+};
+
+/// Whether a stop names a missing operator or a lock rather than a defect.
+bool expected_stop(const std::string& e) {
+    return e.find("not implemented yet") != std::string::npos || e.find("not available in this build") != std::string::npos ||
+           e.find("cannot collapse") != std::string::npos;
+}
+
+Outcome run_case(const Case& c, const Options& opt, Stats& st, const std::string* dump_prefix) {
+    synth::GeneratedTMesh g = synth::generate_tmesh(c.gen);
+    Model& md = *g.model;
+    synth::random_quantization(g.info, md.cx, c.qseed, c.zeros);
+    if (const auto qv = check_quantization(md.cx); !qv.empty()) {
+        st.message = str("the generator's quantization is invalid: ", qv.front().rule, ": ", qv.front().detail);
+        return Outcome::failed;
+    }
+    if (dump_prefix) io::write_complex_vtu(*dump_prefix + "_input.vtu", md.mesh, md.cx, md.emb);
+    const std::uint64_t hexes = hex_count(md.cx);
+    const std::uint32_t t0 = md.mesh.n_tets();
+    collapse::CollapseStats cs;
+    const collapse::CollapseResult r = collapse::collapse_zeros(md.cx, opt.dry_run ? nullptr : &md.mesh,
+                                                                opt.dry_run ? nullptr : &md.emb, c.col, cs);
+    st.arc += cs.arc_collapses, st.patch += cs.patch_collapses, st.block += cs.block_collapses, st.checks += cs.checks_run;
+    st.shift.edge_splits += cs.shift.edge_splits, st.shift.face_splits += cs.shift.face_splits;
+    st.shift.tet_splits += cs.shift.tet_splits, st.shift.collapses += cs.shift.collapses;
+    if (dump_prefix && !opt.dry_run) io::write_complex_vtu(*dump_prefix + "_state.vtu", md.mesh, md.cx, md.emb);
+    if (!r.ok) {
+        st.message = r.error;
+        return expected_stop(r.error) ? Outcome::stopped : Outcome::failed;
+    }
+    if (hex_count(md.cx) != hexes) {
+        st.message = str("the hex count changed from ", hexes, " to ", hex_count(md.cx));
+        return Outcome::failed;
+    }
+    st.tets0 += t0, st.tets1 += md.mesh.n_tets();
+    return Outcome::passed;
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+    ByteSource in(std::span<const std::uint8_t>(data, size));
+    Options opt;
+    opt.max_blocks = 20;
+    opt.max_tets = 1500;
+    const Case c = decode(in, opt);
+    Stats st;
+    if (run_case(c, opt, st, nullptr) == Outcome::failed) {
+        std::fprintf(stderr, "fuzz_collapse: %s: %s\n", c.describe().c_str(), st.message.c_str());
+        std::abort();
+    }
+    return 0;
+}
+
+#ifndef HEXC_LIBFUZZER
+
+#include <algorithm>
+#include <chrono>
+#include <iostream>
+#include <stdexcept>
+#include <string_view>
+
+int main(int argc, char** argv) {
+    std::uint64_t seed = 1, cases = 4;
+    Options opt;
+    for (int i = 1; i < argc; ++i) {
+        const std::string_view k = argv[i];
+        if (k == "--dry-run") {
+            opt.dry_run = true;
+            continue;
+        }
+        if (i + 1 >= argc) {
+            std::cerr << "fuzz_collapse: missing value for " << k << "\n";
+            return 2;
+        }
+        try {
+            const unsigned long long v = std::stoull(argv[++i]);
+            if (k == "--seed") seed = v;
+            else if (k == "--cases") cases = v;
+            else if (k == "--max-blocks") opt.max_blocks = static_cast<std::uint32_t>(std::max(8ull, v));
+            else if (k == "--max-tets") opt.max_tets = static_cast<std::uint32_t>(std::max(800ull, v));
+            else throw std::invalid_argument("unknown option");
+        } catch (const std::logic_error&) {
+            std::cerr << "usage: fuzz_collapse --seed S --cases N [--max-blocks B] [--max-tets T] [--dry-run]\n";
+            return 2;
+        }
+    }
+    std::cout << "fuzz_collapse: seed " << seed << ", " << cases << " cases (blocks <= " << opt.max_blocks
+              << ", tets <= " << opt.max_tets << (opt.dry_run ? ", dry run" : "") << ")" << std::endl;
+    ByteSource in(seed);
+    Stats st;
+    const auto t0 = std::chrono::steady_clock::now();
+    std::uint64_t longest_ops = 0;
+    for (std::uint64_t ci = 0; ci < cases; ++ci) {
+        const Case c = decode(in, opt);
+        Outcome o = Outcome::failed;
+        const std::uint64_t ops_before = st.arc + st.patch + st.block;
+        try {
+            o = run_case(c, opt, st, nullptr);
+        } catch (const std::exception& e) {
+            st.message = std::string("exception: ") + e.what();
+        }
+        longest_ops = std::max(longest_ops, st.arc + st.patch + st.block - ops_before);
+        if (o == Outcome::failed) {
+            const std::string prefix = str("fuzz_collapse_", seed, "_", ci);
+            std::cout << "FAILED: seed " << seed << " case " << ci << " (" << c.describe() << "): " << st.message << std::endl;
+            try {
+                Stats again;
+                (void)run_case(c, opt, again, &prefix);
+                std::cout << "wrote " << prefix << "_input.vtu and " << prefix << "_state.vtu" << std::endl;
+            } catch (const std::exception& e) {
+                std::cout << "(could not write the case's files: " << e.what() << ")" << std::endl;
+            }
+            std::cout << st.passed << " passed, " << st.stopped << " stopped, 1 failed" << std::endl;
+            return 1;
+        }
+        if (o == Outcome::stopped) {
+            ++st.stopped;
+            std::cout << "  stopped: case " << ci << " (" << c.describe() << "): " << st.message << "\n";
+        } else {
+            ++st.passed;
+        }
+    }
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::cout << "  " << st.arc << " arc, " << st.patch << " pillow-patch, " << st.block << " block collapses; "
+              << st.checks << (opt.dry_run ? " checks (check_tmesh" : " checks (check_embedding + check_tmesh") << " after every operator); splits: "
+              << st.shift.edge_splits << " edge, " << st.shift.face_splits << " face, " << st.shift.tet_splits
+              << " tet; de-refinement collapses " << st.shift.collapses << "; longest case " << longest_ops
+              << " operators; tets of the passed cases " << st.tets0 << " -> " << st.tets1 << "; " << s << " s\n"
+              << st.passed << " passed, " << st.stopped << " stopped, 0 failed" << std::endl;
+    return 0;
+}
+
+#endif
