@@ -194,3 +194,93 @@ TEST_CASE("collapse/embedded: zero arcs, pillow patches and blocks of conforming
             CHECK_MESSAGE(r.error.find("check_") == std::string::npos, r.error);
         }
 }
+
+namespace {
+
+/// A conforming 3x3x3 grid of the unit box (2 cuts per axis) with per-axis integer maps of its 4
+/// coordinates. Post: the quantization is valid.
+synth::GeneratedTMesh grid333(const std::array<std::vector<std::int32_t>, 3>& map, bool features = false) {
+    auto g = conforming(synth::Domain::box, 27, 7, features);
+    for (int k = 0; k < 3; ++k) REQUIRE(g.info.coords[k].size() == 4);
+    synth::quantization_from_maps(g.info, g.model->cx, map);
+    REQUIRE(check_quantization(g.model->cx).empty());
+    return g;
+}
+
+struct Run {
+    collapse::CollapseResult r;
+    collapse::CollapseStats st;
+};
+
+Run collapse_grid(synth::GeneratedTMesh& g, bool embedded) {
+    Model& md = *g.model;
+    collapse::CollapseOptions opt;
+    opt.check = collapse::CheckMode::every;
+    Run run;
+    run.r = collapse::collapse_zeros(md.cx, embedded ? &md.mesh : nullptr, embedded ? &md.emb : nullptr, opt, run.st);
+    return run;
+}
+
+}  // namespace
+
+TEST_CASE("collapse/hand-made: a zero slab between two slabs, and one on the boundary") {
+    for (const bool on_boundary : {false, true}) {
+        CAPTURE(on_boundary);
+        const std::vector<std::int32_t> x = on_boundary ? std::vector<std::int32_t>{0, 0, 1, 2} : std::vector<std::int32_t>{0, 1, 1, 2};
+        using V = std::vector<std::int32_t>;
+        auto g = grid333({x, V{0, 1, 2, 3}, V{0, 1, 2, 3}});
+        const Run run = collapse_grid(g, false);
+        REQUIRE_MESSAGE(run.r.ok, run.r.error);
+        const Complex& cx = g.model->cx;
+        CHECK(cx.n_blocks() == 18);
+        CHECK(run.st.block_collapses == 9);
+        CHECK(run.st.arc_collapses == 16);  // the slab's 4x4 zero arcs along U
+        // the boundary stays where it was: every boundary patch of the result is still on the boundary
+        CHECK(check_tmesh(cx, {.after_collapse = true}).empty());
+    }
+}
+
+TEST_CASE("collapse/hand-made: a zero column (two zero axes) collapses through pillow patches of two zero arcs") {
+    using V = std::vector<std::int32_t>;
+    auto g = grid333({V{0, 1, 1, 2}, V{0, 1, 1, 2}, V{0, 1, 2, 3}});
+    const Run run = collapse_grid(g, false);
+    REQUIRE_MESSAGE(run.r.ok, run.r.error);
+    // 27 blocks, the middle slab in U (9) and in V (9) share the column (3): 15 collapse
+    CHECK(g.model->cx.n_blocks() == 12);
+    CHECK(run.st.block_collapses == 15);
+    CHECK(zero_counts(g.model->cx).arcs == 0);
+}
+
+TEST_CASE("collapse/hand-made: zero slabs next to a feature surface collapse with the feature stationary") {
+    // the generator's conforming grid with features marks one or two of the interior cut planes (and
+    // flags the planes of its feature curves); take the first seed with an unflagged plane next to one
+    for (std::uint64_t seed = 1; seed <= 40; ++seed) {
+        auto g = conforming(synth::Domain::box, 27, seed, true);
+        const synth::TMeshInfo& info = g.info;
+        std::array<std::vector<std::int32_t>, 3> map;
+        int zero_steps = 0;
+        for (int k = 0; k < 3; ++k) {
+            if (info.coords[k].size() != 4) break;
+            map[k] = {0, 1, 2, 3};
+            // one zero step between an unflagged interior plane and a feature plane next to it
+            for (std::size_t i = 1; i + 1 < 4; ++i) {
+                if (info.coord_flags[k][i]) continue;
+                const bool below = info.coord_flags[k][i - 1] & flag_feature, above = info.coord_flags[k][i + 1] & flag_feature;
+                if (!below && !above) continue;
+                for (std::size_t j = below ? i : i + 1; j < 4; ++j) map[k][j] -= 1;
+                ++zero_steps;
+                break;
+            }
+        }
+        if (zero_steps == 0 || map[2].size() != 4) continue;
+        CAPTURE(seed);
+        synth::quantization_from_maps(info, g.model->cx, map);
+        REQUIRE(check_quantization(g.model->cx).empty());
+        REQUIRE(zero_counts(g.model->cx).arcs > 0);
+        const Run run = collapse_grid(g, false);
+        CHECK_MESSAGE(run.r.ok, run.r.error);
+        CHECK(run.st.block_collapses >= 1);
+        return;
+    }
+    FAIL("no seed in 1..40 gives a feature plane with an unflagged neighbour");
+}

@@ -58,11 +58,16 @@ std::string arc_lock(const Complex& cx, HalfArc h) {
     const Arc last = last_successor(cx, h);
     if ((cx.arc_flags[a.v] & kFixed) && !last.valid())
         return str("node ", from.v, " does not continue the critical arc ", a.v, " by exactly one critical arc");
+    // a node on a feature surface moves only within it (NODEARCPATCHSHIFT keeps the surface like the
+    // boundary): along an arc of the surface, and not while it is on the boundary or a critical link too
+    const auto& ap = cx.arc_patches[a.v];
+    const bool in_surface = std::any_of(ap.begin(), ap.end(), [&](Patch p) { return cx.patch_flags[p.v] & flag_feature; });
     for (const HalfArc g : cx.node_halfarcs[from.v]) {
         if (g.arc() == a || g.arc() == last) continue;
         if (cx.arc_flags[g.arc().v] & kFixed) return str("node ", from.v, " ends the fixed arc ", g.arc().v);
         for (const Patch p : cx.arc_patches[g.arc().v])
-            if (cx.patch_flags[p.v] & flag_feature) return str("node ", from.v, " is on the feature patch ", p.v);
+            if ((cx.patch_flags[p.v] & flag_feature) && (!in_surface || (nf & flag_boundary) || last.valid()))
+                return str("node ", from.v, " is on the feature patch ", p.v, " and arc ", a.v, " does not run in its surface");
     }
     return "";
 }

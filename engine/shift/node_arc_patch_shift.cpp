@@ -263,7 +263,7 @@ bool v_settled(const TetMesh& m, const Embedding& emb, Vert v, bool boundary, Ar
             if (only.valid() && p != only) return false;
             only = p;
         }
-    return cx.is_boundary(only);
+    return cx.is_boundary(only) || (cx.patch_flags[only.v] & flag_feature);
 }
 
 /// A tet at v with a face of p through v that sees p from `side`, or invalid.
@@ -381,8 +381,15 @@ NodeArcPatchShiftResult node_arc_patch_shift(TetMesh& m, Embedding& emb, Node n,
     if (emb.node_of(w).valid()) return refuse(ShiftRefusal::not_supported);  // the arc collapse's last edge
     // A.1: a boundary node moves only along a boundary edge; its boundary patches stay on the boundary
     // (ARCPATCHSHIFT keeps boundary arcs in boundary patches) and are never lifted off
-    const bool boundary = m.is_boundary(v);
-    if (boundary && !m.is_boundary(e)) return refuse(ShiftRefusal::boundary_cell);
+    const bool on_boundary = m.is_boundary(v);
+    if (on_boundary && !m.is_boundary(e)) return refuse(ShiftRefusal::boundary_cell);
+    // the same on a feature surface (App. B: features are kept like the boundary): an interior node whose
+    // arc a0 lies in a feature surface moves within it; feature patches are never lifted, arcs in the
+    // surface are reconnected through feature patches only, and v ends inside one feature patch
+    auto feature = [&](Patch p) { return (cx.patch_flags[p.v] & flag_feature) != 0; };
+    const bool surface = !on_boundary && !last.valid() &&
+                         std::any_of(cx.arc_patches[a0.v].begin(), cx.arc_patches[a0.v].end(), feature);
+    const bool boundary = on_boundary || surface;  // v stays inside a kept surface: boundary or feature
     // the last successor (A.1): another arc of n, not a loop; it takes e instead of being shifted
     auto on_last = [&](Patch p) {
         return last.valid() && std::find(cx.arc_patches[last.v].begin(), cx.arc_patches[last.v].end(), p) !=
@@ -394,7 +401,7 @@ NodeArcPatchShiftResult node_arc_patch_shift(TetMesh& m, Embedding& emb, Node n,
     }
     // a fixed patch never moves; one along the last successor stays where it is
     auto fixed_patch = [&](Patch p) {
-        return !on_last(p) &&
+        return !on_last(p) && !(surface && feature(p)) &&
                ((cx.patch_flags[p.v] & flag_feature) || ((cx.patch_flags[p.v] & kFixed) && !cx.is_boundary(p)));
     };
     // every other cell at n moves: none may be fixed, and none may be a loop at n
@@ -445,6 +452,10 @@ NodeArcPatchShiftResult node_arc_patch_shift(TetMesh& m, Embedding& emb, Node n,
             if (end_at_node(cx, a, n) < 0 || a == last) continue;  // passing by, or the last successor
             // A.1: a boundary arc is reconnected through a boundary patch only (else it would leave the boundary)
             if ((cx.arc_flags[a.v] & flag_boundary) && !cx.is_boundary(emb.patch_of(f0))) continue;
+            // and an arc in the feature surface through a feature patch only
+            if (surface && std::any_of(cx.arc_patches[a.v].begin(), cx.arc_patches[a.v].end(), feature) &&
+                !feature(emb.patch_of(f0)))
+                continue;
             const ShiftRefusal why = reconnect_arc(m, emb, n, a, emb.patch_of(f0), v, w, st, dirty, res.stage);
             if (why != ShiftRefusal::none) return refuse(why);
             ++res.arcs_reconnected;
@@ -465,6 +476,7 @@ NodeArcPatchShiftResult node_arc_patch_shift(TetMesh& m, Embedding& emb, Node n,
                 const HalfPatch hp = emb.halfpatch_of(hf(t, lf));
                 if (!hp.valid() || m.vert(t, lf) == v || std::find(tried.begin(), tried.end(), hp) != tried.end()) continue;
                 if (cx.is_boundary(hp.patch())) continue;  // boundary patches never leave the boundary
+                if (surface && feature(hp.patch())) continue;  // nor feature patches their surface
                 if (on_last(hp.patch())) continue;         // the last successor's patches run through v
                 tried.push_back(hp);
                 const int cost = analyse_dome(m, emb, hp.patch(), v, w, t, dome, rim);

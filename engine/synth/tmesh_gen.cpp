@@ -959,6 +959,14 @@ void random_quantization(const TMeshInfo& info, Complex& cx, std::uint64_t seed,
     Rng rng(seed, Stream::quantization);
     std::array<std::vector<std::int32_t>, 3> map;
     for (int k = 0; k < 3; ++k) map[k] = quantize_axis(info.coord_flags[k], rng, zero_probability);
+    quantization_from_maps(info, cx, map);
+}
+
+void quantization_from_maps(const TMeshInfo& info, Complex& cx, const std::array<std::vector<std::int32_t>, 3>& map) {
+    for (int k = 0; k < 3; ++k)
+        if (map[k].size() != info.coords[k].size())
+            throw std::invalid_argument(str("quantization_from_maps: axis ", k, " has ", info.coords[k].size(),
+                                            " coordinates, the map ", map[k].size()));
     for (std::uint32_t a = 0; a < cx.n_arcs(); ++a) {
         const auto& c0 = info.node_coord[cx.arc_node[a][0].v];
         const auto& c1 = info.node_coord[cx.arc_node[a][1].v];

@@ -106,4 +106,10 @@ struct GeneratedTMesh {
 /// Pre: cx is the complex generate_tmesh built with this info.
 void random_quantization(const TMeshInfo& info, Complex& cx, std::uint64_t seed, double zero_probability);
 
+/// Sets every arc_length from given per-axis integer maps of info.coords (map[k][i] for coords[k][i]):
+/// an arc's length is |map(end) - map(start)| along its axis. Valid when each map is non-decreasing and
+/// separates what coord_flags marks (the caller's business: tests build exact zero configurations).
+/// Throws std::invalid_argument when a map's size is not the axis's coordinate count.
+void quantization_from_maps(const TMeshInfo& info, Complex& cx, const std::array<std::vector<std::int32_t>, 3>& map);
+
 }  // namespace hexc::synth
