@@ -6,6 +6,7 @@ add_executable(hexcollapse_bench
   bench_mesh.cpp
   bench_embedding.cpp
   bench_shift.cpp
+  bench_collapse.cpp
 )
 target_link_libraries(hexcollapse_bench PRIVATE hexc_engine benchmark::benchmark hexc_warnings)
 # bench_io: the .hexex reader and 1:8 refinement on the largest shared sample (data via $HEXCOLLAPSE_DATA,

@@ -1,6 +1,7 @@
 #include "collapse/collapse.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <queue>
 #include <random>
 
@@ -116,7 +117,11 @@ public:
             if (did > 0) {
                 ++ops;
                 rescanned = false;
-                if (m_ && opt_.derefine) derefine(*m_, dirty_, st_.shift);
+                if (m_ && opt_.derefine) {
+                    const auto t0 = std::chrono::steady_clock::now();
+                    derefine(*m_, dirty_, st_.shift);
+                    st_.derefine_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+                }
                 if (opt_.check == CheckMode::every && !check(last_op_, res)) return res;
                 continue;
             }

@@ -1,0 +1,82 @@
+/// Whole collapse runs (engine/collapse) on generated conforming grids (engine/synth: `conforming`, about
+/// 64 blocks) under a random valid quantization with about a quarter of the blocks of zero volume
+/// (zero probability 0.1 per axis step).
+///
+/// BM_collapse_generated/tets:T   per iteration: one collapse_zeros of a freshly generated model (the
+///                                generation is not timed), check off, de-refinement on.
+/// BM_collapse_dry/tets:T         the same run without the mesh (connectivity only, Sec. 4.1 + 6.2).
+/// Counters: ops_per_s (collapse operators per second of the run), ops (operators per run),
+/// zero_blocks (share of the input's blocks with zero volume), derefine_share (share of the run spent in
+/// derefine()), splits_per_op and collapses_per_op (refinement splits and de-refinement edge collapses
+/// per operator), tets_in, tets_out. One iteration per run at 10^5 and 10^6 tets.
+#include <benchmark/benchmark.h>
+
+#include "bench_clock.hpp"
+#include "collapse/collapse.hpp"
+#include "quantize/check_quantization.hpp"
+#include "synth/tmesh_gen.hpp"
+
+namespace {
+
+using namespace hexc;
+using bench::now_seconds;
+
+synth::GeneratedTMesh make(std::uint32_t tets) {
+    synth::TMeshOptions o;
+    o.blocks = 64;
+    o.target_tets = tets;
+    o.seed = 3;
+    o.conforming = true;
+    auto g = synth::generate_tmesh(o);
+    synth::random_quantization(g.info, g.model->cx, 3, 0.1);
+    return g;
+}
+
+void run(benchmark::State& state, bool with_mesh) {
+    const auto tets = static_cast<std::uint32_t>(state.range(0));
+    double total_s = 0;
+    std::uint64_t ops = 0, splits = 0, collapses = 0, runs = 0, tin = 0, tout = 0;
+    double zero_share = 0, derefine_s = 0;
+    for (auto _ : state) {
+        state.PauseTiming();
+        auto g = make(tets);
+        Model& md = *g.model;
+        const ZeroCounts z = zero_counts(md.cx);
+        zero_share = static_cast<double>(z.blocks) / md.cx.n_blocks();
+        tin = md.mesh.n_tets();
+        state.ResumeTiming();
+        collapse::CollapseOptions opt;
+        opt.check = collapse::CheckMode::off;
+        collapse::CollapseStats st;
+        const double t0 = now_seconds();
+        const auto r = collapse::collapse_zeros(md.cx, with_mesh ? &md.mesh : nullptr, with_mesh ? &md.emb : nullptr, opt, st);
+        total_s += now_seconds() - t0;
+        if (!r.ok) {
+            state.SkipWithError(r.error.c_str());
+            return;
+        }
+        ops += st.arc_collapses + st.patch_collapses + st.block_collapses;
+        splits += st.shift.edge_splits + st.shift.face_splits + st.shift.tet_splits;
+        collapses += st.shift.collapses;
+        derefine_s += st.derefine_seconds;
+        tout = md.mesh.n_tets();
+        ++runs;
+    }
+    state.counters["ops_per_s"] = static_cast<double>(ops) / total_s;
+    state.counters["ops"] = static_cast<double>(ops) / static_cast<double>(runs);
+    state.counters["zero_blocks"] = zero_share;
+    state.counters["derefine_share"] = derefine_s / total_s;
+    state.counters["splits_per_op"] = static_cast<double>(splits) / static_cast<double>(std::max<std::uint64_t>(1, ops));
+    state.counters["collapses_per_op"] = static_cast<double>(collapses) / static_cast<double>(std::max<std::uint64_t>(1, ops));
+    state.counters["tets_in"] = static_cast<double>(tin);
+    state.counters["tets_out"] = static_cast<double>(tout);
+}
+
+void BM_collapse_generated(benchmark::State& state) { run(state, true); }
+void BM_collapse_dry(benchmark::State& state) { run(state, false); }
+
+}  // namespace
+
+BENCHMARK(BM_collapse_generated)->ArgName("tets")->Arg(10000)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_collapse_generated)->ArgName("tets")->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_collapse_dry)->ArgName("tets")->Arg(10000)->Unit(benchmark::kMillisecond)->Iterations(3);
