@@ -5,7 +5,7 @@
 ///
 /// One case decodes generator parameters — domain, block count, target tets, conforming (3 in 4) or
 /// kd-split T-mesh, features (1 in 8), the zero probability of the random valid quantization (0.2..0.6),
-/// the order (smallest or random) and its seed — generates the model (engine/synth/tmesh_gen), and runs
+/// the order (smallest, random or coordinated) and its seed — generates the model (engine/synth/tmesh_gen), and runs
 /// collapse::collapse_zeros with check_embedding + check_tmesh after every operator. Outcomes:
 ///   passed    every zero element collapsed; the compacted complex is a zero-free T-mesh, the embedding
 ///             valid, and the hex count (the quantization's volume) unchanged;
@@ -62,7 +62,7 @@ Case decode(ByteSource& in, const Options& opt) {
     c.gen.seed = in.u32();
     c.zeros = 0.2 + 0.4 * in.below(101) / 100.0;
     c.qseed = in.u32();
-    c.col.order = in.below(2) == 0 ? collapse::Order::smallest : collapse::Order::random;
+    c.col.order = static_cast<collapse::Order>(in.below(3));
     c.col.seed = in.u32();
     c.col.check = collapse::CheckMode::every;
     return c;

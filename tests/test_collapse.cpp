@@ -64,7 +64,7 @@ TEST_CASE("collapse/connectivity alone (dry run): every zero of a conforming gri
             const std::uint32_t blocks0 = cx.n_blocks();
             collapse::CollapseOptions opt;
             opt.check = collapse::CheckMode::every;
-            opt.order = seed == 2 ? collapse::Order::random : collapse::Order::smallest;
+            opt.order = seed == 2 ? collapse::Order::random : seed == 3 ? collapse::Order::coordinated : collapse::Order::smallest;
             collapse::CollapseStats st;
             const collapse::CollapseResult r = collapse::collapse_zeros(cx, nullptr, nullptr, opt, st);
             REQUIRE_MESSAGE(r.ok, r.error);
@@ -99,6 +99,9 @@ TEST_CASE("collapse/dry runs are deterministic") {
     const auto s = run(collapse::Order::smallest);
     CHECK(std::get<0>(s));
     CHECK(s == run(collapse::Order::smallest));
+    const auto c = run(collapse::Order::coordinated);
+    CHECK_MESSAGE(std::get<0>(c), std::get<1>(c));
+    CHECK(c == run(collapse::Order::coordinated));
 }
 
 TEST_CASE("collapse/T-meshes (dry run): valid after every operator, and a quasi-pillow element is named when bisection is needed") {

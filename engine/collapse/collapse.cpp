@@ -17,6 +17,7 @@ const char* to_string(Order o) {
     switch (o) {
         case Order::smallest: return "smallest";
         case Order::random: return "random";
+        case Order::coordinated: return "coordinated";
     }
     return "?";
 }
@@ -168,7 +169,58 @@ private:
             }
         }
     }
+    /// Coordinated directions (Sec. 6.2.1): smallest unassigned zero arc first, its least-effort unlocked
+    /// direction flooded across patch sides of length 0 (and their opposite sides) to the zero arcs there,
+    /// each given the halfarc that runs the same way in the patch's frame.
+    void assign_directions() {
+        preferred_.assign(cx_.n_arcs(), HalfArc{});
+        std::vector<std::pair<double, std::uint32_t>> zeros;
+        for (std::uint32_t a = 0; a < cx_.n_arcs(); ++a)
+            if (cx_.alive(Arc{a}) && cx_.arc_length[a] == 0) zeros.emplace_back(cx_.arc_param_length[a], a);
+        std::sort(zeros.begin(), zeros.end());
+        std::vector<Arc> queue;
+        for (const auto& [len, id] : zeros) {
+            const Arc seed{id};
+            if (preferred_[id].valid()) continue;
+            HalfArc h0(seed, false), h1(seed, true);
+            const auto val = [&](HalfArc h) { return cx_.node_halfarcs[cx_.halfarc_from(h).v].size(); };
+            if (val(h1) < val(h0)) std::swap(h0, h1);
+            preferred_[id] = arc_lock(cx_, h0).empty() || !arc_lock(cx_, h1).empty() ? h0 : h1;
+            queue.assign(1, seed);
+            for (std::size_t qi = 0; qi < queue.size(); ++qi) flood_from(queue[qi], queue);
+        }
+    }
+    /// Spreads arc a's preferred direction to the zero arcs of the zero-length patch sides holding a and
+    /// of their opposite sides; newly assigned arcs are appended to `queue`.
+    void flood_from(Arc a, std::vector<Arc>& queue) {
+        for (const Patch p : cx_.arc_patches[a.v]) {
+            const auto& cyc = cx_.patch_arcs[p.v];
+            const std::size_t n = cyc.size();
+            for (int k = 0; k < 4; ++k) {
+                const std::size_t len = cx_.patch_side_size(p, k), begin = cx_.patch_side_begin[p.v][k];
+                int sign_a = 0;  // +1: a's preferred halfarc runs like side k's cycle order
+                for (std::size_t i = 0; i < len; ++i) {
+                    const HalfArc c = cyc[(begin + i) % n];
+                    if (c.arc() == a) sign_a = preferred_[a.v] == c ? 1 : -1;
+                }
+                if (sign_a == 0 || cx_.patch_side_length(p, k) != 0) continue;
+                // side k and its opposite k+2 (which runs the other way in the cycle)
+                for (const int j : {k, (k + 2) % 4}) {
+                    const std::size_t lj = cx_.patch_side_size(p, j), bj = cx_.patch_side_begin[p.v][j];
+                    for (std::size_t i = 0; i < lj; ++i) {
+                        const HalfArc c = cyc[(bj + i) % n];
+                        if (preferred_[c.arc().v].valid() || cx_.arc_length[c.arc().v] != 0) continue;
+                        const int s = (j == k ? 1 : -1) * sign_a;
+                        preferred_[c.arc().v] = s > 0 ? c : c.opp();
+                        queue.push_back(c.arc());
+                    }
+                }
+            }
+        }
+    }
+
     void rescan() {
+        if (opt_.order == Order::coordinated) assign_directions();
         for (std::uint32_t b = 0; b < cx_.n_blocks(); ++b) push_block(Block{b});
         for (std::uint32_t p = 0; p < cx_.n_patches(); ++p) push_patch(Patch{p});
         for (std::uint32_t a = 0; a < cx_.n_arcs(); ++a) push_arc(Arc{a});
@@ -215,9 +267,13 @@ private:
             arcs_.pop();
             if (!cx_.alive(a) || cx_.arc_length[a.v] != 0) continue;
             HalfArc h0(a, false), h1(a, true);
-            // least effort: the node with fewer arcs moves
+            // least effort: the node with fewer arcs moves; coordinated: the sheet's direction first
             const auto val = [&](HalfArc h) { return cx_.node_halfarcs[cx_.halfarc_from(h).v].size(); };
-            if (opt_.order == Order::random ? rng_() % 2 == 1 : val(h1) < val(h0)) std::swap(h0, h1);
+            if (opt_.order == Order::coordinated && a.v < preferred_.size() && preferred_[a.v].valid()) {
+                if (preferred_[a.v] != h0) std::swap(h0, h1);
+            } else if (opt_.order == Order::random ? rng_() % 2 == 1 : val(h1) < val(h0)) {
+                std::swap(h0, h1);
+            }
             for (const HalfArc h : {h0, h1}) {
                 if (!can_collapse_arc(cx_, h).empty() || !arc_lock(cx_, h).empty()) continue;
                 return do_arc(h, err);
@@ -374,6 +430,7 @@ private:
     MinQueue blocks_, patches_, arcs_;
     DirtyVerts dirty_;
     std::string last_op_;
+    std::vector<HalfArc> preferred_;  ///< coordinated order: each zero arc's direction (by arc id)
 };
 
 }  // namespace

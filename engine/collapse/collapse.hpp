@@ -22,7 +22,11 @@
 ///   - pillow block: the vanishing patch must not be on the boundary or a feature surface.
 /// Orders: `smallest` (default) takes zero arcs by parametric length, smallest first, and moves the side
 /// with less to re-embed (the lower-valence node / arc: "least effort"); `random` shuffles candidates
-/// and picks a random unlocked direction (seeded, deterministic).
+/// and picks a random unlocked direction (seeded, deterministic); `coordinated` (Sec. 6.2.1, the paper's
+/// strategy 3) takes zero arcs smallest first too, but gives every zero arc a preferred direction flooded
+/// from the smallest unassigned one across the zero strips of patches (the arcs of a patch side of length
+/// 0 and of its opposite side run one way), so a sheet of zero arcs collapses onto one side instead of
+/// zig-zagging; a locked preferred direction falls back to the other. Recomputed after a rescan.
 ///
 /// Without a mesh (mesh == nullptr) only the connectivity changes run: a dry run that tells which
 /// collapses a quantization needs and whether the strategy can finish (tests, `--dry-run`).
@@ -34,7 +38,7 @@
 
 namespace hexc::collapse {
 
-enum class Order : std::uint8_t { smallest, random };
+enum class Order : std::uint8_t { smallest, random, coordinated };
 enum class CheckMode : std::uint8_t { off, end, every };
 [[nodiscard]] const char* to_string(Order o);
 [[nodiscard]] const char* to_string(CheckMode c);

@@ -52,7 +52,7 @@ std::optional<CollapseCmdOptions> parse_collapse(std::span<const std::string_vie
             const std::string_view v = r.value(name);
             if (v == "smallest") opt.c.order = collapse::Order::smallest;
             else if (v == "random") opt.c.order = collapse::Order::random;
-            else if (v == "coordinated") r.fail("--order coordinated (Sec. 6.2.1) is not implemented yet: use smallest or random");
+            else if (v == "coordinated") opt.c.order = collapse::Order::coordinated;
             else r.fail(str("invalid value '", v, "' for --order: expected smallest, random or coordinated"));
         } else if (name == "--seed") {
             opt.c.seed = parse_int<std::uint64_t>(r, name, r.value(name), 0, UINT64_MAX);
@@ -115,9 +115,9 @@ struct Times {
 }  // namespace
 
 std::string collapse_usage() {
-    return "Usage: hexcollapse collapse MODEL.hexex [--quantization Q.hexq] [--order smallest|random] [--seed S]\n"
-           "                            [--check every|end|off] [--stats S.json] [--before B.vtu] [-o OUT.vtu]\n"
-           "                            [--dry-run]\n"
+    return "Usage: hexcollapse collapse MODEL.hexex [--quantization Q.hexq] [--order smallest|random|coordinated]\n"
+           "                            [--seed S] [--check every|end|off] [--stats S.json] [--before B.vtu]\n"
+           "                            [-o OUT.vtu] [--dry-run]\n"
            "\n"
            "Read a tet mesh with charts and walls, rebuild the embedded complex, quantize it (coarsest) or import\n"
            "a quantization, and collapse every zero element (paper Sec. 6.2): pillow-block, cigar-block and\n"
@@ -125,12 +125,13 @@ std::string collapse_usage() {
            "the tet mesh kept valid by local refinement and de-refinement. Prints the row of the paper's tables:\n"
            "counts before and after, zero elements, operations, refinement, tets and times.\n"
            "Not yet: patch and block bisection (quasi-pillow patches and blocks of T-meshes stop the run with the\n"
-           "element named), the coordinated order, feature surfaces next to zero arcs.\n"
+           "element named).\n"
            "\n"
            "Options:\n"
            "  -q, --quantization Q  the .hexq to collapse (default: the coarsest valid quantization)\n"
            "  --order O             smallest (default: zero arcs by parametric length, least-effort direction)\n"
-           "                        or random (seeded)\n"
+           "                        random (seeded), or coordinated (smallest first, one direction per sheet\n"
+           "                        of zero arcs: Sec. 6.2.1)\n"
            "  --seed S              seed of the random order (default 1)\n"
            "  --check C             every: check_embedding + check_tmesh after every operator; end (default): at\n"
            "                        the end; off\n"
