@@ -145,3 +145,34 @@ TEST_CASE("cli/info rejects corrupted input with a clear error and a non-zero ex
         CHECK(run({"generate", "--domain", "torus", "-o", "x.hexex"}, out, err) == cli::exit_usage);
     }
 }
+
+TEST_CASE("cli/collapse: a generated conforming model collapses (dry run and embedded), stats JSON with the table's keys") {
+    TempDir d;
+    const std::string model = (d.path / "c.hexex").string(), q = (d.path / "c.hexq").string();
+    std::string out, err;
+    REQUIRE(run({"generate", "--conforming", "--blocks", "27", "--tets", "3000", "--seed", "2", "--zeros", "0.4", "-o",
+                 model},
+                out, err) == 0);
+    const std::string stats = (d.path / "s.json").string();
+    const int rc = run({"collapse", model, "-q", q, "--dry-run", "--stats", stats}, out, err);
+    CHECK_MESSAGE(rc == 0, out, err);
+    CHECK(out.find("zero left      0") != std::string::npos);
+    const std::string js = slurp(stats);
+    for (const char* key : {"\"input\"", "\"vertices\"", "\"walls\"", "\"complex_before\"", "\"zero\"", "\"ops\"",
+                            "\"arc_collapses\"", "\"patch_collapses\"", "\"block_collapses\"", "\"patch_bisections\"",
+                            "\"block_bisections\"", "\"complex_after\"", "\"refinement\"", "\"edge_splits\"",
+                            "\"face_splits\"", "\"tet_splits\"", "\"edge_collapses\"", "\"tets_after\"",
+                            "\"zero_remaining\"", "\"valid\"", "\"checks_run\"", "\"seconds\"", "\"quantize\"",
+                            "\"collapse\"", "\"total\""})
+        CHECK_MESSAGE(js.find(key) != std::string::npos, key);
+    // the embedded run, checks after every operator, the complex before and after as .vtu
+    const std::string before = (d.path / "before.vtu").string(), after = (d.path / "after.vtu").string();
+    const int rc2 = run({"collapse", model, "-q", q, "--check", "every", "--before", before, "-o", after}, out, err);
+    CHECK_MESSAGE(rc2 == 0, out, err);
+    CHECK(slurp(before).find("<VTKFile") != std::string::npos);
+    CHECK(slurp(after).find("<VTKFile") != std::string::npos);
+    // usage errors
+    CHECK(run({"collapse", model, "--order", "sideways"}, out, err) == 2);
+    CHECK(err.find("invalid value 'sideways' for --order") != std::string::npos);
+    CHECK(run({"collapse"}, out, err) == 2);
+}

@@ -76,10 +76,6 @@ std::optional<CollapseCmdOptions> parse_collapse(std::span<const std::string_vie
     return opt;
 }
 
-struct Counts {
-    std::uint32_t blocks = 0, patches = 0, arcs = 0, nodes = 0;
-};
-
 Counts live_counts(const Complex& cx) {
     Counts c;
     for (std::uint32_t i = 0; i < cx.n_blocks(); ++i) c.blocks += cx.alive(Block{i});
@@ -107,10 +103,6 @@ std::string json_string(const std::string& s) {
     }
     return o + "\"";
 }
-
-struct Times {
-    double read = 0, build = 0, quantize = 0, collapse = 0, total = 0;
-};
 
 }  // namespace
 
@@ -145,79 +137,102 @@ std::string collapse_usage() {
            "reason are printed) or a check failed, 2 usage error, 3 invalid input or unreadable file.\n";
 }
 
+CollapseReport collapse_model(Model& m, const std::string& input, const collapse::CollapseOptions& copt, bool dry_run,
+                              const std::string& before_vtu) {
+    CollapseReport rep;
+    rep.input = input;
+    rep.dry_run = dry_run;
+    rep.check = copt.check;
+    for (std::uint32_t ti = 0; ti < m.mesh.tet_capacity(); ++ti)
+        if (m.mesh.alive(Tet{ti}))
+            for (int lf = 0; lf < 4; ++lf) {
+                const HalfPatch hp = m.emb.halfpatch_of(hf(Tet{ti}, lf));
+                rep.walls += hp.valid() && hp.side() == 0;
+            }
+    rep.verts = m.mesh.n_verts();
+    rep.tets = m.mesh.n_tets();
+    rep.before = live_counts(m.cx);
+    rep.zero = zero_counts(m.cx);
+    if (!before_vtu.empty()) io::write_complex_vtu(before_vtu, m.mesh, m.cx, m.emb);
+    const double t0 = now();
+    rep.result = collapse::collapse_zeros(m.cx, dry_run ? nullptr : &m.mesh, dry_run ? nullptr : &m.emb, copt, rep.st);
+    rep.seconds_collapse = now() - t0;
+    rep.after = live_counts(m.cx);
+    const ZeroCounts z1 = zero_counts(m.cx);
+    rep.zero_left = std::uint64_t{z1.blocks} + z1.patches + z1.arcs;
+    rep.tets_after = m.mesh.n_tets();
+    return rep;
+}
+
+void print_collapse_report(const CollapseReport& r, std::ostream& out) {
+    const collapse::CollapseStats& st = r.st;
+    out << "input          |V| " << r.verts << "  |T| " << r.tets << "  walls " << r.walls << "\n"
+        << "complex before |B| " << r.before.blocks << "  |P| " << r.before.patches << "  |A| " << r.before.arcs << "  |N| "
+        << r.before.nodes << "\n"
+        << "zero           blocks " << r.zero.blocks << "  patches " << r.zero.patches << "  arcs " << r.zero.arcs << "\n"
+        << "operations     arc collapses " << st.arc_collapses << "  patch collapses " << st.patch_collapses
+        << "  block collapses " << st.block_collapses << "  patch bisections " << st.patch_bisections
+        << "  block bisections " << st.block_bisections << (r.dry_run ? "  (dry run)" : "") << "\n"
+        << "complex after  |B| " << r.after.blocks << "  |P| " << r.after.patches << "  |A| " << r.after.arcs << "  |N| "
+        << r.after.nodes << "\n"
+        << "refinement     edge splits " << st.shift.edge_splits << "  face splits " << st.shift.face_splits
+        << "  tet splits " << st.shift.tet_splits << "  edge collapses " << st.shift.collapses << "\n"
+        << "tets after     " << r.tets_after << "\n"
+        << "zero left      " << r.zero_left << "\n"
+        << "checks run     " << st.checks_run << " (" << collapse::to_string(r.check)
+        << (r.dry_run ? ": check_tmesh" : ": check_embedding + check_tmesh") << ")\n";
+    if (!r.result.ok) out << "stopped        " << r.result.error << "\n";
+}
+
+std::string collapse_report_json(const CollapseReport& r, double read_s, double build_s, double quantize_s, double total_s) {
+    const collapse::CollapseStats& st = r.st;
+    std::ostringstream js;
+    js << "{\n  \"input\": {\"file\": " << json_string(r.input) << ", \"vertices\": " << r.verts << ", \"tets\": " << r.tets
+       << ", \"walls\": " << r.walls << "},\n"
+       << "  \"complex_before\": " << counts_json(r.before) << ",\n"
+       << "  \"zero\": " << zero_json(r.zero) << ",\n"
+       << "  \"ops\": {\"arc_collapses\": " << st.arc_collapses << ", \"patch_collapses\": " << st.patch_collapses
+       << ", \"block_collapses\": " << st.block_collapses << ", \"patch_bisections\": " << st.patch_bisections
+       << ", \"block_bisections\": " << st.block_bisections << "},\n"
+       << "  \"complex_after\": " << counts_json(r.after) << ",\n"
+       << "  \"refinement\": {\"edge_splits\": " << st.shift.edge_splits << ", \"face_splits\": " << st.shift.face_splits
+       << ", \"tet_splits\": " << st.shift.tet_splits << ", \"edge_collapses\": " << st.shift.collapses << "},\n"
+       << "  \"tets_after\": " << r.tets_after << ",\n  \"zero_remaining\": " << r.zero_left << ",\n"
+       << "  \"valid\": " << (r.result.ok ? "true" : "false") << ",\n  \"checks_run\": " << st.checks_run << ",\n"
+       << "  \"dry_run\": " << (r.dry_run ? "true" : "false") << ",\n"
+       << "  \"error\": " << json_string(r.result.error) << ",\n"
+       << "  \"seconds\": {\"read\": " << read_s << ", \"build\": " << build_s << ", \"quantize\": " << quantize_s
+       << ", \"collapse\": " << r.seconds_collapse << ", \"total\": " << total_s << "}\n}\n";
+    return js.str();
+}
+
 int run_collapse_command(std::span<const std::string_view> args, std::ostream& out) {
     const auto o = parse_collapse(args, out);
     if (!o) return exit_ok;
     const CollapseCmdOptions& opt = *o;
-    Times t;
+    double read_s = 0, build_s = 0;
     const double t_start = now();
-    const std::unique_ptr<Model> md = read_model(opt.input, &t.read, &t.build);
+    const std::unique_ptr<Model> md = read_model(opt.input, &read_s, &build_s);
     Model& m = *md;
     double t0 = now();
     if (!opt.quantization.empty()) io::read_hexq(opt.quantization, m.mesh, m.emb, m.cx);
     else (void)quantize(m.cx, {});
-    t.quantize = now() - t0;
+    const double quantize_s = now() - t0;
     const auto qv = check_quantization(m.cx);
     if (!qv.empty()) throw std::runtime_error(str("the quantization is invalid: ", qv.front().rule, ": ", qv.front().detail));
-    std::uint64_t walls = 0;
-    for (std::uint32_t ti = 0; ti < m.mesh.tet_capacity(); ++ti)
-        if (m.mesh.alive(Tet{ti}))
-            for (int lf = 0; lf < 4; ++lf) walls += m.emb.halfpatch_of(hf(Tet{ti}, lf)) == HalfPatch(m.emb.patch_of(hf(Tet{ti}, lf)), 0);
-    const std::uint32_t verts0 = m.mesh.n_verts(), tets0 = m.mesh.n_tets();
-    const Counts before = live_counts(m.cx);
-    const ZeroCounts z0 = zero_counts(m.cx);
-    if (!opt.before.empty()) io::write_complex_vtu(opt.before, m.mesh, m.cx, m.emb);
-    collapse::CollapseStats st;
-    t0 = now();
-    const collapse::CollapseResult r = collapse::collapse_zeros(m.cx, opt.dry_run ? nullptr : &m.mesh,
-                                                                opt.dry_run ? nullptr : &m.emb, opt.c, st);
-    t.collapse = now() - t0;
-    t.total = now() - t_start;
-    const Counts after = live_counts(m.cx);
-    const ZeroCounts z1 = zero_counts(m.cx);
-    const std::uint64_t zero_left = std::uint64_t{z1.blocks} + z1.patches + z1.arcs;
-    const bool valid = r.ok;
-    out << "file           " << opt.input << "\n"
-        << "input          |V| " << verts0 << "  |T| " << tets0 << "  walls " << walls << "\n"
-        << "complex before |B| " << before.blocks << "  |P| " << before.patches << "  |A| " << before.arcs << "  |N| "
-        << before.nodes << "\n"
-        << "zero           blocks " << z0.blocks << "  patches " << z0.patches << "  arcs " << z0.arcs << "\n"
-        << "operations     arc collapses " << st.arc_collapses << "  patch collapses " << st.patch_collapses
-        << "  block collapses " << st.block_collapses << "  patch bisections " << st.patch_bisections
-        << "  block bisections " << st.block_bisections << (opt.dry_run ? "  (dry run)" : "") << "\n"
-        << "complex after  |B| " << after.blocks << "  |P| " << after.patches << "  |A| " << after.arcs << "  |N| "
-        << after.nodes << "\n"
-        << "refinement     edge splits " << st.shift.edge_splits << "  face splits " << st.shift.face_splits
-        << "  tet splits " << st.shift.tet_splits << "  edge collapses " << st.shift.collapses << "\n"
-        << "tets after     " << m.mesh.n_tets() << "\n"
-        << "zero left      " << zero_left << "\n"
-        << "checks run     " << st.checks_run << " (" << collapse::to_string(opt.c.check) << ")\n"
-        << "seconds        read " << t.read << "  build " << t.build << "  quantize " << t.quantize << "  collapse "
-        << t.collapse << "  total " << t.total << "\n";
-    if (!r.ok) out << "stopped        " << r.error << "\n";
+    const CollapseReport rep = collapse_model(m, opt.input, opt.c, opt.dry_run, opt.before);
+    const double total_s = now() - t_start;
+    out << "file           " << opt.input << "\n";
+    print_collapse_report(rep, out);
+    out << "seconds        read " << read_s << "  build " << build_s << "  quantize " << quantize_s << "  collapse "
+        << rep.seconds_collapse << "  total " << total_s << "\n";
+    const bool valid = rep.result.ok;
     if (!opt.output.empty() && valid && !opt.dry_run) {
         io::write_complex_vtu(opt.output, m.mesh, m.cx, m.emb);
         out << "wrote          " << opt.output << "\n";
     }
     if (!opt.stats.empty()) {
-        std::ostringstream js;
-        js << "{\n  \"input\": {\"file\": " << json_string(opt.input) << ", \"vertices\": " << verts0 << ", \"tets\": " << tets0
-           << ", \"walls\": " << walls << "},\n"
-           << "  \"complex_before\": " << counts_json(before) << ",\n"
-           << "  \"zero\": " << zero_json(z0) << ",\n"
-           << "  \"ops\": {\"arc_collapses\": " << st.arc_collapses << ", \"patch_collapses\": " << st.patch_collapses
-           << ", \"block_collapses\": " << st.block_collapses << ", \"patch_bisections\": " << st.patch_bisections
-           << ", \"block_bisections\": " << st.block_bisections << "},\n"
-           << "  \"complex_after\": " << counts_json(after) << ",\n"
-           << "  \"refinement\": {\"edge_splits\": " << st.shift.edge_splits << ", \"face_splits\": " << st.shift.face_splits
-           << ", \"tet_splits\": " << st.shift.tet_splits << ", \"edge_collapses\": " << st.shift.collapses << "},\n"
-           << "  \"tets_after\": " << m.mesh.n_tets() << ",\n  \"zero_remaining\": " << zero_left << ",\n"
-           << "  \"valid\": " << (valid ? "true" : "false") << ",\n  \"checks_run\": " << st.checks_run << ",\n"
-           << "  \"dry_run\": " << (opt.dry_run ? "true" : "false") << ",\n"
-           << "  \"error\": " << json_string(r.error) << ",\n"
-           << "  \"seconds\": {\"read\": " << t.read << ", \"build\": " << t.build << ", \"quantize\": " << t.quantize
-           << ", \"collapse\": " << t.collapse << ", \"total\": " << t.total << "}\n}\n";
-        io::write_file_atomically(opt.stats, js.str());
+        io::write_file_atomically(opt.stats, collapse_report_json(rep, read_s, build_s, quantize_s, total_s));
         out << "wrote          " << opt.stats << "\n";
     }
     out << (valid ? "collapsed" : "not collapsed") << "\n";
