@@ -62,13 +62,15 @@ std::string arc_lock(const Complex& cx, HalfArc h) {
         return str("node ", from.v, " does not continue the critical arc ", a.v, " by exactly one critical arc");
     // a node on a feature surface moves only within it (NODEARCPATCHSHIFT keeps the surface like the
     // boundary): along an arc of the surface, and not while it is on the boundary or a critical link too
+    // (a feature patch on the boundary counts as boundary: A.1 keeps it there)
+    const auto feature = [&](Patch p) { return (cx.patch_flags[p.v] & flag_feature) && !cx.is_boundary(p); };
     const auto& ap = cx.arc_patches[a.v];
-    const bool in_surface = std::any_of(ap.begin(), ap.end(), [&](Patch p) { return cx.patch_flags[p.v] & flag_feature; });
+    const bool in_surface = std::any_of(ap.begin(), ap.end(), feature);
     for (const HalfArc g : cx.node_halfarcs[from.v]) {
         if (g.arc() == a || g.arc() == last) continue;
         if (cx.arc_flags[g.arc().v] & kFixed) return str("node ", from.v, " ends the fixed arc ", g.arc().v);
         for (const Patch p : cx.arc_patches[g.arc().v])
-            if ((cx.patch_flags[p.v] & flag_feature) && (!in_surface || (nf & flag_boundary) || last.valid()))
+            if (feature(p) && (!in_surface || (nf & flag_boundary) || last.valid()))
                 return str("node ", from.v, " is on the feature patch ", p.v, " and arc ", a.v, " does not run in its surface");
     }
     return "";
@@ -81,7 +83,8 @@ std::string patch_lock(const Complex& cx, Patch p, Arc moving) {
     if ((cx.arc_flags[moving.v] & flag_boundary) && !(cx.arc_flags[stay.v] & flag_boundary))
         return str("arc ", moving.v, " is on the boundary and arc ", stay.v, " is not");
     for (const Patch q : cx.arc_patches[moving.v])
-        if (q != p && (cx.patch_flags[q.v] & flag_feature)) return str("arc ", moving.v, " bounds the feature patch ", q.v);
+        if (q != p && (cx.patch_flags[q.v] & flag_feature) && !cx.is_boundary(q))
+            return str("arc ", moving.v, " bounds the feature patch ", q.v);
     return "";
 }
 

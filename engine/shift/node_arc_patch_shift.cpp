@@ -386,7 +386,8 @@ NodeArcPatchShiftResult node_arc_patch_shift(TetMesh& m, Embedding& emb, Node n,
     // the same on a feature surface (App. B: features are kept like the boundary): an interior node whose
     // arc a0 lies in a feature surface moves within it; feature patches are never lifted, arcs in the
     // surface are reconnected through feature patches only, and v ends inside one feature patch
-    auto feature = [&](Patch p) { return (cx.patch_flags[p.v] & flag_feature) != 0; };
+    // (a feature patch on the boundary is a boundary patch here: it never leaves the boundary anyway)
+    auto feature = [&](Patch p) { return (cx.patch_flags[p.v] & flag_feature) != 0 && !cx.is_boundary(p); };
     const bool surface = !on_boundary && !last.valid() &&
                          std::any_of(cx.arc_patches[a0.v].begin(), cx.arc_patches[a0.v].end(), feature);
     const bool boundary = on_boundary || surface;  // v stays inside a kept surface: boundary or feature
@@ -401,8 +402,7 @@ NodeArcPatchShiftResult node_arc_patch_shift(TetMesh& m, Embedding& emb, Node n,
     }
     // a fixed patch never moves; one along the last successor stays where it is
     auto fixed_patch = [&](Patch p) {
-        return !on_last(p) && !(surface && feature(p)) &&
-               ((cx.patch_flags[p.v] & flag_feature) || ((cx.patch_flags[p.v] & kFixed) && !cx.is_boundary(p)));
+        return !on_last(p) && !(surface && feature(p)) && (cx.patch_flags[p.v] & kFixed) && !cx.is_boundary(p);
     };
     // every other cell at n moves: none may be fixed, and none may be a loop at n
     for (const HalfArc h : cx.node_halfarcs[n.v]) {
