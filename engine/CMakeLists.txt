@@ -20,6 +20,7 @@ add_library(hexc_engine
   shift/node_arc_patch_shift.cpp
   collapse/connectivity.cpp
   collapse/embedded.cpp
+  collapse/bisect.cpp
   collapse/collapse.cpp
   param/transition.cpp
   param/charts.cpp

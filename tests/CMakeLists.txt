@@ -13,6 +13,7 @@ add_executable(hexc_tests
   test_shift.cpp
   test_arc_patch_shift.cpp
   test_collapse.cpp
+  test_bisect.cpp
   test_tmesh_gen.cpp
   test_build.cpp
   test_build_tmesh.cpp

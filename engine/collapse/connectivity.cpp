@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "collapse/frame_detail.hpp"
 #include "core/str.hpp"
 
 namespace hexc::collapse {
@@ -35,6 +36,27 @@ void erase_cycle_entry(Complex& cx, Patch p, std::size_t i) {
         if (n > 0 && b >= n) b = 0;
     }
 }
+
+void replace_node(BlockFrame& f, Node from, Node to) {
+    for (Node& n : f.corner)
+        if (n == from) n = to;
+    for (auto& en : f.edge_nodes)
+        for (Node& n : en)
+            if (n == from) n = to;
+    for (auto& sn : f.side_nodes)
+        for (Node& n : sn)
+            if (n == from) n = to;
+}
+
+/// The halfarc of arc `to` with the same ends as halfarc h (of a parallel arc). Pre: the arcs join the
+/// same two distinct nodes.
+HalfArc same_ends(const Complex& cx, HalfArc h, Arc to) {
+    return HalfArc(to, cx.arc_node[to.v][0] != cx.halfarc_from(h));
+}
+
+}  // namespace
+
+namespace detail {
 
 /// The blocks whose frames may name arc a or its nodes: the blocks of a's patches and of the patches
 /// of every arc at a's end nodes. Sorted, unique, live.
@@ -83,24 +105,10 @@ void normalize_frame(BlockFrame& f, const Complex& cx) {
     }
 }
 
-void replace_node(BlockFrame& f, Node from, Node to) {
-    for (Node& n : f.corner)
-        if (n == from) n = to;
-    for (auto& en : f.edge_nodes)
-        for (Node& n : en)
-            if (n == from) n = to;
-    for (auto& sn : f.side_nodes)
-        for (Node& n : sn)
-            if (n == from) n = to;
-}
+}  // namespace detail
 
-/// The halfarc of arc `to` with the same ends as halfarc h (of a parallel arc). Pre: the arcs join the
-/// same two distinct nodes.
-HalfArc same_ends(const Complex& cx, HalfArc h, Arc to) {
-    return HalfArc(to, cx.arc_node[to.v][0] != cx.halfarc_from(h));
-}
-
-}  // namespace
+using detail::blocks_around_nodes;
+using detail::normalize_frame;
 
 // ---- arc collapse -----------------------------------------------------------------------------------
 

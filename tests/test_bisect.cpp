@@ -1,0 +1,254 @@
+// engine/collapse/bisect: patch bisection (paper Alg. 3) on generated T-meshes, after the strategy has
+// collapsed what it can; dry runs (complex only) and embedded runs.
+#include <doctest/doctest.h>
+
+#include <tuple>
+
+#include "check/check_embedding.hpp"
+#include "check/check_tmesh.hpp"
+#include "collapse/bisect.hpp"
+#include "collapse/collapse.hpp"
+#include "core/str.hpp"
+#include "quantize/check_quantization.hpp"
+#include "synth/tmesh_gen.hpp"
+
+using namespace hexc;
+
+namespace {
+
+std::string rules(const std::vector<Violation>& v) {
+    std::string s;
+    for (const auto& x : v) s += x.rule + ": " + x.detail + "\n";
+    return s;
+}
+
+constexpr TMeshCheckOptions kDuring{.require_quantization = true, .degenerate = true};
+
+synth::GeneratedTMesh kd_tmesh(std::uint32_t blocks, std::uint64_t seed, double zero_probability = 0.3) {
+    synth::TMeshOptions o;
+    o.blocks = blocks;
+    o.target_tets = 800;
+    o.seed = seed;
+    auto g = synth::generate_tmesh(o);
+    synth::random_quantization(g.info, g.model->cx, seed, zero_probability);
+    return g;
+}
+
+/// Calls f on the kd-split T-meshes of 8, 12 and 16 blocks, seeds 1..8 (quantized with zeros).
+template <class F>
+void over_tmeshes(F&& f) {
+    for (const std::uint32_t blocks : {8u, 12u, 16u})
+        for (const std::uint64_t seed : {1u, 2u, 3u, 4u, 5u, 6u, 7u, 8u}) {
+            CAPTURE(blocks);
+            CAPTURE(seed);
+            auto g = kd_tmesh(blocks, seed);
+            f(g);
+        }
+}
+
+collapse::CollapseOptions checking_every_step() {
+    collapse::CollapseOptions opt;
+    opt.check = collapse::CheckMode::every;
+    return opt;
+}
+
+/// The first live patch whose bisection is executable, or invalid.
+Patch bisectable(const Complex& cx) {
+    for (std::uint32_t p = 0; p < cx.n_patches(); ++p)
+        if (collapse::can_bisect_patch(cx, Patch{p}).empty()) return Patch{p};
+    return {};
+}
+
+/// What one bisection must have done to the complex, beyond the validators: q = {first, c, last}, p lost
+/// first and last and gained c (and the split piece), c has length 0 and joins q's corners.
+void check_bisection_shape(const Complex& cx, Patch p, std::size_t arcs_before, const collapse::BisectResult& r,
+                           const collapse::PatchBisection& plan) {
+    REQUIRE(r.new_patch.valid());
+    REQUIRE(r.new_arc.valid());
+    CHECK(cx.patch_arcs[r.new_patch.v].size() == 3);
+    CHECK(cx.patch_arcs[p.v].size() == arcs_before - 2 + 1 + (plan.split != 0 ? 1 : 0));
+    CHECK(cx.arc_length[r.new_arc.v] == 0);
+    CHECK(cx.patch_block[r.new_patch.v] == cx.patch_block[p.v]);
+    CHECK(r.new_node.valid() == (plan.split != 0));
+    // q's two arcs at N0 are equally long: the quantized position of the T-junction's opposite point
+    const auto& qc = cx.patch_arcs[r.new_patch.v];
+    CHECK(cx.arc_length[qc[0].arc().v] == cx.arc_length[qc[2].arc().v]);
+    CHECK(cx.arc_length[qc[0].arc().v] == plan.near_length);
+    CHECK(qc[1].arc() == r.new_arc);
+}
+
+}  // namespace
+
+TEST_CASE("bisect/split_arc_connectivity keeps a valid T-mesh valid (no degeneracy needed)") {
+    for (const std::uint64_t seed : {1u, 2u, 3u}) {
+        CAPTURE(seed);
+        auto g = kd_tmesh(12, seed, 0.0);
+        Complex& cx = g.model->cx;
+        REQUIRE(check_tmesh(cx, {.require_quantization = true}).empty());
+        const std::uint64_t hexes = hex_count(cx);
+        int splits = 0;
+        for (std::uint32_t a = 0; a < cx.n_arcs() && splits < 10; ++a) {
+            if (cx.arc_length[a] < 2) continue;
+            const std::size_t patches = cx.arc_patches[a].size();
+            const std::int32_t len = cx.arc_length[a];
+            const Node far = cx.arc_node[a][1];
+            const collapse::ArcSplit s = collapse::split_arc_connectivity(cx, Arc{a}, 1, 0.25);
+            ++splits;
+            CHECK(cx.arc_node[a][1] == s.node);
+            CHECK(cx.arc_node[s.piece.v][0] == s.node);
+            CHECK(cx.arc_node[s.piece.v][1] == far);
+            CHECK(cx.arc_length[a] == 1);
+            CHECK(cx.arc_length[s.piece.v] == len - 1);
+            CHECK(cx.arc_patches[s.piece.v].size() == patches);
+            CHECK(cx.node_halfarcs[s.node.v].size() == 2);
+            const auto v = check_tmesh(cx, {.require_quantization = true});
+            REQUIRE_MESSAGE(v.empty(), rules(v));
+        }
+        CHECK(splits == 10);
+        CHECK(hex_count(cx) == hexes);
+    }
+}
+
+TEST_CASE("bisect/can_bisect_patch refuses what is not an executable quasi-pillow patch") {
+    auto g = kd_tmesh(12, 1);
+    Complex& cx = g.model->cx;
+    // a fresh T-mesh: every patch has four non-empty sides
+    for (std::uint32_t p = 0; p < cx.n_patches(); ++p) {
+        const std::string why = collapse::can_bisect_patch(cx, Patch{p});
+        CHECK_FALSE(why.empty());
+    }
+    CHECK(collapse::can_bisect_patch(cx, Patch{cx.n_patches()}) == "not a live patch");
+}
+
+TEST_CASE(
+    "bisect/dry runs: the strategy collapses, every quasi-pillow patch it stops at is bisected, the T-mesh valid after "
+    "each") {
+    int bisections = 0, finished = 0, runs = 0, splits = 0, skipped = 0;
+    over_tmeshes([&](synth::GeneratedTMesh& g) {
+        ++runs;
+        Complex& cx = g.model->cx;
+        REQUIRE(check_quantization(cx).empty());
+        const std::uint64_t hexes = hex_count(cx);
+        const collapse::CollapseOptions opt = checking_every_step();
+        for (int round = 0; round < 500; ++round) {
+            collapse::CollapseStats st;
+            const collapse::CollapseResult r = collapse::collapse_zeros(cx, nullptr, nullptr, opt, st);
+            if (r.ok) {
+                ++finished;
+                CHECK(check_tmesh(cx, {.after_collapse = true}).empty());
+                break;
+            }
+            if (r.error.find("check_") != std::string::npos) {
+                // one of the strategy's own operators broke an invariant (every bisection was checked
+                // right after it, below): not this suite's subject, the seed stops. Known case: an arc
+                // collapse that joins two nodes on opposite sides of a quasi-pillow patch pinches it, and
+                // a later pillow-patch collapse then overlaps (see the report of branch h-bisect).
+                MESSAGE("strategy failed after ", round, " bisections: ", r.error);
+                ++skipped;
+                break;
+            }
+            const Patch p = bisectable(cx);
+            if (!p.valid()) {
+                MESSAGE("stopped: ", r.error);
+                break;
+            }
+            const collapse::PatchBisection plan = collapse::plan_patch_bisection(cx, p);
+            const std::size_t before = cx.patch_arcs[p.v].size();
+            ShiftStats sst;
+            DirtyVerts dirty;
+            collapse::BisectResult br;
+            const std::string why = collapse::bisect_patch(cx, nullptr, nullptr, p, sst, dirty, &br);
+            REQUIRE_MESSAGE(why.empty(), why);
+            ++bisections;
+            splits += plan.split != 0;
+            check_bisection_shape(cx, p, before, br, plan);
+            const auto v = check_tmesh(cx, kDuring);
+            REQUIRE_MESSAGE(v.empty(), rules(v));
+            CHECK(hex_count(cx) == hexes);  // a bisection adds no volume and removes none
+            CHECK(sst.edge_splits + sst.face_splits == 0);
+        }
+    });
+    MESSAGE("runs ", runs, " (", skipped, " skipped), finished ", finished, ", bisections ", bisections, " (", splits,
+            " with an arc split)");
+    CHECK(skipped * 2 <= runs);
+    CHECK(bisections >= 5);
+    CHECK(splits >= 1);
+    CHECK(finished >= 1);
+}
+
+TEST_CASE("bisect/a zero arc on a side makes the bisection not executable, and nothing changes") {
+    // find a quasi-pillow patch as above, then zero one of its side arcs
+    int tried = 0;
+    for (const std::uint64_t seed : {1u, 2u, 3u, 4u, 5u, 6u}) {
+        auto g = kd_tmesh(16, seed);
+        Complex& cx = g.model->cx;
+        collapse::CollapseOptions opt;
+        opt.check = collapse::CheckMode::off;
+        collapse::CollapseStats st;
+        if (collapse::collapse_zeros(cx, nullptr, nullptr, opt, st).ok) continue;
+        const Patch p = bisectable(cx);
+        if (!p.valid()) continue;
+        const Arc a = cx.patch_arcs[p.v][1].arc();
+        cx.arc_length[a.v] = 0;
+        const auto before = std::make_tuple(cx.arc_node, cx.patch_arcs, cx.patch_side_begin, cx.arc_length);
+        ShiftStats sst;
+        DirtyVerts dirty;
+        const std::string why = collapse::bisect_patch(cx, nullptr, nullptr, p, sst, dirty);
+        CHECK_MESSAGE(why.find("not executable") != std::string::npos, why);
+        CHECK(before == std::make_tuple(cx.arc_node, cx.patch_arcs, cx.patch_side_begin, cx.arc_length));
+        ++tried;
+    }
+    CHECK(tried >= 1);
+}
+
+TEST_CASE(
+    "bisect/embedded: bisections of the quasi-pillow patches the embedded strategy stops at keep the embedding valid") {
+    int bisections = 0, runs = 0;
+    ShiftStats total;
+    over_tmeshes([&](synth::GeneratedTMesh& g) {
+        ++runs;
+        Model& md = *g.model;
+        const collapse::CollapseOptions opt = checking_every_step();
+        for (int round = 0; round < 200; ++round) {
+            collapse::CollapseStats st;
+            const collapse::CollapseResult r = collapse::collapse_zeros(md.cx, &md.mesh, &md.emb, opt, st);
+            if (r.ok) break;
+            if (r.error.find("check_") != std::string::npos && round == 0) {
+                MESSAGE("strategy failed before any bisection: ", r.error);
+                break;
+            }
+            REQUIRE_MESSAGE(r.error.find("check_") == std::string::npos, r.error);
+            // an embedded operator the strategy lacks (e.g. the pillow-patch collapse) stops it too:
+            // the quasi-pillow patches its arc collapses made are bisected all the same
+            const Patch p = bisectable(md.cx);
+            if (!p.valid()) {
+                MESSAGE("stopped: ", r.error);
+                break;
+            }
+            const collapse::PatchBisection plan = collapse::plan_patch_bisection(md.cx, p);
+            const std::size_t before = md.cx.patch_arcs[p.v].size();
+            DirtyVerts dirty;
+            collapse::BisectResult br;
+            const std::string why = collapse::bisect_patch(md.cx, &md.mesh, &md.emb, p, total, dirty, &br);
+            REQUIRE_MESSAGE(why.empty(), why);
+            ++bisections;
+            check_bisection_shape(md.cx, p, before, br, plan);
+            const auto tv = check_tmesh(md.cx, kDuring);
+            REQUIRE_MESSAGE(tv.empty(), rules(tv));
+            const auto ev = check_embedding(md.mesh, md.emb);
+            REQUIRE_MESSAGE(ev.empty(), rules(ev));
+            // the new arc runs through the patch: its path joins the vertices of its two nodes
+            std::vector<Edge> edges;
+            std::vector<Vert> verts;
+            REQUIRE(md.emb.arc_path(md.mesh, br.new_arc, edges, verts));
+            CHECK(verts.front() == md.emb.node_vert(md.cx.arc_node[br.new_arc.v][0]));
+            CHECK(verts.back() == md.emb.node_vert(md.cx.arc_node[br.new_arc.v][1]));
+            derefine(md.mesh, dirty, total);
+            const auto ev2 = check_embedding(md.mesh, md.emb);
+            REQUIRE_MESSAGE(ev2.empty(), rules(ev2));
+        }
+    });
+    MESSAGE("runs ", runs, ", embedded bisections ", bisections, ", refinement splits: edge ", total.edge_splits,
+            ", face ", total.face_splits, ", de-refinement collapses ", total.collapses);
+    CHECK(bisections >= 3);
+}
