@@ -24,8 +24,10 @@ std::string rules(const std::vector<Violation>& v) {
 
 constexpr TMeshCheckOptions kDuring{.require_quantization = true, .degenerate = true};
 
-synth::GeneratedTMesh kd_tmesh(std::uint32_t blocks, std::uint64_t seed, double zero_probability = 0.3) {
+synth::GeneratedTMesh kd_tmesh(std::uint32_t blocks, std::uint64_t seed, double zero_probability = 0.3,
+                               synth::Domain domain = synth::Domain::box) {
     synth::TMeshOptions o;
+    o.domain = domain;
     o.blocks = blocks;
     o.target_tets = 800;
     o.seed = seed;
@@ -34,16 +36,19 @@ synth::GeneratedTMesh kd_tmesh(std::uint32_t blocks, std::uint64_t seed, double 
     return g;
 }
 
-/// Calls f on the kd-split T-meshes of 8, 12 and 16 blocks, seeds 1..8 (quantized with zeros).
+/// Calls f on the kd-split T-meshes of the box and the L domain with 8, 12 and 16 blocks, seeds 1..8
+/// (quantized with zeros).
 template <class F>
 void over_tmeshes(F&& f) {
-    for (const std::uint32_t blocks : {8u, 12u, 16u})
-        for (const std::uint64_t seed : {1u, 2u, 3u, 4u, 5u, 6u, 7u, 8u}) {
-            CAPTURE(blocks);
-            CAPTURE(seed);
-            auto g = kd_tmesh(blocks, seed);
-            f(g);
-        }
+    for (const synth::Domain d : {synth::Domain::box, synth::Domain::L})
+        for (const std::uint32_t blocks : {8u, 12u, 16u})
+            for (const std::uint64_t seed : {1u, 2u, 3u, 4u, 5u, 6u, 7u, 8u}) {
+                CAPTURE(synth::to_string(d));
+                CAPTURE(blocks);
+                CAPTURE(seed);
+                auto g = kd_tmesh(blocks, seed, 0.3, d);
+                f(g);
+            }
 }
 
 collapse::CollapseOptions checking_every_step() {
@@ -171,8 +176,9 @@ TEST_CASE(
     MESSAGE("runs ", runs, " (", skipped, " skipped), finished ", finished, ", bisections ", bisections, " (", splits,
             " with an arc split)");
     CHECK(skipped * 2 <= runs);
-    CHECK(bisections >= 5);
+    CHECK(bisections >= 50);
     CHECK(splits >= 1);
+    CHECK(bisections - splits >= 1);  // first arcs of equal length occur too (no arc split)
     CHECK(finished >= 1);
 }
 
@@ -250,5 +256,6 @@ TEST_CASE(
     });
     MESSAGE("runs ", runs, ", embedded bisections ", bisections, ", refinement splits: edge ", total.edge_splits,
             ", face ", total.face_splits, ", de-refinement collapses ", total.collapses);
-    CHECK(bisections >= 3);
+    CHECK(bisections >= 10);
+    CHECK(total.edge_splits >= 1);  // one-edge arcs split, or patches refined for an interior path
 }

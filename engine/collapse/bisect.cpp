@@ -412,7 +412,10 @@ std::string bisect_patch(Complex& cx, TetMesh* m, Embedding* emb, Patch p, Shift
         const Vert v_from = bp.split == 1 ? vx : emb->node_vert(cx.halfarc_to(bp.first));
         const Vert v_to = bp.split == 2 ? vx : emb->node_vert(cx.halfarc_from(bp.last));
         const std::string w = route_new_arc(*m, *emb, p, v_from, v_to, st, dirty, path);
-        if (!w.empty()) return str("patch bisection of ", p.v, " failed: ", w);
+        if (!w.empty()) {
+            if (vx.valid() && !emb->node_of(vx).valid()) dirty.push_back(vx);  // a split of a one-edge arc
+            return str("patch bisection of ", p.v, " failed: ", w);
+        }
         for (const Edge e : path) c_length += edge_length(*m, e);
         emb->patch_halffaces(*m, p, hfs0);
         // after the refinement (which splits no arc edge): the split arc's edges beyond vx, and the face

@@ -59,8 +59,9 @@ struct PatchBisection {
 
 /// What a bisection created (ids in cx).
 struct BisectResult {
-    Node new_node;    ///< the split node X or Y (invalid when nothing was split)
-    Arc split_piece;  ///< the piece of the split arc away from N0 (the arc's old id keeps the other)
+    Node new_node;  ///< the split node X or Y (invalid when nothing was split)
+    /// the split arc's part from the new node to its old node 1 (the old id keeps the part from node 0)
+    Arc split_piece;
     Arc new_arc;      ///< c, length 0
     Patch new_patch;  ///< q = {a_first, c, b_last}; p keeps the rest
 };
