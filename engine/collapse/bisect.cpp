@@ -112,8 +112,12 @@ Bisected split_patch_connectivity(Complex& cx, const PatchBisection& bp, const A
 
 // ---- the embedding part -------------------------------------------------------------------------
 
+/// Parametric length of e, in the chart of a tet that contains it (the charts of the tets around an edge
+/// differ by transitions, rigid maps, so any of them gives the same length).
 double edge_length(const TetMesh& m, Edge e) {
-    return (m.pos(m.edge_v(e, 1)) - m.pos(m.edge_v(e, 0))).norm();
+    const Tet t = tet_of(m.edge_hf[e.v]);
+    const Vec3* uvw = &m.tet_uvw[4 * t.v];
+    return (uvw[m.local_vert(t, m.edge_v(e, 1))] - uvw[m.local_vert(t, m.edge_v(e, 0))]).norm();
 }
 
 std::array<Edge, 3> face_edges(const TetMesh& m, HalfFace h) {
@@ -156,7 +160,7 @@ std::string place_split_vertex(TetMesh& m, Embedding& emb, Arc a, double fractio
     return "";
 }
 
-/// Dijkstra (Euclidean) from `from` to `to` over the edges of faces hfs (side-0 half-faces of one
+/// Dijkstra (parametric lengths) from `from` to `to` over the edges of faces hfs (side-0 half-faces of one
 /// patch) that are in no arc, through vertices off every arc and node. Returns the edges in order from
 /// `from`, empty if there is no such path.
 std::vector<Edge> interior_path(const TetMesh& m, const Embedding& emb, const std::vector<HalfFace>& hfs, Vert from,

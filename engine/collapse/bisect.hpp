@@ -25,8 +25,8 @@
 /// TMeshCheckOptions{.degenerate, .require_quantization} holds after it when it held before.
 ///
 /// Embedding (when a mesh is given): the new node goes to the interior vertex of the split arc's path
-/// nearest to the fraction l_down / l_up of its (Euclidean) length — a single-edge arc has its edge
-/// split first; c is the shortest path (Euclidean) from X's to Y's vertex over edges of p that touch p's
+/// nearest to the fraction l_down / l_up of its parametric length — a single-edge arc has its edge
+/// split first; c is the shortest path (parametric) from X's to Y's vertex over edges of p that touch p's
 /// boundary only at those two vertices; where none exists, p is refined (edges of p joining two vertices
 /// of its boundary that are not arc edges are split at their midpoint, faces of p whose three edges are
 /// arc edges are split 1:3) and the search repeats. q takes the faces of p on a_first's side of c (a
