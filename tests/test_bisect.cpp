@@ -51,9 +51,11 @@ void over_tmeshes(F&& f) {
             }
 }
 
+/// The strategy without its own bisections, so these tests reach the quasi-pillow patches themselves.
 collapse::CollapseOptions checking_every_step() {
     collapse::CollapseOptions opt;
     opt.check = collapse::CheckMode::every;
+    opt.bisect = false;
     return opt;
 }
 
@@ -190,6 +192,7 @@ TEST_CASE("bisect/a zero arc on a side makes the bisection not executable, and n
         Complex& cx = g.model->cx;
         collapse::CollapseOptions opt;
         opt.check = collapse::CheckMode::off;
+        opt.bisect = false;
         collapse::CollapseStats st;
         if (collapse::collapse_zeros(cx, nullptr, nullptr, opt, st).ok) continue;
         const Patch p = bisectable(cx);

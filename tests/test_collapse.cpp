@@ -126,7 +126,7 @@ TEST_CASE("collapse/T-meshes (dry run): valid after every operator, and a quasi-
         }
         // never an invariant violation: only the named missing operator
         CHECK_MESSAGE(r.error.find("check_") == std::string::npos, r.error);
-        CHECK_MESSAGE(r.error.find("bisection") != std::string::npos, r.error);
+        CHECK_MESSAGE((r.error.find("bisect") != std::string::npos || r.error.find("cannot collapse") != std::string::npos), r.error);
         ++need_bisection;
     }
     CHECK(finished + need_bisection == 6);
@@ -286,4 +286,37 @@ TEST_CASE("collapse/hand-made: zero slabs next to a feature surface collapse wit
         return;
     }
     FAIL("no seed in 1..40 gives a feature plane with an unflagged neighbour");
+}
+
+TEST_CASE("collapse/T-meshes with bisection (dry run): quasi-pillow patches are bisected by the strategy, every operator checked") {
+    std::uint64_t bisections = 0;
+    int finished = 0, runs = 0;
+    for (const synth::Domain d : {synth::Domain::box, synth::Domain::L})
+        for (const std::uint32_t blocks : {8u, 12u, 16u})
+            for (const std::uint64_t seed : {1u, 2u, 3u, 4u, 5u, 6u}) {
+                CAPTURE(blocks);
+                CAPTURE(seed);
+                synth::TMeshOptions o;
+                o.domain = d;
+                o.blocks = blocks;
+                o.target_tets = 800;
+                o.seed = seed;
+                auto g = synth::generate_tmesh(o);
+                Complex& cx = g.model->cx;
+                synth::random_quantization(g.info, cx, seed, 0.3);
+                const std::uint64_t hexes = hex_count(cx);
+                collapse::CollapseOptions opt;
+                opt.check = collapse::CheckMode::every;
+                collapse::CollapseStats st;
+                const auto r = collapse::collapse_zeros(cx, nullptr, nullptr, opt, st);
+                ++runs;
+                bisections += st.patch_bisections;
+                CHECK_MESSAGE(r.error.find("check_") == std::string::npos, r.error);
+                if (!r.ok) continue;
+                ++finished;
+                CHECK(hex_count(cx) == hexes);
+            }
+    MESSAGE("runs ", runs, ", finished ", finished, ", patch bisections ", bisections);
+    CHECK(bisections >= 20);
+    CHECK(finished >= runs / 4);
 }

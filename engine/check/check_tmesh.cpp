@@ -570,7 +570,8 @@ bool check_tiling(const Complex& c, Block b, int s, bool degenerate, bool zero_o
     std::map<std::uint32_t, std::array<int, 2>> uses;  // arc -> times used forward, backward (ordered: messages)
     std::vector<Node> nodes;
     for (const Patch p : f.side_patches[s]) {
-        const HalfPatch hp = side_halfpatch(c, b, s, p);
+        HalfPatch hp = side_halfpatch(c, b, s, p);
+        if (hp.v == NONE && zero_ok && zero_area(c, p)) hp = facing_halfpatch(c, b, p);  // as check_sides
         if (hp.v == NONE) continue;                     // block.side reported it
         for (const HalfArc h : c.halfpatch_arcs(hp)) {  // counter-clockwise about n
             ++uses[h.arc().v][h.reversed() ? 1 : 0];

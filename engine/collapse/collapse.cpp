@@ -7,6 +7,7 @@
 
 #include "check/check_embedding.hpp"
 #include "check/check_tmesh.hpp"
+#include "collapse/bisect.hpp"
 #include "collapse/embedded.hpp"
 #include "core/str.hpp"
 #include "quantize/check_quantization.hpp"
@@ -157,7 +158,9 @@ private:
         if (cx_.alive(b) && cx_.block_patches[b.v].size() <= 2) blocks_.push({key(b.v), b.v});
     }
     void push_patch(Patch p) {
-        if (cx_.alive(p) && cx_.patch_arcs[p.v].size() == 2) patches_.push({key(p.v), p.v});
+        if (!cx_.alive(p)) return;
+        if (cx_.patch_arcs[p.v].size() == 2) patches_.push({key(p.v), p.v});
+        else if (is_zero_patch(cx_, p)) quasi_.push({key(p.v), p.v});
     }
     void push_arc(Arc a) {
         if (cx_.alive(a) && cx_.arc_length[a.v] == 0) arcs_.push({key(cx_.arc_param_length[a.v]), a.v});
@@ -282,7 +285,28 @@ private:
                 return do_arc(h, err);
             }
         }
+        // 4 executable zero-patch bisection (after the arc collapses: the reference's order, REFERENCE-NOTES
+        //   4.7; a bisection needs the zero arcs of the patch's two long sides collapsed to be executable)
+        while (opt_.bisect && !quasi_.empty()) {
+            const Patch p{quasi_.top().second};
+            quasi_.pop();
+            if (!cx_.alive(p) || !can_bisect_patch(cx_, p).empty()) continue;
+            return do_bisect(p, err);
+        }
         return 0;
+    }
+
+    int do_bisect(Patch p, std::string& err) {
+        last_op_ = str("the bisection of quasi-pillow patch ", p.v);
+        BisectResult out;
+        const std::string why = bisect_patch(cx_, m_, emb_, p, st_.shift, dirty_, &out);
+        if (!why.empty()) return fail(err, why);
+        ++st_.patch_bisections;
+        push_arc(out.new_arc);
+        push_patch(p);
+        push_patch(out.new_patch);
+        for (const Node n : cx_.arc_node[out.new_arc.v]) push_around_node(n);
+        return 1;
     }
 
     int do_block(Block b, Patch vanish, std::string& err) {
@@ -409,8 +433,11 @@ private:
                 bool zero_arc = false;
                 for (const HalfArc h : cx_.patch_arcs[i]) zero_arc = zero_arc || cx_.arc_length[h.arc().v] == 0;
                 if (zero_arc) continue;  // its zero arcs are reported below
-                return str("zero patch ", i, " has ", cx_.patch_arcs[i].size(),
-                           " arcs: a quasi-pillow patch needs patch bisection (paper Alg. 3), not implemented yet");
+                if (!opt_.bisect)
+                    return str("zero patch ", i, " has ", cx_.patch_arcs[i].size(),
+                               " arcs: a quasi-pillow patch needs patch bisection, which is off (CollapseOptions::bisect)");
+                return str("zero patch ", i, " has ", cx_.patch_arcs[i].size(), " arcs and cannot be bisected: ",
+                           can_bisect_patch(cx_, p));
             }
             const Arc a0 = cx_.patch_arcs[i][0].arc(), a1 = cx_.patch_arcs[i][1].arc();
             std::string w0 = can_collapse_pillow_patch(cx_, p, a0), w1 = can_collapse_pillow_patch(cx_, p, a1);
@@ -430,7 +457,7 @@ private:
     const CollapseOptions& opt_;
     CollapseStats& st_;
     std::mt19937_64 rng_;
-    MinQueue blocks_, patches_, arcs_;
+    MinQueue blocks_, patches_, arcs_, quasi_;
     DirtyVerts dirty_;
     std::string last_op_;
     std::vector<HalfArc> preferred_;  ///< coordinated order: each zero arc's direction (by arc id)

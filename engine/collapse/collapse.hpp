@@ -49,6 +49,9 @@ struct CollapseOptions {
     CheckMode check = CheckMode::end;
     /// Remove refinement vertices after every operation (App. A.2, last paragraph).
     bool derefine = true;
+    /// Bisect executable quasi-pillow patches (Alg. 3). Off: the run stops at them (tests that drive the
+    /// bisection themselves).
+    bool bisect = true;
     /// Upper bound on operations (a guard against a bug cycling forever; never reached on valid input).
     std::uint64_t max_ops = 10'000'000;
 };

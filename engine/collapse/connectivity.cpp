@@ -121,6 +121,18 @@ std::string can_collapse_arc(const Complex& cx, HalfArc h) {
     for (const HalfArc g : cx.node_halfarcs[from.v])
         if (g.arc() != a && cx.halfarc_to(g) == to)
             return str("arc ", g.arc().v, " also joins nodes ", from.v, " and ", to.v, " (it would become a loop)");
+    // a patch through both nodes that does not hold the arc would be pinched into a non-disk
+    for (const HalfArc g : cx.node_halfarcs[from.v])
+        for (const Patch q : cx.arc_patches[g.arc().v]) {
+            bool has_arc = false, has_to = false;
+            for (const HalfArc x : cx.patch_arcs[q.v]) {
+                has_arc = has_arc || x.arc() == a;
+                has_to = has_to || cx.halfarc_from(x) == to;
+            }
+            if (has_to && !has_arc)
+                return str("patch ", q.v, " passes through nodes ", from.v, " and ", to.v, " without arc ", a.v,
+                           " (it would be pinched)");
+        }
     return "";
 }
 
@@ -166,6 +178,13 @@ std::string can_collapse_pillow_patch(const Complex& cx, Patch p, Arc moving) {
     if (cyc[0].arc() == cyc[1].arc()) return str("patch ", p.v, " is bounded by one arc twice");
     if (cyc[0].arc() != moving && cyc[1].arc() != moving) return str("arc ", moving.v, " does not bound patch ", p.v);
     if (cx.halfarc_from(cyc[0]) == cx.halfarc_to(cyc[0])) return str("patch ", p.v, " is bounded by loops");
+    // another patch holding both arcs would hold the stationary one twice
+    const Arc stay = cyc[0].arc() == moving ? cyc[1].arc() : cyc[0].arc();
+    for (const Patch q : cx.arc_patches[moving.v]) {
+        if (q == p) continue;
+        for (const HalfArc x : cx.patch_arcs[q.v])
+            if (x.arc() == stay) return str("patch ", q.v, " holds both arcs ", moving.v, " and ", stay.v, " of pillow patch ", p.v);
+    }
     return "";
 }
 
@@ -252,9 +271,16 @@ std::string can_collapse_pillow_block(const Complex& cx, Block b, Patch vanishin
     if (!cx.patch_block[vanishing.v][1 - j1].valid()) return str("patch ", vanishing.v, " is on the boundary (it must stay)");
     const Patch other = vanishing == p1 ? p2 : p1;
     if (side_facing(cx, other, b) < 0) return str("patch ", other.v, " does not face block ", b.v, " from one side");
-    if (cx.patch_block[vanishing.v][1 - j1] == cx.patch_block[other.v][1 - side_facing(cx, other, b)] &&
-        cx.patch_block[vanishing.v][1 - j1].valid())
+    const int j2 = side_facing(cx, other, b);
+    if (cx.patch_block[vanishing.v][1 - j1] == cx.patch_block[other.v][1 - j2] && cx.patch_block[vanishing.v][1 - j1].valid())
         return str("block ", b.v, " has the same block on both sides (the patch would bound one block twice)");
+    // a closed block boundary of two disks runs every arc once each way; the other patch then faces the
+    // block beyond with the orientation the vanishing one had
+    std::vector<HalfArc> c1 = cx.halfpatch_arcs(HalfPatch(vanishing, j1)), c2 = cx.halfpatch_arcs(HalfPatch(other, j2));
+    for (HalfArc& h : c1) h = h.opp();
+    std::sort(c1.begin(), c1.end());
+    std::sort(c2.begin(), c2.end());
+    if (c1 != c2) return str("patches ", vanishing.v, " and ", other.v, " of block ", b.v, " do not close it (folded: same orientation)");
     return "";
 }
 
