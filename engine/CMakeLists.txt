@@ -18,6 +18,7 @@ add_library(hexc_engine
   shift/shift.cpp
   shift/arc_patch_shift.cpp
   shift/node_arc_patch_shift.cpp
+  shift/dome.cpp
   param/transition.cpp
   param/charts.cpp
   param/singular.cpp

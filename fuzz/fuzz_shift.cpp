@@ -5,7 +5,8 @@
 /// One case decodes generator parameters, generates a T-mesh (engine/synth/tmesh_gen), then applies K
 /// random main operators — a quarter patch_shift of a random patch (7 in 8 drawn among the interior
 /// ones) across a random tet on a random side of one of its faces (boundary and feature patches must be
-/// refused), half arc_patch_shift of a random arc across a random face around a random one of its edges,
+/// refused), half arc_patch_shift of a random arc across a random face around a random one of its edges
+/// (one time in three across a face spanned by two consecutive arc edges, when the arc bends over one),
 /// a quarter node_arc_patch_shift of a random node along the end edge of a random one of its arcs;
 /// a refusal must leave the mesh as it was, a refused refinement split fails the case — with
 /// check_topology and check_embedding after every one, and de-refinement of the refinement vertices
@@ -37,6 +38,7 @@ struct Options {
 
 struct Stats {
     std::uint64_t cases = 0, applied = 0, refused = 0, arc_ops = 0, node_ops = 0;
+    std::uint64_t two_edge_ops = 0;  ///< arc_patch_shifts across a face with two arc edges
     ShiftStats shift;
     double worst_growth = 0;  ///< max over cases of (peak tets / start tets)
     std::string model, message;
@@ -46,6 +48,13 @@ std::string first_problem(const Model& md) {
     auto v = check_topology(md.mesh);
     if (v.empty()) v = check_embedding(md.mesh, md.emb);
     return v.empty() ? std::string() : first_violation(v);
+}
+
+/// How many edges of face f are on arc a.
+int arc_edges_on(const TetMesh& m, const Embedding& emb, HalfFace f, Arc a) {
+    int n = 0;
+    for (const auto k : local::face_edge[lf_of(f)]) n += emb.arc_of(m.edge(tet_of(f), k)) == a;
+    return n;
 }
 
 bool fail(Stats& st, std::string msg) {
@@ -77,6 +86,7 @@ bool run_case(ByteSource& in, const Options& opt, Stats& st) {
     ++st.cases;
     std::vector<Edge> arc_edges;
     std::vector<Vert> arc_verts;
+    std::vector<HalfFace> bends;
     shift_detail::Wheel wheel;
     for (std::uint32_t i = 0; i < opt.ops; ++i) {
         const std::uint32_t tets_before = m.n_tets();
@@ -103,17 +113,36 @@ bool run_case(ByteSource& in, const Options& opt, Stats& st) {
             const Arc a{in.below(cx.n_arcs())};
             if (!md.emb.arc_path(m, a, arc_edges, arc_verts) || arc_edges.empty())
                 return fail(st, str("op #", i, ": arc ", a.v, " has no path"));
-            wheel.load(m, arc_edges[in.below(static_cast<std::uint32_t>(arc_edges.size()))]);
-            const HalfFace f = wheel.any(static_cast<int>(in.below(static_cast<std::uint32_t>(wheel.n_faces()))));
+            // one time in three a face spanned by two consecutive arc edges (the arc passes over its
+            // middle vertex) when the arc has one, else a random face around a random arc edge
+            HalfFace f;
+            if (in.below(3) == 0) {
+                bends.clear();
+                for (std::size_t k = 1; k + 1 < arc_verts.size(); ++k) {
+                    const Edge g = m.find_edge(arc_verts[k - 1], arc_verts[k]);
+                    if (!m.find_edge(arc_verts[k - 1], arc_verts[k + 1]).valid()) continue;
+                    wheel.load(m, g);
+                    if (const int j = wheel.find(m, arc_verts[k + 1]); j >= 0) bends.push_back(wheel.any(j));
+                }
+                if (!bends.empty()) f = bends[in.below(static_cast<std::uint32_t>(bends.size()))];
+            }
+            if (!f.valid()) {
+                wheel.load(m, arc_edges[in.below(static_cast<std::uint32_t>(arc_edges.size()))]);
+                f = wheel.any(static_cast<int>(in.below(static_cast<std::uint32_t>(wheel.n_faces()))));
+            }
+            const bool two = arc_edges_on(m, md.emb, f, a) == 2;
             const ArcPatchShiftResult r = arc_patch_shift(m, md.emb, a, f, st.shift, dirty);
-            const std::string what = str("op #", i, " arc_patch_shift(arc ", a.v, ", half-face ", f.v, ")");
-            if (r.why == ShiftRefusal::refinement_failed) return fail(st, str(what, ": a refinement split was refused"));
+            const std::string what = str("op #", i, " arc_patch_shift(arc ", a.v, ", half-face ", f.v,
+                                         two ? ", two arc edges)" : ")");
+            if (r.why == ShiftRefusal::refinement_failed)
+                return fail(st, str(what, ": could not complete: ", r.stage ? r.stage : "a refinement split was refused"));
             if (!r.ok()) {
                 ++st.refused;
                 if (m.n_tets() != tets_before) return fail(st, str(what, ": refused but changed the mesh"));
                 continue;
             }
             ++st.applied, ++st.arc_ops;
+            st.two_edge_ops += two;
             if (const std::string v = first_problem(md); !v.empty()) return fail(st, str(what, ": ", v));
         } else {
             // mostly interior patches (the shiftable ones); sometimes any, to exercise the refusals
@@ -219,7 +248,7 @@ int main(int argc, char** argv) {
         ++passed;
     }
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::cout << "  " << st.applied - st.arc_ops - st.node_ops << " patch_shifts, " << st.arc_ops << " arc_patch_shifts and "
+    std::cout << "  " << st.applied - st.arc_ops - st.node_ops << " patch_shifts, " << st.arc_ops << " arc_patch_shifts (" << st.two_edge_ops << " across two arc edges) and "
               << st.node_ops << " node_arc_patch_shifts applied ("
               << st.shift.patch_shifts << " tet toggles; splits: " << st.shift.tet_splits << " tet, " << st.shift.face_splits
               << " face), " << st.refused << " refused (preconditions); de-refinement: " << st.shift.collapses

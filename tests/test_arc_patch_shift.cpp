@@ -74,6 +74,15 @@ std::uint32_t faces_of(const Model& md, Patch p) {
     return static_cast<std::uint32_t>(f.size());
 }
 
+/// The fixture sets no flags: flags the boundary patches and arcs by geometry (it has no T-mesh frames,
+/// so no creases).
+void flag_boundary_cells(Model& md) {
+    for (std::uint32_t p = 0; p < md.cx.n_patches(); ++p)
+        if (md.cx.is_boundary(Patch{p})) md.cx.patch_flags[p] |= flag_boundary;
+    for (std::uint32_t b = 0; b < md.cx.n_arcs(); ++b)
+        if (md.mesh.is_boundary(md.emb.arc_first(Arc{b}))) md.cx.arc_flags[b] |= flag_boundary;
+}
+
 }  // namespace
 
 TEST_CASE("arc_patch_shift/across a patch face: that patch shrinks, its coplanar continuation grows") {
@@ -195,37 +204,47 @@ TEST_CASE("arc_patch_shift/refusals leave the mesh and the embedding as they wer
     CHECK(violations(*md).empty());
 }
 
-TEST_CASE("arc_patch_shift/a boundary arc moves across a boundary face, its boundary successor takes it") {
-    auto md = cross();
-    // the fixture sets no flags: boundary cells by geometry (it has no T-mesh frames, so no creases)
-    for (std::uint32_t p = 0; p < md->cx.n_patches(); ++p)
-        if (md->cx.is_boundary(Patch{p})) md->cx.patch_flags[p] |= flag_boundary;
-    for (std::uint32_t b = 0; b < md->cx.n_arcs(); ++b)
-        if (md->mesh.is_boundary(md->emb.arc_first(Arc{b}))) md->cx.arc_flags[b] |= flag_boundary;
-    ShiftStats st;
-    DirtyVerts dirty;
-    int moved = 0;
-    for (std::uint32_t b = 0; b < md->cx.n_arcs(); ++b) {
-        const Arc a{b};
-        if (!(md->cx.arc_flags[b] & flag_boundary)) continue;
-        if (moved > 0) continue;
-        std::vector<Edge> edges;
-        std::vector<Vert> verts;
-        md->emb.arc_path(md->mesh, a, edges, verts);
+namespace {
+
+/// A boundary arc bent across the boundary face at one of its edges (u, v).
+struct BoundaryBend {
+    Arc a;
+    Vert u, v;
+    ArcPatchShiftResult r;
+};
+
+/// Bends the first boundary arc with at least `min_patches` patches that can move across the boundary face
+/// at one of its edges (arc invalid when none could).
+BoundaryBend bend_boundary_arc(Model& md, std::size_t min_patches, ShiftStats& st, DirtyVerts& dirty) {
+    std::vector<Edge> edges;
+    std::vector<Vert> verts;
+    for (std::uint32_t b = 0; b < md.cx.n_arcs(); ++b) {
+        if (!(md.cx.arc_flags[b] & flag_boundary) || md.cx.arc_patches[b].size() < min_patches) continue;
+        md.emb.arc_path(md.mesh, Arc{b}, edges, verts);
         for (const Edge e : edges) {
             Wheel w;
-            w.load(md->mesh, e);
+            w.load(md.mesh, e);
             REQUIRE_FALSE(w.closed);
-            const ArcPatchShiftResult r = arc_patch_shift(md->mesh, md->emb, a, w.plus(0), st, dirty);
-            if (!r.ok()) continue;
-            CHECK(md->cx.is_boundary(r.successor));
-            const std::string v = violations(*md);
-            CHECK_MESSAGE(v.empty(), v);
-            ++moved;
-            break;
+            const Vert u = md.mesh.edge_v(e, 0), v = md.mesh.edge_v(e, 1);
+            const ArcPatchShiftResult r = arc_patch_shift(md.mesh, md.emb, Arc{b}, w.plus(0), st, dirty);
+            if (r.ok()) return {Arc{b}, u, v, r};
         }
     }
-    CHECK(moved == 1);
+    return {};
+}
+
+}  // namespace
+
+TEST_CASE("arc_patch_shift/a boundary arc moves across a boundary face, its boundary successor takes it") {
+    auto md = cross();
+    flag_boundary_cells(*md);
+    ShiftStats st;
+    DirtyVerts dirty;
+    const BoundaryBend bend = bend_boundary_arc(*md, 0, st, dirty);
+    REQUIRE(bend.a.valid());
+    CHECK(md->cx.is_boundary(bend.r.successor));
+    const std::string v = violations(*md);
+    CHECK_MESSAGE(v.empty(), v);
 }
 
 TEST_CASE("arc_patch_shift/random sequences on the cross with de-refinement stay valid and bounded") {
@@ -454,4 +473,262 @@ TEST_CASE("node_arc_patch_shift/refusals leave the mesh and the embedding as the
     CHECK(st.node_shifts == 0);
     CHECK(violations(*md).empty());
     CHECK(violations(*md1).empty());
+}
+
+// ---- ARCPATCHSHIFT across a face with two arc edges (Alg. 1 with x = the shared vertex) -----------------
+
+namespace {
+
+/// The fixture vertex at integer position (x, y, z) (the fixtures never move vertices), or invalid.
+Vert vert_at(const Model& md, int x, int y, int z) {
+    for (std::uint32_t v = 0; v < md.mesh.vert_capacity(); ++v)
+        if (md.mesh.alive(Vert{v}) && md.mesh.pos(Vert{v}) == Vec3(x, y, z)) return Vert{v};
+    return {};
+}
+
+/// The face (a, b, c) as a half-face, or invalid.
+HalfFace face_of(const Model& md, Vert a, Vert b, Vert c) {
+    const Edge e = md.mesh.find_edge(a, b);
+    if (!e.valid()) return {};
+    Wheel w;
+    w.load(md.mesh, e);
+    const int i = w.find(md.mesh, c);
+    return i < 0 ? HalfFace{} : w.any(i);
+}
+
+/// How many edges of face h are on arc a.
+int arc_edges_of(const Model& md, HalfFace h, Arc a) {
+    int n = 0;
+    for (const auto k : local::face_edge[lf_of(h)]) n += md.emb.arc_of(md.mesh.edge(tet_of(h), k)) == a;
+    return n;
+}
+
+/// The cross with one quadrant column merged into its neighbour (block 0 = the j = 0 row): the axis arc
+/// at x = y = s has 3 patches (both halves of the y = s plane, the x = s plane for y > s).
+std::unique_ptr<Model> tee(int s = 2) {
+    GridSpec g;
+    g.gx = g.gy = g.gz = 2;
+    g.s = s;
+    g.patch_label = [](int axis, int i, int j, int k) -> std::int64_t {
+        return axis * 1000000 + i * 10000 + j * 100 + (axis == 2 ? k : 0);
+    };
+    g.block_of_cell = [](int i, int j, int) { return static_cast<std::uint32_t>(j == 0 ? 0 : 1 + i); };
+    auto md = grid_model(g);
+    md->mesh.listener = &md->emb;
+    return md;
+}
+
+/// Arc of the axis x = y = 2 (s = 2) with `patches` patches.
+Arc axis_arc_with(const Model& md, std::size_t patches) {
+    for (std::uint32_t a = 0; a < md.cx.n_arcs(); ++a)
+        if (md.cx.arc_patches[a].size() == patches && !(md.cx.arc_flags[a] & flag_boundary)) {
+            std::vector<Edge> es;
+            std::vector<Vert> vs;
+            md.emb.arc_path(md.mesh, Arc{a}, es, vs);
+            const Vec3 p = md.mesh.pos(vs[1]);
+            if (p[0] == 2 && p[1] == 2) return Arc{a};
+        }
+    return {};
+}
+
+/// Bends the axis arc through the block quadrant x, y > 2: one-edge shifts across the block faces
+/// ((2,2,1), (2,2,2), (3,3,2)) and ((2,2,2), (2,2,3), (3,3,3)). Afterwards (3,3,2)-(2,2,2)-(3,3,3) is
+/// on the arc and the face between them lies in the block: two arc edges, no patch.
+void bend_twice(Model& md, Arc a, ShiftStats& st, DirtyVerts& dirty) {
+    const Vert p = vert_at(md, 2, 2, 1), q = vert_at(md, 2, 2, 2), r = vert_at(md, 2, 2, 3);
+    const Vert x = vert_at(md, 3, 3, 2), z = vert_at(md, 3, 3, 3);
+    const ArcPatchShiftResult r1 = arc_patch_shift(md.mesh, md.emb, a, face_of(md, p, q, x), st, dirty);
+    REQUIRE_MESSAGE(r1.ok(), std::string(to_string(r1.why)));
+    const ArcPatchShiftResult r2 = arc_patch_shift(md.mesh, md.emb, a, face_of(md, q, r, z), st, dirty);
+    REQUIRE_MESSAGE(r2.ok(), std::string(to_string(r2.why)));
+    const std::string v = violations(md);
+    REQUIRE_MESSAGE(v.empty(), v);
+}
+
+/// Shifts a across h (two arc edges), then checks the result: the middle vertex off the arc and inside
+/// the successor only, the arc one edge shorter, the embedding valid, and valid after de-refinement.
+ArcPatchShiftResult shift_two(Model& md, Arc a, HalfFace h, ShiftStats& st, DirtyVerts& dirty) {
+    REQUIRE(arc_edges_of(md, h, a) == 2);
+    std::vector<Edge> es;
+    std::vector<Vert> vs;
+    md.emb.arc_path(md.mesh, a, es, vs);
+    const std::size_t len = es.size();
+    const ArcPatchShiftResult r = arc_patch_shift(md.mesh, md.emb, a, h, st, dirty);
+    REQUIRE_MESSAGE(r.ok(), std::string(to_string(r.why)));
+    REQUIRE(r.left.valid());
+    CHECK_FALSE(md.emb.on_arc(r.left));
+    REQUIRE(r.successor.valid());
+    md.emb.arc_path(md.mesh, a, es, vs);
+    CHECK(es.size() == (r.apex.valid() ? len : len - 1));  // rule III: the split vertex replaces the old one
+    std::string v = violations(md);
+    CHECK_MESSAGE(v.empty(), v);
+    derefine(md.mesh, dirty, st);
+    v = violations(md);
+    CHECK_MESSAGE(v.empty(), v);
+    return r;
+}
+
+}  // namespace
+
+TEST_CASE("arc_patch_shift/two arc edges, 4 patches, f in a patch: shifting back over the last successor") {
+    auto md = cross();
+    const Arc a = axis_arc_with(*md, 4);
+    REQUIRE(a.valid());
+    const Vert p = vert_at(*md, 2, 2, 1), q = vert_at(*md, 2, 2, 2), x = vert_at(*md, 3, 3, 2);
+    ShiftStats st;
+    DirtyVerts dirty;
+    const ArcPatchShiftResult r1 = arc_patch_shift(md->mesh, md->emb, a, face_of(*md, p, q, x), st, dirty);
+    REQUIRE(r1.ok());
+    // the arc now runs p-x-q, and the crossed face is in the last successor J1: two arc edges, q0 = J1
+    const HalfFace f = face_of(*md, p, q, x);
+    REQUIRE(md->emb.patch_of(f) == r1.successor);
+    const ArcPatchShiftResult r = shift_two(*md, a, f, st, dirty);
+    CHECK(r.left == x);
+    CHECK_FALSE(r.apex.valid());
+    CHECK(r.swept == 2);  // q0 = J1 loses f; of the other three, J takes f and two are lifted off x
+    CHECK(md->emb.arc_of(md->mesh.find_edge(p, q)) == a);
+    CHECK(md->emb.patch_of(face_of(*md, p, q, x)) == r.successor);
+    CHECK(r.successor != r1.successor);
+}
+
+TEST_CASE("arc_patch_shift/two arc edges, 4 patches, f in no patch: the patches at the bend are lifted") {
+    auto md = cross();
+    const Arc a = axis_arc_with(*md, 4);
+    REQUIRE(a.valid());
+    ShiftStats st;
+    DirtyVerts dirty;
+    bend_twice(*md, a, st, dirty);
+    const Vert q = vert_at(*md, 2, 2, 2), x = vert_at(*md, 3, 3, 2), z = vert_at(*md, 3, 3, 3);
+    const HalfFace f = face_of(*md, x, q, z);
+    REQUIRE(f.valid());
+    REQUIRE_FALSE(md->emb.patch_of(f).valid());
+    const ShiftStats st0 = st;
+    const ArcPatchShiftResult r = shift_two(*md, a, f, st, dirty);
+    CHECK(r.left == q);
+    CHECK(r.swept == 3);  // four patches at the bend: three lifted, J takes f
+    // the dome of the patch lifted second on its side holds vertices of the first one's new faces: their
+    // spokes are split first (without, the lifted patch would touch the other one)
+    CHECK(st.by_rule[0] > st0.by_rule[0]);
+    CHECK(md->emb.arc_of(md->mesh.find_edge(x, z)) == a);
+    CHECK(md->emb.patch_of(face_of(*md, x, q, z)) == r.successor);
+}
+
+TEST_CASE("arc_patch_shift/two arc edges, 3 patches, with and without a patch on f") {
+    for (const bool in_patch : {true, false}) {
+        CAPTURE(in_patch);
+        auto md = tee();
+        const Arc a = axis_arc_with(*md, 3);
+        REQUIRE(a.valid());
+        ShiftStats st;
+        DirtyVerts dirty;
+        HalfFace f;
+        if (in_patch) {
+            const Vert p = vert_at(*md, 2, 2, 1), q = vert_at(*md, 2, 2, 2), x = vert_at(*md, 3, 3, 2);
+            REQUIRE(arc_patch_shift(md->mesh, md->emb, a, face_of(*md, p, q, x), st, dirty).ok());
+            f = face_of(*md, p, q, x);
+            REQUIRE(md->emb.patch_of(f).valid());
+        } else {
+            bend_twice(*md, a, st, dirty);
+            f = face_of(*md, vert_at(*md, 3, 3, 2), vert_at(*md, 2, 2, 2), vert_at(*md, 3, 3, 3));
+            REQUIRE_FALSE(md->emb.patch_of(f).valid());
+        }
+        const ArcPatchShiftResult r = shift_two(*md, a, f, st, dirty);
+        CHECK(r.swept == (in_patch ? 1 : 2));  // q0 loses f; J takes it; the rest is lifted
+    }
+}
+
+TEST_CASE("arc_patch_shift/two arc edges on a boundary arc: across the boundary face, J is the boundary patch") {
+    auto md = cross();
+    flag_boundary_cells(*md);
+    ShiftStats st;
+    DirtyVerts dirty;
+    const BoundaryBend bend = bend_boundary_arc(*md, 3, st, dirty);  // 3: an interior patch at the bend
+    REQUIRE(bend.a.valid());
+    const HalfFace back = face_of(*md, bend.u, bend.v, bend.r.apex);  // f's apex, or the rule-III vertex in f
+    REQUIRE(back.valid());
+    REQUIRE_FALSE(md->mesh.opp(back).valid());
+    const ArcPatchShiftResult r = shift_two(*md, bend.a, back, st, dirty);
+    CHECK(md->cx.is_boundary(r.successor));
+    CHECK(r.swept >= 1);  // the interior patch at the bend is lifted
+    CHECK(md->emb.arc_of(md->mesh.find_edge(bend.u, bend.v)) == bend.a);
+}
+
+TEST_CASE("arc_patch_shift/two arc edges: random bends of the cross, every two-edge face shifted, rule III included") {
+    auto md = cross();
+    const Arc a = axis_arc_with(*md, 4);
+    REQUIRE(a.valid());
+    std::mt19937_64 rng(11);
+    ShiftStats st;
+    DirtyVerts dirty;
+    std::vector<Edge> edges;
+    std::vector<Vert> verts;
+    int two = 0, rule3 = 0;
+    for (int i = 0; i < 300; ++i) {
+        md->emb.arc_path(md->mesh, a, edges, verts);
+        // the faces spanned by consecutive arc edges; sometimes one whose third edge lies on a patch
+        std::vector<HalfFace> bends, forbidden;
+        for (std::size_t k = 1; k + 1 < verts.size(); ++k) {
+            const HalfFace h = face_of(*md, verts[k - 1], verts[k], verts[k + 1]);
+            if (!h.valid()) continue;
+            bends.push_back(h);
+            if (md->emb.on_patch(md->mesh.find_edge(verts[k - 1], verts[k + 1])) && !md->emb.patch_of(h).valid())
+                forbidden.push_back(h);
+        }
+        HalfFace f;
+        // NB: not too often: after rule III the arc bends over the sub-face next to the same patch edge,
+        // and always choosing it nests 1:3 splits towards that edge until floating point gives out
+        if (!forbidden.empty() && rng() % 8 == 0) f = forbidden[rng() % forbidden.size()];
+        else if (!bends.empty() && rng() % 2) f = bends[rng() % bends.size()];
+        else {
+            Wheel w;
+            w.load(md->mesh, edges[rng() % edges.size()]);
+            f = w.any(static_cast<int>(rng() % static_cast<unsigned>(w.n_faces())));
+        }
+        const bool is_two = arc_edges_of(*md, f, a) == 2;
+        const std::uint32_t tets = md->mesh.n_tets();
+        const ArcPatchShiftResult r = arc_patch_shift(md->mesh, md->emb, a, f, st, dirty);
+        REQUIRE_MESSAGE(r.why != ShiftRefusal::refinement_failed, "op ", i, std::string(is_two ? " (two arc edges)" : ""), ": ",
+                        std::string(r.stage ? r.stage : ""));
+        if (!r.ok()) {
+            REQUIRE_MESSAGE(md->mesh.n_tets() == tets, "op ", i, " refused (", std::string(to_string(r.why)), ") but changed the mesh");
+            continue;
+        }
+        if (is_two) {
+            ++two;
+            CHECK_FALSE(md->emb.on_arc(r.left));
+            if (r.apex.valid()) ++rule3;
+        }
+        const std::string v = violations(*md);
+        REQUIRE_MESSAGE(v.empty(), "op ", i, std::string(is_two ? " (two arc edges)" : ""), ": ", v);
+        if (i % 8 == 7) {
+            derefine(md->mesh, dirty, st);
+            const std::string x = violations(*md);
+            REQUIRE_MESSAGE(x.empty(), "derefine after op ", i, ": ", x);
+        }
+    }
+    MESSAGE(two, " two-edge shifts (", rule3, " with rule III), splits e/f/t ", st.edge_splits, "/", st.face_splits, "/",
+            st.tet_splits, ", tets ", md->mesh.n_tets());
+    CHECK(two > 20);
+    CHECK(rule3 > 0);
+}
+
+TEST_CASE("arc_patch_shift/two arc edges: refusals before any change") {
+    auto md = cross();
+    const Arc a = axis_arc_with(*md, 4);
+    ShiftStats st;
+    DirtyVerts dirty;
+    bend_twice(*md, a, st, dirty);
+    const HalfFace f = face_of(*md, vert_at(*md, 3, 3, 2), vert_at(*md, 2, 2, 2), vert_at(*md, 3, 3, 3));
+    const std::uint32_t tets = md->mesh.n_tets();
+    const std::uint64_t shifts = st.arc_patch_shifts;
+    const Patch q = md->cx.arc_patches[a.v][0];
+    md->cx.patch_flags[q.v] |= flag_feature;  // a fixed patch at the bend would have to be lifted
+    CHECK(arc_patch_shift(md->mesh, md->emb, a, f, st, dirty).why == ShiftRefusal::fixed_cell);
+    md->cx.patch_flags[q.v] &= static_cast<std::uint8_t>(~flag_feature);
+    md->cx.arc_flags[a.v] |= flag_critical;
+    CHECK(arc_patch_shift(md->mesh, md->emb, a, f, st, dirty).why == ShiftRefusal::fixed_cell);
+    md->cx.arc_flags[a.v] &= static_cast<std::uint8_t>(~flag_critical);
+    CHECK(md->mesh.n_tets() == tets);
+    CHECK(st.arc_patch_shifts == shifts);
+    CHECK(violations(*md).empty());
 }

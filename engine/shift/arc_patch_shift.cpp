@@ -1,4 +1,5 @@
-// ARCPATCHSHIFT (paper Alg. 1, Sec. 5.2.1, App. A.1-A.2) for a face with one arc edge: see shift.hpp.
+// ARCPATCHSHIFT (paper Alg. 1, Sec. 5.2.1, App. A.1-A.2) for a face with one or two arc edges: see shift.hpp.
+#include <algorithm>
 #include <array>
 
 #include "mesh/ops.hpp"
@@ -135,6 +136,147 @@ HalfFace side0_face_around(const TetMesh& m, const Embedding& emb, Edge x, Patch
     return {};
 }
 
+/// The last successor J takes f: f (outer vertex w around edge e) joins J's halfpatch as seen from the
+/// region between f and J's spoke (outer vertex `join`), which the sweeps have moved into J's block.
+void join_takes_face(const TetMesh& m, Embedding& emb, Edge e, Vert w, Vert join) {
+    Wheel wh;
+    wh.load(m, e);
+    const int j0 = wh.find(m, w), jj = wh.find(m, join);
+    const bool from_plus = wh.closed ? true : j0 == 0;  // region = tets j0 .. jj-1 (+) or jj .. j0-1 (-)
+    if (from_plus) emb.assign_face(m, wh.plus(j0), emb.halfpatch_of(wh.minus(jj)));
+    else emb.assign_face(m, wh.minus(j0), emb.halfpatch_of(wh.plus(jj)));
+}
+
+/// q0 (invalid: nothing to do) lost f: keeps its anchor on a side-0 face, found around g0 or g1 (edges of
+/// f that q0 still has faces at).
+void keep_patch_anchor(const TetMesh& m, Embedding& emb, Patch q0, Edge g0, Edge g1) {
+    if (!q0.valid()) return;
+    const HalfFace pa = emb.patch_anchor(q0);
+    if (pa.valid() && emb.halfpatch_of(pa) == HalfPatch(q0, 0)) return;
+    HalfFace h = side0_face_around(m, emb, g0, q0);
+    if (!h.valid()) h = side0_face_around(m, emb, g1, q0);
+    emb.set_patch_anchor(q0, h);
+}
+
+/// The patches of the faces around edge g other than the face with outer vertex `skip`, sorted.
+std::vector<Patch> patches_around(const TetMesh& m, const Embedding& emb, Edge g, Vert skip) {
+    Wheel wh;
+    wh.load(m, g);
+    std::vector<Patch> out;
+    for (int i = 0; i < wh.n_faces(); ++i)
+        if (wh.outer(m, i) != skip && emb.patch_of(wh.any(i)).valid()) out.push_back(emb.patch_of(wh.any(i)));
+    std::sort(out.begin(), out.end());
+    return out;
+}
+
+/// Whether every patch face at v belongs to patch j.
+bool only_patch_at(const TetMesh& m, const Embedding& emb, Vert v, Patch j) {
+    std::vector<Tet> star;
+    m.vert_star(v, star);
+    for (const Tet t : star)
+        for (int lf = 0; lf < 4; ++lf) {
+            const Patch p = emb.patch_of(hf(t, lf));
+            if (p.valid() && p != j && m.vert(t, lf) != v) return false;
+        }
+    return true;
+}
+
+/// ARCPATCHSHIFT across f = (u, v, w) whose edges e1 = (u, v) and e2 = (v, w) are both on arc a (Alg. 1
+/// with x = v): ARCSHIFT puts (u, w) on the arc instead; every patch around the arc at v but the last
+/// successor J is lifted off v through its dome (the tets of its block at v between its fan and f, f a
+/// wall of the dome), nearest f first per side of f in the wheel of e1 (the patches' fans at v run from
+/// (v, u) to (v, w), so their order around e1 is their order around v); J then takes f and v ends inside
+/// J. Rule III: when (u, w) lies on another arc or on a patch other than q0, f is split 1:3 at c and the
+/// arc moves across (u, v, c) (one arc edge) and then across (c, v, w), whose edge (c, w) is free.
+ArcPatchShiftResult shift_over_vertex(TetMesh& m, Embedding& emb, Arc a, HalfFace f, Edge e1, Edge e2, ShiftStats& st,
+                                      DirtyVerts& dirty) {
+    ArcPatchShiftResult res;
+    auto refuse = [&](ShiftRefusal why) {
+        res.why = why;
+        return res;
+    };
+    auto fail = [&](const char* what) { return refuse(shift_detail::failed(res.stage, what)); };
+    const Complex& cx = emb.complex();
+    const Vert v = m.edge_v(e1, 0) == m.edge_v(e2, 0) || m.edge_v(e1, 0) == m.edge_v(e2, 1) ? m.edge_v(e1, 0) : m.edge_v(e1, 1);
+    const Vert u = m.edge_v(e1, 0) == v ? m.edge_v(e1, 1) : m.edge_v(e1, 0);
+    const Vert w = m.edge_v(e2, 0) == v ? m.edge_v(e2, 1) : m.edge_v(e2, 0);
+    res.left = v;
+    // v must be an inner vertex of the arc passing once (a loop's node, or an arc touching itself, stays)
+    if (emb.node_of(v).valid() || emb.arc_edges_at(v) != 2) return refuse(ShiftRefusal::not_supported);
+    const bool face_on_boundary = !m.opp(f).valid();
+    const bool boundary_arc = (cx.arc_flags[a.v] & flag_boundary) != 0 || m.is_boundary(e1);
+    if (boundary_arc != face_on_boundary) return refuse(ShiftRefusal::boundary_cell);
+    // each patch around the arc at v once, with one fan from (v, u) to (v, w): the same patches around
+    // e1 and e2, none twice (a patch on both sides of the arc would meet its own dome)
+    const std::vector<Patch> around = patches_around(m, emb, e1, w);
+    if (around != patches_around(m, emb, e2, u) || std::adjacent_find(around.begin(), around.end()) != around.end())
+        return refuse(ShiftRefusal::not_supported);
+    const Patch q0 = emb.patch_of(f);
+    Wheel wh;
+    wh.load(m, e1);
+    Plan plan;
+    if (const ShiftRefusal why = plan_sweeps(m, emb, wh, wh.find(m, w), q0, plan); why != ShiftRefusal::none)
+        return refuse(why);
+    res.successor = plan.join_patch;
+
+    // ---- rule III: the arc's new edge (u, w) on another cell ----
+    const Edge e3 = m.find_edge(u, w);
+    bool forbidden = emb.arc_of(e3).valid();
+    {
+        Wheel w3;
+        w3.load(m, e3);
+        for (int i = 0; i < w3.n_faces(); ++i)
+            if (const Patch p = emb.patch_of(w3.any(i)); p.valid() && p != q0) forbidden = true;
+    }
+    if (forbidden) {
+        // a needle f (its vertices nearly collinear after earlier refinement) cannot be split: refuse now
+        if (can_split_face(m, f, Eigen::Vector3d::Constant(1.0 / 3.0)) != Refusal::none)
+            return refuse(ShiftRefusal::not_supported);
+        const SplitFaceResult r = split_face(m, f, Eigen::Vector3d::Constant(1.0 / 3.0));
+        if (!r.ok()) return fail("rule III: the split of f was refused");
+        ++st.face_splits, ++st.by_rule[2];
+        dirty.push_back(r.v);
+        wh.load(m, e1);
+        const ArcPatchShiftResult r1 = arc_patch_shift(m, emb, a, wh.any(wh.find(m, r.v)), st, dirty);
+        if (!r1.ok() || r1.apex != r.v) return fail(r1.stage ? r1.stage : r1.ok() ? "rule III: apex moved" : to_string(r1.why));
+        Wheel w2;
+        w2.load(m, e2);
+        const Edge e1c = m.find_edge(r.v, v);
+        ArcPatchShiftResult r2 = shift_over_vertex(m, emb, a, w2.any(w2.find(m, r.v)), e1c, e2, st, dirty);
+        if (!r2.ok()) return fail(r2.stage ? r2.stage : "rule III: the shift across (c, v, w) was refused");
+        r2.apex = r.v;
+        r2.left = v;
+        r2.swept += r1.swept;
+        return r2;
+    }
+
+    // ---- ARCSHIFT: (u, v), (v, w) out, (u, w) in; f leaves q0 ----
+    const Edge first0 = emb.arc_first(a), last0 = emb.arc_last(a);
+    if (const ShiftRefusal why = arc_shift_base(m, emb, a, f, st); why != ShiftRefusal::none) return refuse(why);
+    emb.set_arc_ends(a, first0 == e1 || first0 == e2 ? e3 : first0, last0 == e1 || last0 == e2 ? e3 : last0);
+
+    // ---- lift every patch but J off v, nearest f first per side ----
+    const shift_detail::DomeLimits lim{Vert{}, {u, w}};
+    for (const int sign : {+1, -1})
+        for (const Vert c : sign > 0 ? plan.plus : plan.minus) {
+            wh.load(m, e1);
+            const int jp = wh.find(m, c);
+            if (jp < 0) return fail("lift: a planned patch left the wheel");
+            const HalfFace near = sign > 0 ? wh.minus(jp) : wh.plus(jp);  // the spoke seen from f's side
+            const ShiftRefusal why =
+                shift_detail::dome_shift(m, emb, emb.patch_of(near), v, lim, tet_of(near), st, dirty, res.stage);
+            if (why == ShiftRefusal::refinement_failed) return refuse(why);
+            if (why != ShiftRefusal::none) return fail("lift: the dome cannot be shifted");
+            ++res.swept;
+        }
+
+    join_takes_face(m, emb, e1, w, plan.join);
+    keep_patch_anchor(m, emb, q0, e3, Edge{});
+    if (!only_patch_at(m, emb, v, plan.join_patch)) return fail("a patch other than J stays at the skipped vertex");
+    ++st.arc_patch_shifts;
+    return res;
+}
+
 }  // namespace
 
 ArcPatchShiftResult arc_patch_shift(TetMesh& m, Embedding& emb, Arc a, HalfFace f, ShiftStats& st,
@@ -160,7 +302,13 @@ ArcPatchShiftResult arc_patch_shift(TetMesh& m, Embedding& emb, Arc a, HalfFace 
         else if (y.valid()) other_arc = true;
     }
     if (on_arc == 0) return refuse(ShiftRefusal::not_incident);
-    if (on_arc == 2) return refuse(ShiftRefusal::not_supported);
+    if (on_arc == 3) return refuse(ShiftRefusal::not_supported);  // the arc is f's boundary: a loop of 3 edges
+    if (on_arc == 2) {
+        Edge e1, e2;
+        for (const auto k : face_edge[lf_of(f)])
+            if (emb.arc_of(m.edge(t, k)) == a) (e1.valid() ? e2 : e1) = m.edge(t, k);
+        return shift_over_vertex(m, emb, a, f, e1, e2, st, dirty);
+    }
     const Vert u = m.edge_v(e, 0), v = m.edge_v(e, 1);
     Vert w;
     for (const Vert x : m.hf_verts(f))
@@ -186,7 +334,7 @@ ArcPatchShiftResult arc_patch_shift(TetMesh& m, Embedding& emb, Arc a, HalfFace 
     const bool apex_ok = w == node_apex ? emb.node_of(w).valid() : apex_is_clean(emb, w, q0);
     if (other_arc || !apex_ok) {
         const SplitFaceResult r = split_face(m, f, Eigen::Vector3d::Constant(1.0 / 3.0));
-        if (!r.ok()) return refuse(ShiftRefusal::refinement_failed);
+        if (!r.ok()) return refuse(shift_detail::failed(res.stage, "rule III: the split of f was refused"));
         ++st.face_splits, ++st.by_rule[2];
         dirty.push_back(r.v);
         w = r.v;
@@ -210,29 +358,15 @@ ArcPatchShiftResult arc_patch_shift(TetMesh& m, Embedding& emb, Arc a, HalfFace 
                 wh.load(m, e);
                 if (guard > 256 || !refine_run(m, emb, wh, w, c, sign, st, dirty, fail) || fail) break;
             }
-            if (fail) return refuse(ShiftRefusal::refinement_failed);
+            if (fail) return refuse(shift_detail::failed(res.stage, "rule II: a split of the run was refused"));
             wh.load(m, e);
             sweep_run(m, emb, wh, w, c, sign, st);
             ++res.swept;
         }
     }
 
-    // ---- the last successor J takes f, seen from the region between f and J's spoke ----
-    wh.load(m, e);
-    const int j0 = wh.find(m, w), jj = wh.find(m, plan.join);
-    const bool from_plus = wh.closed ? true : j0 == 0;  // region = tets j0 .. jj-1 (+) or jj .. j0-1 (-)
-    if (from_plus) emb.assign_face(m, wh.plus(j0), emb.halfpatch_of(wh.minus(jj)));
-    else emb.assign_face(m, wh.minus(j0), emb.halfpatch_of(wh.plus(jj)));
-
-    // ---- q0 lost f: keep its anchor on a side-0 face ----
-    if (q0.valid()) {
-        const HalfFace pa = emb.patch_anchor(q0);
-        if (!pa.valid() || emb.halfpatch_of(pa) != HalfPatch(q0, 0)) {
-            HalfFace h = side0_face_around(m, emb, eu, q0);
-            if (!h.valid()) h = side0_face_around(m, emb, ev, q0);
-            emb.set_patch_anchor(q0, h);
-        }
-    }
+    join_takes_face(m, emb, e, w, plan.join);
+    keep_patch_anchor(m, emb, q0, eu, ev);
     ++st.arc_patch_shifts;
     return res;
 }

@@ -1,7 +1,11 @@
 #pragma once
 /// Pieces shared by the shift operators' translation units (not part of the public API).
+#include <array>
+#include <vector>
+
 #include "complex/embedding.hpp"
 #include "mesh/tet_mesh.hpp"
+#include "shift/shift.hpp"
 
 namespace hexc::shift_detail {
 
@@ -22,5 +26,58 @@ void transport_chart_from(TetMesh& m, const Embedding& emb, Patch p, int s, Tet 
 
 /// Whether vertex v lies on no cell but a block: no node, no arc edge, no patch face.
 [[nodiscard]] bool free_vertex(const Embedding& emb, Vert v);
+
+/// Records where an operator stopped (for its result's `stage`); returns refinement_failed.
+inline ShiftRefusal failed(const char*& stage, const char* what) {
+    stage = what;
+    return ShiftRefusal::refinement_failed;
+}
+
+// ---- the dome lift-off (dome.cpp) ----------------------------------------------------------------------
+//
+// A dome of patch p at vertex v: the tets of one block at v reachable from a tet t0 (which has a face of p
+// through v) across faces through v that are in no patch. Its floor is its faces through v in p, its
+// ceiling the faces opposite v; lifting p off v = floor out of p, ceiling into p, the dome's tets to p's
+// other block. NODEARCPATCHSHIFT lifts every patch left at the node's old vertex this way; ARCPATCHSHIFT
+// across a face with two arc edges lifts the patches around the arc at the skipped vertex.
+
+/// What a dome must respect besides the patches. `keep` (NODEARCPATCHSHIFT: the node's new vertex) may
+/// not be a ceiling vertex off the rim (its spoke would have to be split). `wall` (ARCPATCHSHIFT over two
+/// arc edges: the crossed face is (v, wall[0], wall[1])) bounds the dome like a patch face but is neither
+/// floor nor ceiling: its outer edge is the arc the lifted patch attaches to. Invalid ids: none.
+struct DomeLimits {
+    Vert keep;
+    std::array<Vert, 2> wall{};
+};
+
+/// The first element of a dome's ceiling that refinement must free, in scan order.
+struct DomeFix {
+    enum Kind { none, spoke, face, tet } kind = none;
+    Tet t;
+    int local = -1;  ///< spoke: the ceiling vertex's local index in t; face: the local face through v
+};
+
+/// The dome of t0 at v (see above), flooding stops at patch faces and at the wall.
+void dome_of(const TetMesh& m, const Embedding& emb, Vert v, const DomeLimits& lim, Tet t0, std::vector<Tet>& dome);
+
+/// The dome of t0 at v for lifting p and its floor's rim; returns -1 when it cannot be shifted (the
+/// floor holds another patch or an arc edge; lim.keep would need its spoke split), else how many ceiling
+/// elements refinement must free first (vertices off the rim that are not free, rim-to-rim ceiling edges
+/// on a cell, ceiling faces in a patch); `first` (optional) gets the first of them.
+int analyse_dome(const TetMesh& m, const Embedding& emb, Patch p, Vert v, const DomeLimits& lim, Tet t0,
+                 std::vector<Tet>& dome, std::vector<Vert>& rim, DomeFix* first = nullptr);
+
+/// A tet at v with a face of p through v that sees p from `side`, or invalid.
+Tet seed_at(const TetMesh& m, const Embedding& emb, Vert v, Patch p, int side);
+
+/// Lifts patch p off vertex v through the dome of tet t0 (a tet at v with a face of p through v),
+/// refining its ceiling first (rules I, II, IV on the dome): a ceiling vertex off the floor's rim that is
+/// not free -> split its spoke; a ceiling edge between two rim vertices that lies on a patch or arc ->
+/// split the face (v, x, y) 1:3; a ceiling face in a patch -> split its tet 1:4. Re-expresses the moved
+/// tets in their new block's chart and keeps the anchors. Returns none, not_incident (t0 has no face of p
+/// through v), not_supported (analyse_dome refuses the dome), or refinement_failed (`stage` says where;
+/// the embedding is then left invalid). Cost O(dome size · refinement).
+ShiftRefusal dome_shift(TetMesh& m, Embedding& emb, Patch p, Vert v, const DomeLimits& lim, Tet t0, ShiftStats& st,
+                        DirtyVerts& dirty, const char*& stage);
 
 }  // namespace hexc::shift_detail

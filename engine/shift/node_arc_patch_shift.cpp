@@ -9,8 +9,10 @@
 
 namespace hexc {
 
-using local::edge_of;
-using shift_detail::free_vertex;
+using shift_detail::analyse_dome;
+using shift_detail::dome_shift;
+using shift_detail::DomeLimits;
+using shift_detail::failed;
 using shift_detail::Wheel;
 
 namespace {
@@ -96,12 +98,6 @@ bool refine_fan(TetMesh& m, const Embedding& emb, const std::vector<HalfFace>& f
 /// The arc's end at vertex v given its node n moved (arc_node end index), or -1.
 int end_at_node(const Complex& cx, Arc a, Node n) { return cx.arc_node[a.v][0] == n ? 0 : cx.arc_node[a.v][1] == n ? 1 : -1; }
 
-/// Records where NODEARCPATCHSHIFT stopped; returns refinement_failed.
-ShiftRefusal failed(const char*& stage, const char* what) {
-    stage = what;
-    return ShiftRefusal::refinement_failed;
-}
-
 /// Patch p's face at edge g (a half-face of it), or invalid.
 HalfFace patch_face_at(const TetMesh& m, const Embedding& emb, Edge g, Patch p) {
     Wheel w;
@@ -151,81 +147,6 @@ ShiftRefusal reconnect_arc(TetMesh& m, Embedding& emb, Node n, Arc a, Patch p, V
     return failed(stage, "reconnect: the fan does not end");
 }
 
-/// The tets of block b at v reachable from tet t0 across faces through v that are in no patch.
-void dome_of(const TetMesh& m, const Embedding& emb, Vert v, Tet t0, std::vector<Tet>& dome) {
-    dome.assign(1, t0);
-    for (std::size_t i = 0; i < dome.size(); ++i) {
-        const Tet t = dome[i];
-        const int lv = m.local_vert(t, v);
-        for (int lf = 0; lf < 4; ++lf) {
-            if (lf == lv || emb.patch_of(hf(t, lf)).valid()) continue;
-            const HalfFace o = m.opp(hf(t, lf));
-            if (o.valid() && std::find(dome.begin(), dome.end(), tet_of(o)) == dome.end()) dome.push_back(tet_of(o));
-        }
-    }
-}
-
-/// The dome of t0 at v for lifting p (dome_shift) and its floor's rim; returns -1 when it cannot be
-/// shifted (the floor holds another patch or an arc edge; `keep`, the moved node's vertex, would need its
-/// spoke split), else how many ceiling elements refinement must free first (vertices off the rim that are
-/// not free, rim-to-rim ceiling edges on a cell, ceiling faces in a patch).
-/// The first element of a dome's ceiling that refinement must free, in scan order.
-struct DomeFix {
-    enum Kind { none, spoke, face, tet } kind = none;
-    Tet t;
-    int local = -1;  ///< spoke: the ceiling vertex's local index in t; face: the local face through v
-};
-
-int analyse_dome(const TetMesh& m, const Embedding& emb, Patch p, Vert v, Vert keep, Tet t0, std::vector<Tet>& dome,
-                 std::vector<Vert>& rim, DomeFix* first = nullptr) {
-    dome_of(m, emb, v, t0, dome);
-    rim.clear();
-    for (const Tet t : dome) {
-        const int lv = m.local_vert(t, v);
-        for (int lf = 0; lf < 4; ++lf) {
-            if (lf == lv) continue;
-            const Patch q = emb.patch_of(hf(t, lf));
-            if (!q.valid()) continue;
-            if (q != p) return -1;
-            for (int i = 0; i < 4; ++i) {
-                if (i == lf || i == lv) continue;
-                if (emb.arc_of(m.edge(t, edge_of[lv][i])).valid()) return -1;
-                rim.push_back(m.vert(t, i));
-            }
-        }
-    }
-    auto on_rim = [&](Vert x) { return std::find(rim.begin(), rim.end(), x) != rim.end(); };
-    int bad = 0;
-    auto note = [&](DomeFix::Kind k, Tet t, int local) {
-        if (first && bad == 0) *first = DomeFix{k, t, local};
-        ++bad;
-    };
-    if (first) *first = DomeFix{};
-    for (const Tet t : dome) {
-        const int lv = m.local_vert(t, v);
-        // ceiling vertices off the rim: must be free
-        for (int i = 0; i < 4; ++i) {
-            const Vert x = m.vert(t, i);
-            if (i == lv || on_rim(x) || free_vertex(emb, x)) continue;
-            if (x == keep) return -1;
-            note(DomeFix::spoke, t, i);
-        }
-        // ceiling edges between rim vertices whose face through v is inside the dome: must be free
-        for (int lf = 0; lf < 4; ++lf) {
-            if (lf == lv || emb.patch_of(hf(t, lf)).valid()) continue;
-            int a = -1, b = -1;
-            for (int i = 0; i < 4; ++i)
-                if (i != lf && i != lv) (a < 0 ? a : b) = i;
-            const Edge ce = m.edge(t, edge_of[a][b]);
-            if (on_rim(m.vert(t, a)) && on_rim(m.vert(t, b)) && (emb.arc_of(ce).valid() || emb.patch_faces_at(ce) > 0))
-                note(DomeFix::face, t, lf);
-        }
-        // the ceiling face itself already in a patch
-        if (emb.patch_of(hf(t, lv)).valid()) note(DomeFix::tet, t, lv);
-    }
-    return bad;
-}
-
 /// Whether the old node vertex v (on no arc any more) is where it may stay: inside a block, or, on the
 /// boundary, inside one boundary patch with no other patch at v.
 bool v_settled(const TetMesh& m, const Embedding& emb, Vert v, bool boundary) {
@@ -242,97 +163,6 @@ bool v_settled(const TetMesh& m, const Embedding& emb, Vert v, bool boundary) {
             only = p;
         }
     return emb.complex().is_boundary(only);
-}
-
-/// A tet at v with a face of p through v that sees p from `side`, or invalid.
-Tet seed_at(const TetMesh& m, const Embedding& emb, Vert v, Patch p, int side) {
-    std::vector<Tet> star;
-    m.vert_star(v, star);
-    for (const Tet t : star)
-        for (int lf = 0; lf < 4; ++lf)
-            if (m.vert(t, lf) != v && emb.halfpatch_of(hf(t, lf)) == HalfPatch(p, side)) return t;
-    return {};
-}
-
-/// Lifts patch p off vertex v through the dome of tet t0 (a tet at v with a face of p through v): the
-/// floor (the dome's faces through v, all in p) leaves p, the ceiling (the faces opposite v) joins it,
-/// the dome's tets move to p's other block. Refines first (rules I, II, IV on the dome): a ceiling vertex
-/// off the floor's rim that is not free -> split its spoke; a ceiling edge between two rim vertices that
-/// lies on a patch or arc -> split the face (v, x, y) 1:3; a ceiling face in a patch -> split its tet 1:4.
-/// Returns none, not_supported (the floor holds another patch, or an arc edge; the ceiling holds `keep`,
-/// the moved node's vertex, off the rim), or refinement_failed.
-ShiftRefusal dome_shift(TetMesh& m, Embedding& emb, Patch p, Vert v, Vert keep, Tet t0, ShiftStats& st,
-                        DirtyVerts& dirty, const char*& stage) {
-    int side = -1;
-    for (int lf = 0; lf < 4 && side < 0; ++lf)
-        if (emb.patch_of(hf(t0, lf)) == p && m.vert(t0, lf) != v) side = emb.halfpatch_of(hf(t0, lf)).side();
-    if (side < 0) return ShiftRefusal::not_incident;
-    std::vector<Tet> dome;
-    std::vector<Vert> rim;
-    for (int guard = 0;; ++guard) {
-        DomeFix fix;
-        if (analyse_dome(m, emb, p, v, keep, t0, dome, rim, &fix) < 0) return ShiftRefusal::not_supported;
-        if (fix.kind == DomeFix::none) break;
-        // each split turns one element of the ceiling free, so the count is bounded by the ceiling's size
-        if (guard > 4 * static_cast<int>(dome.size()) + 64) return failed(stage, "dome: refinement does not end");
-        const int lv = m.local_vert(fix.t, v);
-        if (fix.kind == DomeFix::spoke) {
-            const SplitEdgeResult r = split_edge(m, m.edge(fix.t, edge_of[lv][fix.local]), 0.5);
-            if (!r.ok()) return failed(stage, "dome: a spoke split was refused");
-            ++st.edge_splits, ++st.by_rule[0], dirty.push_back(r.v);
-        } else if (fix.kind == DomeFix::face) {
-            const SplitFaceResult r = split_face(m, hf(fix.t, fix.local), Eigen::Vector3d::Constant(1.0 / 3.0));
-            if (!r.ok()) return failed(stage, "dome: a face split was refused");
-            ++st.face_splits, ++st.by_rule[1], dirty.push_back(r.v);
-        } else {
-            const SplitTetResult r = split_tet(m, fix.t, Eigen::Vector4d::Constant(0.25));
-            if (!r.ok()) return failed(stage, "dome: a tet split was refused");
-            ++st.tet_splits, ++st.by_rule[3], dirty.push_back(r.v);
-        }
-        // splits renumber tets: seed again at a tet with a face of p through v seen from the same side
-        t0 = seed_at(m, emb, v, p, side);
-        if (!t0.valid()) return failed(stage, "dome: no seed after refinement");
-    }
-    // the shift: all dome tets at once
-    const Complex& cx = emb.complex();
-    const int s = side;
-    const Block from = cx.patch_block[p.v][s], to = cx.patch_block[p.v][1 - s];
-    // charts first, in flood order from the floor, each tet against a neighbour already in `to`'s chart
-    std::vector<char> done(dome.size(), 0);
-    for (std::size_t pass = 0; pass < dome.size(); ++pass)
-        for (std::size_t i = 0; i < dome.size(); ++i) {
-            if (done[i]) continue;
-            const Tet t = dome[i];
-            for (int lf = 0; lf < 4 && !done[i]; ++lf) {
-                const HalfFace o = m.opp(hf(t, lf));
-                if (!o.valid()) continue;
-                const auto it = std::find(dome.begin(), dome.end(), tet_of(o));
-                const bool ref = emb.patch_of(hf(t, lf)) == p || (it != dome.end() && done[it - dome.begin()]);
-                if (!ref) continue;
-                shift_detail::transport_chart_from(m, emb, p, s, t, lf);
-                done[i] = 1;
-            }
-        }
-    HalfFace new_side0;
-    Tet outside;
-    for (const Tet t : dome) {
-        const int lv = m.local_vert(t, v);
-        for (int lf = 0; lf < 4; ++lf) {
-            const HalfFace h = hf(t, lf);
-            if (emb.patch_of(h) == p) emb.assign_face(m, h, HalfPatch{});
-            else if (lf == lv) {
-                emb.assign_face(m, h, HalfPatch(p, 1 - s));
-                new_side0 = s == 1 ? h : m.opp(h);
-                if (m.opp(h).valid()) outside = tet_of(m.opp(h));
-            }
-        }
-        emb.move_tet(t, to);
-        ++st.patch_shifts;
-    }
-    if (std::find(dome.begin(), dome.end(), emb.block_anchor(from)) != dome.end() && outside.valid())
-        emb.set_block_anchor(from, outside);
-    if (new_side0.valid()) emb.set_patch_anchor(p, new_side0);
-    return ShiftRefusal::none;
 }
 
 }  // namespace
@@ -433,11 +263,11 @@ NodeArcPatchShiftResult node_arc_patch_shift(TetMesh& m, Embedding& emb, Node n,
                 if (!hp.valid() || m.vert(t, lf) == v || std::find(tried.begin(), tried.end(), hp) != tried.end()) continue;
                 if (cx.is_boundary(hp.patch())) continue;  // boundary patches never leave the boundary
                 tried.push_back(hp);
-                const int cost = analyse_dome(m, emb, hp.patch(), v, w, t, dome, rim);
+                const int cost = analyse_dome(m, emb, hp.patch(), v, DomeLimits{w, {}}, t, dome, rim);
                 if (cost >= 0 && (best < 0 || cost < best)) best = cost, best_t = t, best_p = hp.patch();
             }
         if (best < 0) break;
-        const ShiftRefusal why = dome_shift(m, emb, best_p, v, w, best_t, st, dirty, res.stage);
+        const ShiftRefusal why = dome_shift(m, emb, best_p, v, DomeLimits{w, {}}, best_t, st, dirty, res.stage);
         if (why != ShiftRefusal::none) return refuse(why == ShiftRefusal::refinement_failed ? why : failed(res.stage, "dome: the chosen dome became unshiftable"));
         ++res.domes;
     }

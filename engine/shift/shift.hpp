@@ -24,7 +24,9 @@
 ///                            across the child on one of c's faces in p, whose apex is new and free.
 ///
 ///   arc_patch_shift(a, f)    ARCPATCHSHIFT (Alg. 1) for a face f with one edge e on arc a: the arc moves
-///                            onto f's other two edges, and every patch around e is pulled along (see below).
+///                            onto f's other two edges, and every patch around e is pulled along (see below);
+///                            for f with two edges on a: the arc moves onto f's third edge and the patches
+///                            at the skipped vertex are lifted off it through domes.
 ///
 ///   node_arc_patch_shift(n, e)  NODEARCPATCHSHIFT (Alg. 2) along the end edge e of one of n's arcs, for
 ///                            interior and boundary nodes (see below).
@@ -121,17 +123,36 @@ PatchShiftResult patch_shift(TetMesh& m, Embedding& emb, Patch p, Tet c, ShiftSt
 /// edge lies on a patch or arc is split 1:4. Refusals (all before anything changes): bad_id,
 /// not_incident (f has no edge of a; e has no patch but f's), fixed_cell
 /// (a feature, singular or critical arc; a fixed patch that would have to sweep or take f),
-/// boundary_cell (a boundary arc across an interior face), not_supported (f has two edges of a: the arc passes over f's vertex).
+/// boundary_cell (a boundary arc across an interior face), not_supported (f's three edges on a).
 /// refinement_failed after a split was refused (exact orientation): the embedding is then left invalid.
+///
+/// Two arc edges (u, v), (v, w) in f (Alg. 1 with x = v; cross-section: the link of v, where the arc
+/// pierces at U and W and every patch around it is a curve from U to W):
+///
+///            U                   after: the arc runs u-w; f leaves q0 (if any); every patch but J is
+///          / | \                 lifted off v through its dome (the tets of its block at v between its
+///        P1  f  P2 ... J          fan and f, f a wall of the dome: floor out, ceiling in, tets to the
+///          \ | /                 other block), nearest f first per side of f around (u, v); J takes f
+///            W                   and v ends inside J.
+///
+/// J, the sides and the fixed-cell and boundary rules are chosen around (u, v) as in the one-edge case.
+/// Refinement: rule III — f is split 1:3 at c when (u, w) is on another arc or on a patch other than q0
+/// (then the arc moves across (u, v, c) and (c, v, w)); the dome ceilings are refined as in
+/// NODEARCPATCHSHIFT (spoke, face and tet splits, counted as rules I, II, IV). Refused as not_supported
+/// before any change: v a node or on the arc twice, a patch twice around the arc at v.
 struct ArcPatchShiftResult {
     ShiftRefusal why = ShiftRefusal::none;
     Vert apex;                  ///< the arc's new vertex: f's third vertex, or the rule-III split vertex
+                                ///< (two arc edges: invalid, or the rule-III split vertex)
+    Vert left;                  ///< two arc edges: the vertex that left the arc (f's middle vertex)
+    const char* stage = nullptr;  ///< for refinement_failed: the step that could not be completed
     Patch successor;            ///< J, which took f (invalid when no patch took it)
     std::uint32_t swept = 0;    ///< patches lifted off e
     [[nodiscard]] bool ok() const { return why == ShiftRefusal::none; }
 };
 /// Pre (checked): see above. Post on success: a valid embedding stays valid; a has f's other two edges
-/// instead of e. Cost O(sum over swept patches of the run lengths · refinement). `node_apex`: NODEARCPATCHSHIFT
+/// instead of e (two arc edges: f's third edge instead of the other two). Cost O(sum over swept patches of the run
+/// lengths · refinement; two edges: of the dome sizes). `node_apex`: NODEARCPATCHSHIFT
 /// connects an arc to the moved node's vertex this way, so that vertex is accepted as f's apex (rule III
 /// would otherwise route the arc around it); the caller then fixes the arc's end.
 ArcPatchShiftResult arc_patch_shift(TetMesh& m, Embedding& emb, Arc a, HalfFace f, ShiftStats& st,
