@@ -19,6 +19,7 @@ add_library(hexc_engine
   shift/arc_patch_shift.cpp
   shift/node_arc_patch_shift.cpp
   shift/dome.cpp
+  shift/collapse_embedding.cpp
   param/transition.cpp
   param/charts.cpp
   param/singular.cpp

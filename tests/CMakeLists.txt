@@ -12,6 +12,7 @@ add_executable(hexc_tests
   test_critical.cpp
   test_shift.cpp
   test_arc_patch_shift.cpp
+  test_collapse_embedding.cpp
   test_tmesh_gen.cpp
   test_build.cpp
   test_build_tmesh.cpp

@@ -80,4 +80,11 @@ Tet seed_at(const TetMesh& m, const Embedding& emb, Vert v, Patch p, int side);
 ShiftRefusal dome_shift(TetMesh& m, Embedding& emb, Patch p, Vert v, const DomeLimits& lim, Tet t0, ShiftStats& st,
                         DirtyVerts& dirty, const char*& stage);
 
+/// NODEARCPATCHSHIFT of n along e = (v, w) onto w, which holds the other node of e's arc a0 (a0's only
+/// edge): the arc collapse's last step. Like node_arc_patch_shift, except that w keeps its node, n ends on
+/// no vertex (node_vert(n) invalid, set while its arcs are reconnected), and a0 ends with no edges (its
+/// ends invalid); every other arc of n ends at w. Pre (checked, not_incident otherwise): a0 has only e.
+NodeArcPatchShiftResult node_arc_merge_shift(TetMesh& m, Embedding& emb, Node n, Edge e, ShiftStats& st,
+                                             DirtyVerts& dirty);
+
 }  // namespace hexc::shift_detail

@@ -165,10 +165,9 @@ bool v_settled(const TetMesh& m, const Embedding& emb, Vert v, bool boundary) {
     return emb.complex().is_boundary(only);
 }
 
-}  // namespace
-
-NodeArcPatchShiftResult node_arc_patch_shift(TetMesh& m, Embedding& emb, Node n, Edge e, ShiftStats& st,
-                                             DirtyVerts& dirty) {
+/// NODEARCPATCHSHIFT; `onto_node`: the arc collapse's last step (see shift_detail::node_arc_merge_shift).
+NodeArcPatchShiftResult node_arc_patch_shift_impl(TetMesh& m, Embedding& emb, Node n, Edge e, ShiftStats& st,
+                                                  DirtyVerts& dirty, bool onto_node) {
     NodeArcPatchShiftResult res;
     auto refuse = [&](ShiftRefusal why) {
         res.why = why;
@@ -186,7 +185,11 @@ NodeArcPatchShiftResult node_arc_patch_shift(TetMesh& m, Embedding& emb, Node n,
     const int end0 = end_at_node(cx, a0, n);
     if (end0 < 0 || (end0 == 0 ? emb.arc_first(a0) : emb.arc_last(a0)) != e) return refuse(ShiftRefusal::not_incident);
     if (cx.arc_node[a0.v][0] == cx.arc_node[a0.v][1]) return refuse(ShiftRefusal::not_supported);  // a loop
-    if (emb.node_of(w).valid()) return refuse(ShiftRefusal::not_supported);  // the arc collapse's last edge
+    // onto another node only as the arc collapse's last edge: a0 = (v, w) with its other node at w
+    const Node other = cx.arc_node[a0.v][1 - end0];
+    if (emb.node_of(w).valid() != onto_node) return refuse(ShiftRefusal::not_supported);
+    if (onto_node && (emb.node_vert(other) != w || emb.arc_first(a0) != emb.arc_last(a0)))
+        return refuse(ShiftRefusal::not_incident);
     // A.1: a boundary node moves only along a boundary edge; its boundary patches stay on the boundary
     // (ARCPATCHSHIFT keeps boundary arcs in boundary patches) and are never lifted off
     const bool boundary = m.is_boundary(v);
@@ -213,8 +216,17 @@ NodeArcPatchShiftResult node_arc_patch_shift(TetMesh& m, Embedding& emb, Node n,
     }
 
     // ---- NODESHIFT ----
-    if (const ShiftRefusal why = node_shift_base(m, emb, n, e, st); why != ShiftRefusal::none) return refuse(why);
-    {
+    if (onto_node) {
+        // w keeps its node: n is only parked there (node_vert, no tag) while its arcs are reconnected,
+        // and a0 loses its last edge
+        emb.set_node(v, Node{});
+        emb.set_node_vert(n, w);
+        emb.assign_edge(m, e, Arc{});
+        emb.set_arc_ends(a0, Edge{}, Edge{});
+        ++st.node_shifts;
+    } else if (const ShiftRefusal why = node_shift_base(m, emb, n, e, st); why != ShiftRefusal::none) {
+        return refuse(why);
+    } else {
         // a0 now ends at w: its edge there
         std::vector<Tet> star;
         m.vert_star(w, star);
@@ -275,8 +287,21 @@ NodeArcPatchShiftResult node_arc_patch_shift(TetMesh& m, Embedding& emb, Node n,
         return refuse(failed(res.stage, "an arc of the node is not reachable through a patch at e (arcs through blocks: not yet)"));
     if (!v_settled(m, emb, v, boundary))
         return refuse(failed(res.stage, "a patch stays at the old vertex: no shiftable dome"));
+    if (onto_node) emb.set_node_vert(n, Vert{});
     ++st.node_arc_patch_shifts;
     return res;
+}
+
+}  // namespace
+
+NodeArcPatchShiftResult node_arc_patch_shift(TetMesh& m, Embedding& emb, Node n, Edge e, ShiftStats& st,
+                                             DirtyVerts& dirty) {
+    return node_arc_patch_shift_impl(m, emb, n, e, st, dirty, false);
+}
+
+NodeArcPatchShiftResult shift_detail::node_arc_merge_shift(TetMesh& m, Embedding& emb, Node n, Edge e, ShiftStats& st,
+                                                           DirtyVerts& dirty) {
+    return node_arc_patch_shift_impl(m, emb, n, e, st, dirty, true);
 }
 
 }  // namespace hexc
