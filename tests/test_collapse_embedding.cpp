@@ -5,12 +5,14 @@
 #include <doctest/doctest.h>
 
 #include <algorithm>
+#include <random>
 #include <vector>
 
 #include "core/str.hpp"
 #include "embedded_grid.hpp"
 #include "shift/collapse_embedding.hpp"
 #include "shift/shift.hpp"
+#include "shift/wheel.hpp"
 
 using namespace hexc;
 using fixtures::grid_model;
@@ -128,6 +130,15 @@ void collapse_arc_connectivity(Model& md, HalfArc h) {
     drop_cells(md, {from}, {a}, {});
 }
 
+/// After a collapse (both halves): valid, and valid again after de-refinement.
+void check_valid_then_derefine(Model& md, ShiftStats& st, DirtyVerts& dirty) {
+    std::string v = violations(md);
+    CHECK_MESSAGE(v.empty(), v);
+    derefine(md.mesh, dirty, st);
+    v = violations(md);
+    CHECK_MESSAGE(v.empty(), v);
+}
+
 /// The embedding half of an arc collapse, its postconditions, and then the connectivity half and the check.
 void collapse_arc_and_check(Model& md, HalfArc h, ShiftStats& st, DirtyVerts& dirty) {
     const Node from = md.cx.halfarc_from(h), to = md.cx.halfarc_to(h);
@@ -152,11 +163,7 @@ void collapse_arc_and_check(Model& md, HalfArc h, ShiftStats& st, DirtyVerts& di
         CHECK((md.mesh.edge_v(end, 0) == target || md.mesh.edge_v(end, 1) == target));
     }
     collapse_arc_connectivity(md, h);
-    std::string v = violations(md);
-    CHECK_MESSAGE(v.empty(), v);
-    derefine(md.mesh, dirty, st);
-    v = violations(md);
-    CHECK_MESSAGE(v.empty(), v);
+    check_valid_then_derefine(md, st, dirty);
 }
 
 }  // namespace
@@ -225,5 +232,209 @@ TEST_CASE("collapse_arc_embedding/the connectivity update alone leaves the embed
     const HalfArc h = halfarc_between(*md, node_at(*md, 2, 2, 2), node_at(*md, 2, 2, 4));
     REQUIRE(h.valid());
     collapse_arc_connectivity(*md, h);
+    CHECK_FALSE(violations(*md).empty());
+}
+
+namespace {
+
+/// 3 x 3 x 3 coarse cells; the central column's two lower cells are blocks 1 (bottom) and 2 above it, the
+/// rest is block 0. Each side of the column is labelled so that its x = 1 and y = 1 faces form one patch
+/// A_k per layer k and its x = 2 and y = 2 faces one patch B_k: the vertical column edges at (1,1) and
+/// (2,2) are then no arcs, and the wall p between blocks 1 and 2 is a pillow patch, bounded by an arc
+/// via the corner (1,1) (patches p, A_0, A_1) and one via (2,2) (p, B_0, B_1) between the nodes at (2,1)
+/// and (1,2). Coordinates below are fine (s = 2).
+std::unique_ptr<Model> pillow_column(int s = 2) {
+    GridSpec g;
+    g.gx = g.gy = g.gz = 3;
+    g.s = s;
+    g.block_of_cell = [](int i, int j, int k) -> std::uint32_t {
+        if (i == 1 && j == 1 && k <= 1) return 1 + static_cast<std::uint32_t>(k);
+        return 0;
+    };
+    g.patch_label = [](int axis, int i, int j, int k) -> std::int64_t {
+        const bool column = axis == 0 ? j == 1 && k <= 1 : axis == 1 ? i == 1 && k <= 1 : false;
+        const int plane = axis == 0 ? i : j;
+        if (column && plane == 1) return 10 + k;  // A_k
+        if (column && plane == 2) return 20 + k;  // B_k
+        return 1000000 * (axis + 1) + i * 10000 + j * 100 + k;
+    };
+    auto md = grid_model(g);
+    md->mesh.listener = &md->emb;
+    return md;
+}
+
+/// The patch with a face whose centroid is c.
+Patch patch_at(const Model& md, const Vec3& c) {
+    std::vector<HalfFace> faces;
+    for (std::uint32_t p = 0; p < md.cx.n_patches(); ++p) {
+        md.emb.patch_halffaces(md.mesh, Patch{p}, faces);
+        for (const HalfFace h : faces) {
+            const auto vs = md.mesh.hf_verts(h);
+            if (((md.mesh.pos(vs[0]) + md.mesh.pos(vs[1]) + md.mesh.pos(vs[2])) / 3.0 - c).norm() < 1e-9) return Patch{p};
+        }
+    }
+    return {};
+}
+
+/// The arc with an edge (a, b), or invalid.
+Arc arc_on(const Model& md, Vert a, Vert b) {
+    const Edge e = md.mesh.find_edge(a, b);
+    return e.valid() ? md.emb.arc_of(e) : Arc{};
+}
+
+Vert vert_at(const Model& md, double x, double y, double z) {
+    for (std::uint32_t v = 0; v < md.mesh.vert_capacity(); ++v)
+        if (md.mesh.alive(Vert{v}) && md.mesh.pos(Vert{v}) == Vec3(x, y, z)) return Vert{v};
+    return {};
+}
+
+/// Sec. 4.1 for a pillow-patch collapse: `moving` is replaced by the stationary arc in every other cycle
+/// (reversed where the two arcs point opposite ways), and p and `moving` are removed.
+void collapse_pillow_connectivity(Model& md, Patch p, Arc moving) {
+    Complex& cx = md.cx;
+    const auto& cycle = cx.patch_arcs[p.v];
+    const Arc stationary = cycle[0].arc() == moving ? cycle[1].arc() : cycle[0].arc();
+    const bool flip = cx.arc_node[moving.v][0] != cx.arc_node[stationary.v][0];
+    for (std::uint32_t q = 0; q < cx.n_patches(); ++q)
+        for (HalfArc& h : cx.patch_arcs[q])
+            if (q != p.v && h.arc() == moving) h = HalfArc(stationary, h.reversed() != flip);
+    drop_cells(md, {}, {moving}, {p});
+}
+
+}  // namespace
+
+namespace {
+
+/// The pillow_column's wall p and its two arcs (via the corners (2,2,2) and (4,4,2)).
+struct Pillow {
+    Patch p;
+    Arc a, b;
+};
+Pillow find_pillow(const Model& md) {
+    Pillow r;
+    r.p = patch_at(md, Vec3(2 + 2.0 / 3, 2 + 1.0 / 3, 2));
+    r.a = arc_on(md, vert_at(md, 2, 2, 2), vert_at(md, 3, 2, 2));
+    r.b = arc_on(md, vert_at(md, 4, 4, 2), vert_at(md, 3, 4, 2));
+    return r;
+}
+
+/// Zips p onto the stationary arc, applies the connectivity update, and checks the result (before and
+/// after de-refinement).
+void zip_and_check(Model& md, Patch p, Arc moving, ShiftStats& st, DirtyVerts& dirty) {
+    const CollapseEmbeddingResult r = collapse_pillow_patch_embedding(md.mesh, md.emb, p, moving, st, dirty);
+    REQUIRE_MESSAGE(r.ok(), std::string(to_string(r.why)), " ", std::string(r.stage ? r.stage : ""));
+    for (std::uint32_t e = 0; e < md.mesh.edge_capacity(); ++e)
+        if (md.mesh.alive(Edge{e})) REQUIRE(md.emb.arc_of(Edge{e}) != moving);
+    for (std::uint32_t t = 0; t < md.mesh.tet_capacity(); ++t)
+        if (md.mesh.alive(Tet{t}))
+            for (int lf = 0; lf < 4; ++lf) REQUIRE(md.emb.patch_of(hf(Tet{t}, lf)) != p);
+    collapse_pillow_connectivity(md, p, moving);
+    check_valid_then_derefine(md, st, dirty);
+}
+
+}  // namespace
+
+TEST_CASE("collapse_pillow_patch_embedding/the wall between two stacked blocks zips onto either of its arcs") {
+    for (const bool move_a : {true, false}) {
+        CAPTURE(move_a);
+        auto md = pillow_column();
+        const Pillow pl = find_pillow(*md);
+        REQUIRE(pl.p.valid());
+        REQUIRE(md->cx.patch_arcs[pl.p.v].size() == 2);
+        REQUIRE(pl.a.valid());
+        REQUIRE(pl.b.valid());
+        REQUIRE(pl.a != pl.b);
+        CHECK(md->cx.arc_patches[pl.a.v].size() == 3);  // p, A_0, A_1
+        const Arc moving = move_a ? pl.a : pl.b, stationary = move_a ? pl.b : pl.a;
+        std::vector<Edge> before, after;
+        std::vector<Vert> verts;
+        md->emb.arc_path(md->mesh, stationary, before, verts);
+        ShiftStats st;
+        DirtyVerts dirty;
+        zip_and_check(*md, pl.p, moving, st, dirty);
+        CHECK(st.arc_patch_shifts >= 8);  // p has 8 faces, each crossed once
+        // the stationary arc keeps its path (renumbered: it is the arc on the same first edge)
+        const Arc kept = md->emb.arc_of(before.front());
+        REQUIRE(kept.valid());
+        md->emb.arc_path(md->mesh, kept, after, verts);
+        CHECK(after == before);
+    }
+}
+
+TEST_CASE("collapse_pillow_patch_embedding/a finer pillow (s = 3) after random shifts of its arcs and of p") {
+    for (const unsigned seed : {1u, 2u, 3u}) {
+        CAPTURE(seed);
+        auto md = pillow_column(3);
+        // fine coordinates: the wall is z = 3, x, y in [3, 6]; the arcs meet the corners (3,3) and (6,6)
+        Pillow pl;
+        pl.p = patch_at(*md, Vec3(3 + 2.0 / 3, 3 + 1.0 / 3, 3));
+        pl.a = arc_on(*md, vert_at(*md, 3, 3, 3), vert_at(*md, 4, 3, 3));
+        pl.b = arc_on(*md, vert_at(*md, 6, 6, 3), vert_at(*md, 5, 6, 3));
+        REQUIRE(pl.p.valid());
+        REQUIRE(pl.a.valid());
+        REQUIRE(pl.b.valid());
+        std::mt19937_64 rng(seed);
+        ShiftStats st;
+        DirtyVerts dirty;
+        std::vector<Edge> edges;
+        std::vector<Vert> verts;
+        std::vector<HalfFace> faces;
+        int done = 0;
+        for (int i = 0; i < 40; ++i) {
+            if (rng() % 2) {
+                const Arc x = rng() % 2 ? pl.a : pl.b;
+                md->emb.arc_path(md->mesh, x, edges, verts);
+                shift_detail::Wheel w;
+                w.load(md->mesh, edges[rng() % edges.size()]);
+                done += arc_patch_shift(md->mesh, md->emb, x, w.any(static_cast<int>(rng() % static_cast<unsigned>(w.n_faces()))),
+                                        st, dirty).ok();
+            } else {
+                md->emb.patch_halffaces(md->mesh, pl.p, faces);
+                const HalfFace h = faces[rng() % faces.size()];
+                const Tet c = rng() % 2 && md->mesh.opp(h).valid() ? tet_of(md->mesh.opp(h)) : tet_of(h);
+                done += patch_shift(md->mesh, md->emb, pl.p, c, st, dirty).ok();
+            }
+            REQUIRE(violations(*md).empty());
+        }
+        derefine(md->mesh, dirty, st);
+        REQUIRE(done > 10);
+        zip_and_check(*md, pl.p, seed % 2 ? pl.a : pl.b, st, dirty);
+    }
+}
+
+TEST_CASE("collapse_pillow_patch_embedding/refusals before any change") {
+    auto md = pillow_column();
+    const Pillow pl = find_pillow(*md);
+    REQUIRE(pl.p.valid());
+    ShiftStats st;
+    DirtyVerts dirty;
+    const std::uint32_t tets = md->mesh.n_tets();
+    CHECK(collapse_pillow_patch_embedding(md->mesh, md->emb, Patch{}, pl.a, st, dirty).why == ShiftRefusal::bad_id);
+    // an arc not on p, and a patch that is not a pillow
+    const Patch side = md->cx.arc_patches[pl.a.v][0] == pl.p ? md->cx.arc_patches[pl.a.v][1] : md->cx.arc_patches[pl.a.v][0];
+    CHECK(collapse_pillow_patch_embedding(md->mesh, md->emb, side, pl.a, st, dirty).why == ShiftRefusal::not_incident);
+    const Arc elsewhere = arc_on(*md, vert_at(*md, 0, 0, 0), vert_at(*md, 1, 0, 0));
+    CHECK(collapse_pillow_patch_embedding(md->mesh, md->emb, pl.p, elsewhere, st, dirty).why == ShiftRefusal::not_incident);
+    // the moving arc must be free, and so must every patch dragged along
+    md->cx.arc_flags[pl.a.v] |= flag_singular;
+    CHECK(collapse_pillow_patch_embedding(md->mesh, md->emb, pl.p, pl.a, st, dirty).why == ShiftRefusal::fixed_cell);
+    md->cx.arc_flags[pl.a.v] &= static_cast<std::uint8_t>(~flag_singular);
+    md->cx.patch_flags[side.v] |= flag_feature;
+    CHECK(collapse_pillow_patch_embedding(md->mesh, md->emb, pl.p, pl.a, st, dirty).why == ShiftRefusal::fixed_cell);
+    md->cx.patch_flags[side.v] &= static_cast<std::uint8_t>(~flag_feature);
+    // a feature pillow stays
+    md->cx.patch_flags[pl.p.v] |= flag_feature;
+    CHECK(collapse_pillow_patch_embedding(md->mesh, md->emb, pl.p, pl.a, st, dirty).why == ShiftRefusal::fixed_cell);
+    md->cx.patch_flags[pl.p.v] &= static_cast<std::uint8_t>(~flag_feature);
+    CHECK(md->mesh.n_tets() == tets);
+    CHECK(st.arc_shifts == 0);
+    CHECK(violations(*md).empty());
+}
+
+TEST_CASE("collapse_pillow_patch_embedding/the connectivity update alone leaves the embedding invalid") {
+    auto md = pillow_column();
+    const Pillow pl = find_pillow(*md);
+    REQUIRE(pl.p.valid());
+    collapse_pillow_connectivity(*md, pl.p, pl.a);
     CHECK_FALSE(violations(*md).empty());
 }

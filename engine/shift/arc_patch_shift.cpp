@@ -158,6 +158,40 @@ void keep_patch_anchor(const TetMesh& m, Embedding& emb, Patch q0, Edge g0, Edge
     emb.set_patch_anchor(q0, h);
 }
 
+/// ARCSHIFT for the zipper: like arc_shift_base, except that edges of f on the companion arc (the
+/// stationary arc of a pillow-patch collapse) stay the companion's: the moving arc coincides with it there.
+/// Pre: f has an edge of a, its other edges are on no arc but the companion.
+void arc_shift_beside(const TetMesh& m, Embedding& emb, Arc a, HalfFace f, ShiftStats& st) {
+    for (const auto k : face_edge[lf_of(f)]) {
+        const Edge x = m.edge(tet_of(f), k);
+        const Arc y = emb.arc_of(x);
+        if (y == a) emb.assign_edge(m, x, Arc{});
+        else if (!y.valid()) emb.assign_edge(m, x, a);
+    }
+    if (emb.patch_of(f).valid()) emb.assign_face(m, f, HalfPatch{});
+    ++st.arc_shifts;
+}
+
+/// ARCSHIFT of a across f, beside the companion arc when there is one.
+ShiftRefusal arc_shift_with(const TetMesh& m, Embedding& emb, Arc a, Arc companion, HalfFace f, ShiftStats& st) {
+    if (!companion.valid()) return arc_shift_base(m, emb, a, f, st);
+    arc_shift_beside(m, emb, a, f, st);
+    return ShiftRefusal::none;
+}
+
+/// Whether x is an inner vertex of arc c: no node, and every arc edge at x is c's.
+bool inside_arc(const TetMesh& m, const Embedding& emb, Vert x, Arc c) {
+    if (!c.valid() || emb.node_of(x).valid() || emb.arc_edges_at(x) == 0) return false;
+    std::vector<Tet> star;
+    m.vert_star(x, star);
+    for (const Tet t : star)
+        for (int k = 0; k < 6; ++k) {
+            const Edge g = m.edge(t, k);
+            if ((m.edge_v(g, 0) == x || m.edge_v(g, 1) == x) && emb.arc_of(g).valid() && emb.arc_of(g) != c) return false;
+        }
+    return true;
+}
+
 /// The patches of the faces around edge g other than the face with outer vertex `skip`, sorted.
 std::vector<Patch> patches_around(const TetMesh& m, const Embedding& emb, Edge g, Vert skip) {
     Wheel wh;
@@ -189,7 +223,7 @@ bool only_patch_at(const TetMesh& m, const Embedding& emb, Vert v, Patch j) {
 /// J. Rule III: when (u, w) lies on another arc or on a patch other than q0, f is split 1:3 at c and the
 /// arc moves across (u, v, c) (one arc edge) and then across (c, v, w), whose edge (c, w) is free.
 ArcPatchShiftResult shift_over_vertex(TetMesh& m, Embedding& emb, Arc a, HalfFace f, Edge e1, Edge e2, ShiftStats& st,
-                                      DirtyVerts& dirty) {
+                                      DirtyVerts& dirty, Arc companion) {
     ArcPatchShiftResult res;
     auto refuse = [&](ShiftRefusal why) {
         res.why = why;
@@ -221,8 +255,10 @@ ArcPatchShiftResult shift_over_vertex(TetMesh& m, Embedding& emb, Arc a, HalfFac
 
     // ---- rule III: the arc's new edge (u, w) on another cell ----
     const Edge e3 = m.find_edge(u, w);
-    bool forbidden = emb.arc_of(e3).valid();
-    {
+    // (beside a companion arc: landing on it is the zipper's aim, not an overlap)
+    const bool on_companion = companion.valid() && emb.arc_of(e3) == companion;
+    bool forbidden = emb.arc_of(e3).valid() && !on_companion;
+    if (!on_companion) {
         Wheel w3;
         w3.load(m, e3);
         for (int i = 0; i < w3.n_faces(); ++i)
@@ -237,12 +273,12 @@ ArcPatchShiftResult shift_over_vertex(TetMesh& m, Embedding& emb, Arc a, HalfFac
         ++st.face_splits, ++st.by_rule[2];
         dirty.push_back(r.v);
         wh.load(m, e1);
-        const ArcPatchShiftResult r1 = arc_patch_shift(m, emb, a, wh.any(wh.find(m, r.v)), st, dirty);
+        const ArcPatchShiftResult r1 = shift_detail::arc_patch_shift_beside(m, emb, a, wh.any(wh.find(m, r.v)), companion, st, dirty);
         if (!r1.ok() || r1.apex != r.v) return fail(r1.stage ? r1.stage : r1.ok() ? "rule III: apex moved" : to_string(r1.why));
         Wheel w2;
         w2.load(m, e2);
         const Edge e1c = m.find_edge(r.v, v);
-        ArcPatchShiftResult r2 = shift_over_vertex(m, emb, a, w2.any(w2.find(m, r.v)), e1c, e2, st, dirty);
+        ArcPatchShiftResult r2 = shift_over_vertex(m, emb, a, w2.any(w2.find(m, r.v)), e1c, e2, st, dirty, companion);
         if (!r2.ok()) return fail(r2.stage ? r2.stage : "rule III: the shift across (c, v, w) was refused");
         r2.apex = r.v;
         r2.left = v;
@@ -252,8 +288,10 @@ ArcPatchShiftResult shift_over_vertex(TetMesh& m, Embedding& emb, Arc a, HalfFac
 
     // ---- ARCSHIFT: (u, v), (v, w) out, (u, w) in; f leaves q0 ----
     const Edge first0 = emb.arc_first(a), last0 = emb.arc_last(a);
-    if (const ShiftRefusal why = arc_shift_base(m, emb, a, f, st); why != ShiftRefusal::none) return refuse(why);
-    emb.set_arc_ends(a, first0 == e1 || first0 == e2 ? e3 : first0, last0 == e1 || last0 == e2 ? e3 : last0);
+    if (const ShiftRefusal why = arc_shift_with(m, emb, a, companion, f, st); why != ShiftRefusal::none) return refuse(why);
+    // (beside a companion the moving arc's ends are the zipper's: it ends with no edges)
+    if (!companion.valid())
+        emb.set_arc_ends(a, first0 == e1 || first0 == e2 ? e3 : first0, last0 == e1 || last0 == e2 ? e3 : last0);
 
     // ---- lift every patch but J off v, nearest f first per side ----
     const shift_detail::DomeLimits lim{Vert{}, {u, w}};
@@ -277,10 +315,10 @@ ArcPatchShiftResult shift_over_vertex(TetMesh& m, Embedding& emb, Arc a, HalfFac
     return res;
 }
 
-}  // namespace
-
-ArcPatchShiftResult arc_patch_shift(TetMesh& m, Embedding& emb, Arc a, HalfFace f, ShiftStats& st,
-                                    DirtyVerts& dirty, Vert node_apex) {
+/// ARCPATCHSHIFT; `companion` (invalid: none): the stationary arc of a pillow-patch collapse, whose
+/// edges and inner vertices the arc may land on (see shift_detail::arc_patch_shift_beside).
+ArcPatchShiftResult arc_patch_shift_impl(TetMesh& m, Embedding& emb, Arc a, HalfFace f, ShiftStats& st,
+                                         DirtyVerts& dirty, Vert node_apex, Arc companion) {
     ArcPatchShiftResult res;
     auto refuse = [&](ShiftRefusal why) {
         res.why = why;
@@ -299,7 +337,7 @@ ArcPatchShiftResult arc_patch_shift(TetMesh& m, Embedding& emb, Arc a, HalfFace 
         const Edge x = m.edge(t, k);
         const Arc y = emb.arc_of(x);
         if (y == a) ++on_arc, e = x;
-        else if (y.valid()) other_arc = true;
+        else if (y.valid() && y != companion) other_arc = true;
     }
     if (on_arc == 0) return refuse(ShiftRefusal::not_incident);
     if (on_arc == 3) return refuse(ShiftRefusal::not_supported);  // the arc is f's boundary: a loop of 3 edges
@@ -307,7 +345,7 @@ ArcPatchShiftResult arc_patch_shift(TetMesh& m, Embedding& emb, Arc a, HalfFace 
         Edge e1, e2;
         for (const auto k : face_edge[lf_of(f)])
             if (emb.arc_of(m.edge(t, k)) == a) (e1.valid() ? e2 : e1) = m.edge(t, k);
-        return shift_over_vertex(m, emb, a, f, e1, e2, st, dirty);
+        return shift_over_vertex(m, emb, a, f, e1, e2, st, dirty, companion);
     }
     const Vert u = m.edge_v(e, 0), v = m.edge_v(e, 1);
     Vert w;
@@ -331,7 +369,8 @@ ArcPatchShiftResult arc_patch_shift(TetMesh& m, Embedding& emb, Arc a, HalfFace 
 
     // ---- rule III, then ARCSHIFT ----
     HalfFace fh = f;
-    const bool apex_ok = w == node_apex ? emb.node_of(w).valid() : apex_is_clean(emb, w, q0);
+    const bool apex_ok = w == node_apex ? emb.node_of(w).valid()
+                                        : apex_is_clean(emb, w, q0) || inside_arc(m, emb, w, companion);
     if (other_arc || !apex_ok) {
         const SplitFaceResult r = split_face(m, f, Eigen::Vector3d::Constant(1.0 / 3.0));
         if (!r.ok()) return refuse(shift_detail::failed(res.stage, "rule III: the split of f was refused"));
@@ -343,12 +382,14 @@ ArcPatchShiftResult arc_patch_shift(TetMesh& m, Embedding& emb, Arc a, HalfFace 
     }
     res.apex = w;
     const bool was_first = emb.arc_first(a) == e, was_last = emb.arc_last(a) == e;
-    if (const ShiftRefusal why = arc_shift_base(m, emb, a, fh, st); why != ShiftRefusal::none) return refuse(why);
+    if (const ShiftRefusal why = arc_shift_with(m, emb, a, companion, fh, st); why != ShiftRefusal::none) return refuse(why);
     const Edge eu = m.find_edge(u, w), ev = m.find_edge(w, v);
     auto at = [&](Vert nv) { return nv == u ? eu : ev; };
-    const Edge first = was_first ? at(emb.node_vert(cx.arc_node[a.v][0])) : emb.arc_first(a);
-    const Edge last = was_last ? at(emb.node_vert(cx.arc_node[a.v][1])) : emb.arc_last(a);
-    emb.set_arc_ends(a, first, last);
+    if (!companion.valid()) {
+        const Edge first = was_first ? at(emb.node_vert(cx.arc_node[a.v][0])) : emb.arc_first(a);
+        const Edge last = was_last ? at(emb.node_vert(cx.arc_node[a.v][1])) : emb.arc_last(a);
+        emb.set_arc_ends(a, first, last);
+    }
 
     // ---- rule II and the sweeps, side by side, nearest f first ----
     for (const int sign : {+1, -1}) {
@@ -369,6 +410,18 @@ ArcPatchShiftResult arc_patch_shift(TetMesh& m, Embedding& emb, Arc a, HalfFace 
     keep_patch_anchor(m, emb, q0, eu, ev);
     ++st.arc_patch_shifts;
     return res;
+}
+
+}  // namespace
+
+ArcPatchShiftResult arc_patch_shift(TetMesh& m, Embedding& emb, Arc a, HalfFace f, ShiftStats& st,
+                                    DirtyVerts& dirty, Vert node_apex) {
+    return arc_patch_shift_impl(m, emb, a, f, st, dirty, node_apex, Arc{});
+}
+
+ArcPatchShiftResult shift_detail::arc_patch_shift_beside(TetMesh& m, Embedding& emb, Arc a, HalfFace f, Arc companion,
+                                                         ShiftStats& st, DirtyVerts& dirty) {
+    return arc_patch_shift_impl(m, emb, a, f, st, dirty, Vert{}, companion);
 }
 
 }  // namespace hexc

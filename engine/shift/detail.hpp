@@ -80,6 +80,13 @@ Tet seed_at(const TetMesh& m, const Embedding& emb, Vert v, Patch p, int side);
 ShiftRefusal dome_shift(TetMesh& m, Embedding& emb, Patch p, Vert v, const DomeLimits& lim, Tet t0, ShiftStats& st,
                         DirtyVerts& dirty, const char*& stage);
 
+/// ARCPATCHSHIFT of `moving` across f beside arc `companion` (the pillow-patch zipper): f's edges and apex
+/// may lie on the companion (inner vertices only), and edges of f on it stay the companion's, so the moving
+/// arc comes to coincide with it there; the moving arc's end anchors are not maintained (the zipper ends
+/// with no edges). Otherwise arc_patch_shift with its preconditions and refinement.
+ArcPatchShiftResult arc_patch_shift_beside(TetMesh& m, Embedding& emb, Arc moving, HalfFace f, Arc companion,
+                                           ShiftStats& st, DirtyVerts& dirty);
+
 /// NODEARCPATCHSHIFT of n along e = (v, w) onto w, which holds the other node of e's arc a0 (a0's only
 /// edge): the arc collapse's last step. Like node_arc_patch_shift, except that w keeps its node, n ends on
 /// no vertex (node_vert(n) invalid, set while its arcs are reconnected), and a0 ends with no edges (its
