@@ -20,6 +20,9 @@ add_library(hexc_engine
   shift/node_arc_patch_shift.cpp
   shift/dome.cpp
   shift/collapse_embedding.cpp
+  collapse/connectivity.cpp
+  collapse/embedded.cpp
+  collapse/collapse.cpp
   param/transition.cpp
   param/charts.cpp
   param/singular.cpp

@@ -1,4 +1,4 @@
-// The embedding updates of the arc and pillow-patch collapses (paper Sec. 5.3): see collapse_embedding.hpp.
+// The embedding update of the pillow-patch collapse, the zipper (paper Sec. 5.3): see collapse_embedding.hpp.
 #include "shift/collapse_embedding.hpp"
 
 #include <algorithm>
@@ -35,57 +35,18 @@ FaceOnArc face_on_arc(const TetMesh& m, const Embedding& emb, HalfFace h, Arc a)
 
 }  // namespace
 
-CollapseEmbeddingResult collapse_arc_embedding(TetMesh& m, Embedding& emb, HalfArc h, ShiftStats& st,
-                                               DirtyVerts& dirty) {
-    CollapseEmbeddingResult res;
-    auto refuse = [&](ShiftRefusal why) {
-        res.why = why;
-        return res;
-    };
-    const Complex& cx = emb.complex();
-    if (!h.valid() || h.arc().v >= cx.n_arcs()) return refuse(ShiftRefusal::bad_id);
-    const Arc a = h.arc();
-    const Node from = cx.halfarc_from(h), to = cx.halfarc_to(h);
-    if (from == to) return refuse(ShiftRefusal::not_supported);  // a loop contracts onto its node (not needed)
-    if (cx.node_flags[from.v] & kFixed) return refuse(ShiftRefusal::fixed_cell);
-    // A.1: the moving side of a collapse is never the boundary side
-    const bool boundary_arc = (cx.arc_flags[a.v] & flag_boundary) || m.is_boundary(emb.arc_first(a));
-    if ((m.is_boundary(emb.node_vert(from)) || (cx.node_flags[from.v] & flag_boundary)) && !boundary_arc)
-        return refuse(ShiftRefusal::boundary_cell);
-    // edge by edge from n_from's end; each step's refusals come before its changes, and the first step
-    // checks everything the later ones would (same node, same arcs and patches)
-    std::vector<Edge> edges;
-    std::vector<Vert> verts;
-    if (!emb.arc_path(m, a, edges, verts)) return refuse(ShiftRefusal::bad_id);
-    const std::size_t limit = edges.size() + 1;
-    for (std::size_t step = 0; step < limit; ++step) {
-        const Edge e = h.reversed() ? emb.arc_last(a) : emb.arc_first(a);
-        const bool last = emb.arc_first(a) == emb.arc_last(a);
-        const NodeArcPatchShiftResult r = last ? shift_detail::node_arc_merge_shift(m, emb, from, e, st, dirty)
-                                               : node_arc_patch_shift(m, emb, from, e, st, dirty);
-        if (!r.ok()) {
-            if (step == 0 || r.why == ShiftRefusal::refinement_failed) {
-                res.stage = r.stage;
-                return refuse(step == 0 ? r.why : ShiftRefusal::refinement_failed);
-            }
-            return refuse(shift_detail::failed(res.stage, "arc collapse: a later step was refused"));
-        }
-        ++res.steps;
-        if (last) return res;
-    }
-    return refuse(shift_detail::failed(res.stage, "arc collapse: the arc did not get shorter"));
-}
-
 CollapseEmbeddingResult collapse_pillow_patch_embedding(TetMesh& m, Embedding& emb, Patch p, Arc moving,
                                                         ShiftStats& st, DirtyVerts& dirty) {
     CollapseEmbeddingResult res;
-    auto refuse = [&](ShiftRefusal why) {
+    auto refuse = [&](ShiftRefusal why, const char* because = nullptr) {
         res.why = why;
+        if (because) res.stage = because;
         return res;
     };
     auto fail = [&](const char* what) { return refuse(shift_detail::failed(res.stage, what)); };
     const Complex& cx = emb.complex();
-    if (!p.valid() || p.v >= cx.n_patches() || !moving.valid() || moving.v >= cx.n_arcs()) return refuse(ShiftRefusal::bad_id);
+    if (!p.valid() || p.v >= cx.n_patches() || !moving.valid() || moving.v >= cx.n_arcs() || !cx.alive(p) || !cx.alive(moving))
+        return refuse(ShiftRefusal::bad_id);
     // a pillow: two halfarcs of two distinct arcs between the same two nodes, `moving` one of them
     const auto& cycle = cx.patch_arcs[p.v];
     if (cycle.size() != 2 || cycle[0].arc() == cycle[1].arc()) return refuse(ShiftRefusal::not_incident);
@@ -98,22 +59,30 @@ CollapseEmbeddingResult collapse_pillow_patch_embedding(TetMesh& m, Embedding& e
     };
     if (ends(moving) != ends(stationary) || ends(moving)[0] == ends(moving)[1]) return refuse(ShiftRefusal::not_incident);
     // REFERENCE-NOTES 4.5: the moving arc is free, and not boundary while the stationary one is not
-    if (cx.arc_flags[moving.v] & kFixed) return refuse(ShiftRefusal::fixed_cell);
+    if (cx.arc_flags[moving.v] & kFixed) return refuse(ShiftRefusal::fixed_cell, "the moving arc is fixed");
     const auto boundary_arc = [&](Arc a) { return (cx.arc_flags[a.v] & flag_boundary) || m.is_boundary(emb.arc_first(a)); };
-    if (boundary_arc(moving) && !boundary_arc(stationary)) return refuse(ShiftRefusal::boundary_cell);
+    if (boundary_arc(moving) && !boundary_arc(stationary))
+        return refuse(ShiftRefusal::boundary_cell, "the moving arc is on the boundary, the stationary one is not");
     const bool boundary_patch = cx.is_boundary(p);
-    if (boundary_arc(moving) != boundary_patch) return refuse(ShiftRefusal::boundary_cell);  // A.1
-    if (cx.patch_flags[p.v] & (flag_feature | flag_critical)) return refuse(ShiftRefusal::fixed_cell);
+    if (boundary_arc(moving) != boundary_patch)  // A.1
+        return refuse(ShiftRefusal::boundary_cell, "a boundary arc moves across boundary faces only");
+    // fixed patches: features, and critical ones off the boundary (boundary patches are critical too)
+    const auto fixed_patch = [&](Patch q) {
+        return (cx.patch_flags[q.v] & flag_feature) || ((cx.patch_flags[q.v] & flag_critical) && !cx.is_boundary(q));
+    };
+    if (fixed_patch(p)) return refuse(ShiftRefusal::fixed_cell, "p is a feature or critical patch");
     // the patches dragged along: at least one (the last successors), none fixed; on the boundary the other
     // boundary patch is the last successor of every step (A.1)
     int others = 0;
     for (const Patch q : cx.arc_patches[moving.v]) {
         if (q == p) continue;
         ++others;
-        if (cx.patch_flags[q.v] & (flag_feature | flag_critical)) return refuse(ShiftRefusal::fixed_cell);
-        if (cx.is_boundary(q) && !boundary_patch) return refuse(ShiftRefusal::fixed_cell);
+        if (fixed_patch(q))
+            return refuse(ShiftRefusal::fixed_cell, "a feature or critical patch at the moving arc would have to follow it");
+        if (cx.is_boundary(q) && !boundary_patch)
+            return refuse(ShiftRefusal::fixed_cell, "a boundary patch at the moving arc would have to follow it inward");
     }
-    if (others == 0) return refuse(ShiftRefusal::not_supported);  // a valence-1 arc: nothing to attach
+    if (others == 0) return refuse(ShiftRefusal::not_supported, "the moving arc bounds p only");
 
     // the moving curve as a vertex sequence from one node to the other: its edges are the moving arc's or,
     // where it already coincides, the stationary arc's; a shift that would visit a vertex twice waits
@@ -125,54 +94,66 @@ CollapseEmbeddingResult collapse_pillow_patch_embedding(TetMesh& m, Embedding& e
     // faces are counted, not flooded, and the candidates are found around the moving arc's edges
     std::vector<HalfFace> faces;
     emb.patch_halffaces(m, p, faces);
-    std::int64_t left = static_cast<std::int64_t>(faces.size());
+    const std::size_t initial = faces.size();
+    std::int64_t left = static_cast<std::int64_t>(initial);
+    // membership of the curve, by vertex id (refinement only appends vertices)
+    std::vector<std::uint8_t> on_curve;
+    auto mark = [&](Vert v, bool on) {
+        if (v.v >= on_curve.size()) on_curve.resize(std::max<std::size_t>(v.v + 1, 2 * on_curve.size()), 0);
+        on_curve[v.v] = on ? 1 : 0;
+    };
+    auto curve_has = [&](Vert v) { return v.v < on_curve.size() && on_curve[v.v] != 0; };
+    for (const Vert v : curve) mark(v, true);
+    // scan from the last step's place: the next shiftable face is nearly always next to it
+    std::size_t hint = 0;
     shift_detail::Wheel wh;
+    std::vector<HalfFace> at;
     for (std::size_t guard = 0;; ++guard) {
-        faces.clear();
-        bool moving_left = false;
-        for (std::size_t i = 0; i + 1 < curve.size(); ++i) {
+        // every step takes one face off p (a rule-III split adds at most one): bounded by p's initial size
+        if (guard > 4 * initial + 4096) return fail("zipper: p does not shrink");
+        bool moving_left = false, moved = false;
+        const std::size_t n_edges = curve.size() - 1;
+        for (std::size_t k = 0; k < n_edges && !moved; ++k) {
+            const std::size_t i = (hint + k) % n_edges;
             const Edge g = m.find_edge(curve[i], curve[i + 1]);
             if (!g.valid() || emb.arc_of(g) != moving) continue;
             moving_left = true;
             wh.load(m, g);
-            for (int k = 0; k < wh.n_faces(); ++k)
-                if (emb.patch_of(wh.any(k)) == p) faces.push_back(wh.any(k));
+            at.clear();
+            for (int q = 0; q < wh.n_faces(); ++q)
+                if (emb.patch_of(wh.any(q)) == p) at.push_back(wh.any(q));
+            for (const HalfFace f : at) {
+                const FaceOnArc on = face_on_arc(m, emb, f, moving);
+                if (on.n == 0 || on.n == 3) continue;
+                if (on.n == 1 && curve_has(on.apex)) continue;
+                // over a vertex that is also on the stationary arc (the curve touches it there): later, from
+                // the faces beside it
+                if (on.n == 2 && emb.arc_edges_at(on.middle) != 2) continue;
+                const ArcPatchShiftResult r = shift_detail::arc_patch_shift_beside(m, emb, moving, f, stationary, st, dirty);
+                if (!r.ok()) {
+                    if (res.steps == 0 && r.why != ShiftRefusal::refinement_failed) return refuse(r.why, r.stage);
+                    return fail(r.stage ? r.stage : "zipper: an ARCPATCHSHIFT was refused after the first");
+                }
+                const bool split = on.n == 1 ? r.apex != on.apex : r.apex.valid();  // rule III: f split 1:3 first
+                left += split ? (on.n == 1 ? 1 : 0) : -1;
+                if (on.n == 1) {
+                    // g = (curve[i], curve[i + 1]) became (curve[i], x, curve[i + 1]), x = the apex or the
+                    // rule-III vertex
+                    curve.insert(curve.begin() + static_cast<std::ptrdiff_t>(i) + 1, r.apex);
+                    mark(r.apex, true);
+                } else {
+                    const auto it = std::find(curve.begin(), curve.end(), on.middle);
+                    mark(on.middle, false);
+                    if (r.apex.valid()) *it = r.apex, mark(r.apex, true);  // rule III: the split vertex replaces it
+                    else curve.erase(it);
+                }
+                ++res.steps;
+                hint = i > 0 ? i - 1 : 0;
+                moved = true;
+                break;
+            }
         }
         if (!moving_left) break;
-        if (guard > 64 * static_cast<std::size_t>(std::max<std::int64_t>(left, 0)) + 4096) return fail("zipper: p does not shrink");
-        bool moved = false;
-        for (const HalfFace f : faces) {
-            const FaceOnArc on = face_on_arc(m, emb, f, moving);
-            if (on.n == 0 || on.n == 3) continue;
-            if (on.n == 1 && std::find(curve.begin(), curve.end(), on.apex) != curve.end()) continue;
-            // over a vertex that is also on the stationary arc (the curve touches it there): later, from
-            // the faces beside it
-            if (on.n == 2 && emb.arc_edges_at(on.middle) != 2) continue;
-            const auto vs = m.hf_verts(f);  // before the shift: refinement may split f
-            const ArcPatchShiftResult r = shift_detail::arc_patch_shift_beside(m, emb, moving, f, stationary, st, dirty);
-            if (!r.ok()) {
-                if (res.steps == 0 && r.why != ShiftRefusal::refinement_failed) return refuse(r.why);
-                return fail(r.stage ? r.stage : "zipper: an ARCPATCHSHIFT was refused after the first");
-            }
-            const bool split = on.n == 1 ? r.apex != on.apex : r.apex.valid();  // rule III: f split 1:3 first
-            left += split ? (on.n == 1 ? 1 : 0) : -1;
-            if (on.n == 1) {
-                // (u, v) became (u, x, v): x (or the rule-III vertex) between them in the curve
-                const Vert u = vs[0] == on.apex ? vs[1] : vs[0], v = vs[2] == on.apex ? vs[1] : vs[2];
-                for (std::size_t i = 0; i + 1 < curve.size(); ++i)
-                    if ((curve[i] == u && curve[i + 1] == v) || (curve[i] == v && curve[i + 1] == u)) {
-                        curve.insert(curve.begin() + static_cast<std::ptrdiff_t>(i) + 1, r.apex);
-                        break;
-                    }
-            } else {
-                const auto it = std::find(curve.begin(), curve.end(), on.middle);
-                if (r.apex.valid()) *it = r.apex;  // rule III: the split vertex replaces the middle one
-                else curve.erase(it);
-            }
-            ++res.steps;
-            moved = true;
-            break;
-        }
         if (!moved) return fail("zipper: every face of p left waits (not shellable from the moving arc)");
     }
     if (left != 0) return fail("zipper: the moving arc reached the stationary one with faces of p left");

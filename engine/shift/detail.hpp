@@ -87,11 +87,4 @@ ShiftRefusal dome_shift(TetMesh& m, Embedding& emb, Patch p, Vert v, const DomeL
 ArcPatchShiftResult arc_patch_shift_beside(TetMesh& m, Embedding& emb, Arc moving, HalfFace f, Arc companion,
                                            ShiftStats& st, DirtyVerts& dirty);
 
-/// NODEARCPATCHSHIFT of n along e = (v, w) onto w, which holds the other node of e's arc a0 (a0's only
-/// edge): the arc collapse's last step. Like node_arc_patch_shift, except that w keeps its node, n ends on
-/// no vertex (node_vert(n) invalid, set while its arcs are reconnected), and a0 ends with no edges (its
-/// ends invalid); every other arc of n ends at w. Pre (checked, not_incident otherwise): a0 has only e.
-NodeArcPatchShiftResult node_arc_merge_shift(TetMesh& m, Embedding& emb, Node n, Edge e, ShiftStats& st,
-                                             DirtyVerts& dirty);
-
 }  // namespace hexc::shift_detail

@@ -131,11 +131,17 @@ ShiftRefusal reconnect_arc(TetMesh& m, Embedding& emb, Node n, Arc a, Patch p, V
         const HalfFace f = patch_face_at(m, emb, g, p);
         if (!f.valid()) return failed(stage, "reconnect: the patch has no face at the arc's edge");
         const Vert x = third(m, f, m.edge_v(g, 0), m.edge_v(g, 1));
+        // the last step crosses e: a last successor that took e steps off it for the shift and back on after
+        const Arc on_e = x == w ? emb.arc_of(e) : Arc{};
+        if (on_e.valid()) emb.assign_edge(m, e, Arc{});
         const ArcPatchShiftResult r = arc_patch_shift(m, emb, a, f, st, dirty, x == w ? w : Vert{});
-        if (!r.ok()) return failed(stage, "reconnect: an ARCPATCHSHIFT along the fan was refused");
-        if (r.apex != x) return failed(stage, "reconnect: rule III fired inside the fan");
+        if (!r.ok() || r.apex != x) {
+            if (on_e.valid() && !emb.arc_of(e).valid()) emb.assign_edge(m, e, on_e);
+            return failed(stage, !r.ok() ? "reconnect: an ARCPATCHSHIFT along the fan was refused"
+                                         : "reconnect: rule III fired inside the fan");
+        }
         if (x == w) {
-            emb.assign_edge(m, e, Arc{});
+            emb.assign_edge(m, e, on_e);
             const Vert y = m.edge_v(g, 0) == v ? m.edge_v(g, 1) : m.edge_v(g, 0);
             const Edge at_w = m.find_edge(w, y);
             if (end_at_node(emb.complex(), a, n) == 0) emb.set_arc_ends(a, at_w, emb.arc_last(a));
@@ -149,7 +155,23 @@ ShiftRefusal reconnect_arc(TetMesh& m, Embedding& emb, Node n, Arc a, Patch p, V
 
 /// Whether the old node vertex v (on no arc any more) is where it may stay: inside a block, or, on the
 /// boundary, inside one boundary patch with no other patch at v.
-bool v_settled(const TetMesh& m, const Embedding& emb, Vert v, bool boundary) {
+/// With a last successor L (A.1), v stays on L: settled when L's edge at v is its only arc edge (e joins L
+/// after the lift-off) and every patch at v is one of L's (they run along L through v).
+bool v_settled(const TetMesh& m, const Embedding& emb, Vert v, bool boundary, Arc last) {
+    const Complex& cx = emb.complex();
+    if (last.valid()) {
+        if (emb.arc_edges_at(v) != 1) return false;
+        std::vector<Tet> star;
+        m.vert_star(v, star);
+        for (const Tet t : star)
+            for (int lf = 0; lf < 4; ++lf) {
+                const Patch p = emb.patch_of(hf(t, lf));
+                if (p.valid() && m.vert(t, lf) != v &&
+                    std::find(cx.arc_patches[last.v].begin(), cx.arc_patches[last.v].end(), p) == cx.arc_patches[last.v].end())
+                    return false;
+            }
+        return true;
+    }
     if (emb.patch_faces_at(v) == 0) return true;
     if (!boundary) return false;
     std::vector<Tet> star;
@@ -162,12 +184,13 @@ bool v_settled(const TetMesh& m, const Embedding& emb, Vert v, bool boundary) {
             if (only.valid() && p != only) return false;
             only = p;
         }
-    return emb.complex().is_boundary(only);
+    return cx.is_boundary(only);
 }
 
-/// NODEARCPATCHSHIFT; `onto_node`: the arc collapse's last step (see shift_detail::node_arc_merge_shift).
-NodeArcPatchShiftResult node_arc_patch_shift_impl(TetMesh& m, Embedding& emb, Node n, Edge e, ShiftStats& st,
-                                                  DirtyVerts& dirty, bool onto_node) {
+}  // namespace
+
+NodeArcPatchShiftResult node_arc_patch_shift(TetMesh& m, Embedding& emb, Node n, Edge e, ShiftStats& st,
+                                             DirtyVerts& dirty, Arc last) {
     NodeArcPatchShiftResult res;
     auto refuse = [&](ShiftRefusal why) {
         res.why = why;
@@ -185,22 +208,29 @@ NodeArcPatchShiftResult node_arc_patch_shift_impl(TetMesh& m, Embedding& emb, No
     const int end0 = end_at_node(cx, a0, n);
     if (end0 < 0 || (end0 == 0 ? emb.arc_first(a0) : emb.arc_last(a0)) != e) return refuse(ShiftRefusal::not_incident);
     if (cx.arc_node[a0.v][0] == cx.arc_node[a0.v][1]) return refuse(ShiftRefusal::not_supported);  // a loop
-    // onto another node only as the arc collapse's last edge: a0 = (v, w) with its other node at w
-    const Node other = cx.arc_node[a0.v][1 - end0];
-    if (emb.node_of(w).valid() != onto_node) return refuse(ShiftRefusal::not_supported);
-    if (onto_node && (emb.node_vert(other) != w || emb.arc_first(a0) != emb.arc_last(a0)))
-        return refuse(ShiftRefusal::not_incident);
+    if (emb.node_of(w).valid()) return refuse(ShiftRefusal::not_supported);  // the arc collapse's last edge
     // A.1: a boundary node moves only along a boundary edge; its boundary patches stay on the boundary
     // (ARCPATCHSHIFT keeps boundary arcs in boundary patches) and are never lifted off
     const bool boundary = m.is_boundary(v);
     if (boundary && !m.is_boundary(e)) return refuse(ShiftRefusal::boundary_cell);
+    // the last successor (A.1): another arc of n, not a loop; it takes e instead of being shifted
+    auto on_last = [&](Patch p) {
+        return last.valid() && std::find(cx.arc_patches[last.v].begin(), cx.arc_patches[last.v].end(), p) !=
+                                   cx.arc_patches[last.v].end();
+    };
+    if (last.valid()) {
+        if (last.v >= cx.n_arcs() || last == a0 || end_at_node(cx, last, n) < 0) return refuse(ShiftRefusal::not_incident);
+        if (cx.arc_node[last.v][0] == cx.arc_node[last.v][1]) return refuse(ShiftRefusal::not_supported);
+    }
+    // a fixed patch never moves; one along the last successor stays where it is
     auto fixed_patch = [&](Patch p) {
-        return (cx.patch_flags[p.v] & flag_feature) || ((cx.patch_flags[p.v] & kFixed) && !cx.is_boundary(p));
+        return !on_last(p) &&
+               ((cx.patch_flags[p.v] & flag_feature) || ((cx.patch_flags[p.v] & kFixed) && !cx.is_boundary(p)));
     };
     // every other cell at n moves: none may be fixed, and none may be a loop at n
     for (const HalfArc h : cx.node_halfarcs[n.v]) {
         const Arc a = h.arc();
-        if (a == a0) continue;
+        if (a == a0 || a == last) continue;
         if ((cx.arc_flags[a.v] & kFixed) || cx.arc_node[a.v][0] == cx.arc_node[a.v][1]) return refuse(ShiftRefusal::fixed_cell);
         for (const Patch p : cx.arc_patches[a.v])
             if (fixed_patch(p)) return refuse(ShiftRefusal::fixed_cell);
@@ -216,17 +246,8 @@ NodeArcPatchShiftResult node_arc_patch_shift_impl(TetMesh& m, Embedding& emb, No
     }
 
     // ---- NODESHIFT ----
-    if (onto_node) {
-        // w keeps its node: n is only parked there (node_vert, no tag) while its arcs are reconnected,
-        // and a0 loses its last edge
-        emb.set_node(v, Node{});
-        emb.set_node_vert(n, w);
-        emb.assign_edge(m, e, Arc{});
-        emb.set_arc_ends(a0, Edge{}, Edge{});
-        ++st.node_shifts;
-    } else if (const ShiftRefusal why = node_shift_base(m, emb, n, e, st); why != ShiftRefusal::none) {
-        return refuse(why);
-    } else {
+    if (const ShiftRefusal why = node_shift_base(m, emb, n, e, st); why != ShiftRefusal::none) return refuse(why);
+    {
         // a0 now ends at w: its edge there
         std::vector<Tet> star;
         m.vert_star(w, star);
@@ -251,7 +272,7 @@ NodeArcPatchShiftResult node_arc_patch_shift_impl(TetMesh& m, Embedding& emb, No
             const HalfFace f0 = wh.any(i);
             Arc a;
             if (!emb.patch_of(f0).valid() || !patch_fan(m, emb, f0, v, w, fan, a)) continue;
-            if (end_at_node(cx, a, n) < 0) continue;  // an arc passing by, not one of n's
+            if (end_at_node(cx, a, n) < 0 || a == last) continue;  // passing by, or the last successor
             // A.1: a boundary arc is reconnected through a boundary patch only (else it would leave the boundary)
             if ((cx.arc_flags[a.v] & flag_boundary) && !cx.is_boundary(emb.patch_of(f0))) continue;
             const ShiftRefusal why = reconnect_arc(m, emb, n, a, emb.patch_of(f0), v, w, st, dirty, res.stage);
@@ -260,7 +281,7 @@ NodeArcPatchShiftResult node_arc_patch_shift_impl(TetMesh& m, Embedding& emb, No
             changed = true;
         }
         if (changed) continue;
-        if (v_settled(m, emb, v, boundary)) break;
+        if (v_settled(m, emb, v, boundary, last)) break;
         // patches still at v: lift one off through the dome that needs the least refinement
         m.vert_star(v, star);
         Tet best_t;
@@ -274,6 +295,7 @@ NodeArcPatchShiftResult node_arc_patch_shift_impl(TetMesh& m, Embedding& emb, No
                 const HalfPatch hp = emb.halfpatch_of(hf(t, lf));
                 if (!hp.valid() || m.vert(t, lf) == v || std::find(tried.begin(), tried.end(), hp) != tried.end()) continue;
                 if (cx.is_boundary(hp.patch())) continue;  // boundary patches never leave the boundary
+                if (on_last(hp.patch())) continue;         // the last successor's patches run through v
                 tried.push_back(hp);
                 const int cost = analyse_dome(m, emb, hp.patch(), v, DomeLimits{w, {}}, t, dome, rim);
                 if (cost >= 0 && (best < 0 || cost < best)) best = cost, best_t = t, best_p = hp.patch();
@@ -283,25 +305,18 @@ NodeArcPatchShiftResult node_arc_patch_shift_impl(TetMesh& m, Embedding& emb, No
         if (why != ShiftRefusal::none) return refuse(why == ShiftRefusal::refinement_failed ? why : failed(res.stage, "dome: the chosen dome became unshiftable"));
         ++res.domes;
     }
-    if (emb.arc_edges_at(v) != 0)
+    if (emb.arc_edges_at(v) != (last.valid() ? 1u : 0u))
         return refuse(failed(res.stage, "an arc of the node is not reachable through a patch at e (arcs through blocks: not yet)"));
-    if (!v_settled(m, emb, v, boundary))
+    if (!v_settled(m, emb, v, boundary, last))
         return refuse(failed(res.stage, "a patch stays at the old vertex: no shiftable dome"));
-    if (onto_node) emb.set_node_vert(n, Vert{});
+    if (last.valid()) {
+        // A.1: the last successor just takes the traversed edge; it now ends at w and passes through v
+        emb.assign_edge(m, e, last);
+        if (end_at_node(cx, last, n) == 0) emb.set_arc_ends(last, e, emb.arc_last(last));
+        else emb.set_arc_ends(last, emb.arc_first(last), e);
+    }
     ++st.node_arc_patch_shifts;
     return res;
-}
-
-}  // namespace
-
-NodeArcPatchShiftResult node_arc_patch_shift(TetMesh& m, Embedding& emb, Node n, Edge e, ShiftStats& st,
-                                             DirtyVerts& dirty) {
-    return node_arc_patch_shift_impl(m, emb, n, e, st, dirty, false);
-}
-
-NodeArcPatchShiftResult shift_detail::node_arc_merge_shift(TetMesh& m, Embedding& emb, Node n, Edge e, ShiftStats& st,
-                                                           DirtyVerts& dirty) {
-    return node_arc_patch_shift_impl(m, emb, n, e, st, dirty, true);
 }
 
 }  // namespace hexc
