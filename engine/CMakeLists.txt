@@ -18,6 +18,8 @@ add_library(hexc_engine
   shift/shift.cpp
   shift/arc_patch_shift.cpp
   shift/node_arc_patch_shift.cpp
+  shift/dome.cpp
+  shift/collapse_embedding.cpp
   collapse/connectivity.cpp
   collapse/embedded.cpp
   collapse/bisect.cpp

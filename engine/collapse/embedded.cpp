@@ -4,6 +4,7 @@
 
 #include "collapse/connectivity.hpp"
 #include "core/str.hpp"
+#include "shift/collapse_embedding.hpp"
 #include "shift/detail.hpp"
 
 namespace hexc::collapse {
@@ -116,8 +117,12 @@ std::string embed_arc_collapse(TetMesh& m, Embedding& emb, HalfArc h, Arc last, 
     return str("arc ", a.v, ": the collapse does not end");
 }
 
-std::string embed_pillow_patch_collapse(TetMesh&, Embedding&, Patch p, Arc, ShiftStats&, DirtyVerts&) {
-    return str("the embedded pillow-patch collapse (patch ", p.v, ") is not available in this build yet");
+std::string embed_pillow_patch_collapse(TetMesh& m, Embedding& emb, Patch p, Arc moving, ShiftStats& st,
+                                        DirtyVerts& dirty) {
+    const CollapseEmbeddingResult r = collapse_pillow_patch_embedding(m, emb, p, moving, st, dirty);
+    if (r.ok()) return "";
+    return str("pillow-patch zipper of patch ", p.v, " (moving arc ", moving.v, "): ", to_string(r.why),
+               r.stage ? str(" (", r.stage, ")") : std::string{}, r.steps > 0 ? str(" after ", r.steps, " shifts") : std::string{});
 }
 
 }  // namespace hexc::collapse
