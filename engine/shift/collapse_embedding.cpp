@@ -66,9 +66,10 @@ CollapseEmbeddingResult collapse_pillow_patch_embedding(TetMesh& m, Embedding& e
     const bool boundary_patch = cx.is_boundary(p);
     if (boundary_arc(moving) != boundary_patch)  // A.1
         return refuse(ShiftRefusal::boundary_cell, "a boundary arc moves across boundary faces only");
-    // fixed patches: features, and critical ones off the boundary (boundary patches are critical too)
+    // fixed patches: features and critical ones off the boundary (boundary patches are critical too, and
+    // the MC3D samples mark every boundary face a feature: on the boundary they only stay there, A.1)
     const auto fixed_patch = [&](Patch q) {
-        return (cx.patch_flags[q.v] & flag_feature) || ((cx.patch_flags[q.v] & flag_critical) && !cx.is_boundary(q));
+        return (cx.patch_flags[q.v] & (flag_feature | flag_critical)) && !cx.is_boundary(q);
     };
     if (fixed_patch(p)) return refuse(ShiftRefusal::fixed_cell, "p is a feature or critical patch");
     // the patches dragged along: at least one (the last successors), none fixed; on the boundary the other
