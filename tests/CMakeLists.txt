@@ -36,13 +36,15 @@ add_test(NAME cli.unknown_command COMMAND hexcollapse frobnicate)
 add_test(NAME cli.unknown_command_message COMMAND hexcollapse frobnicate)
 add_test(NAME cli.bad_value COMMAND hexcollapse demo --tets abc)
 add_test(NAME cli.bad_value_message COMMAND hexcollapse demo --tets abc)
-add_test(NAME cli.demo COMMAND hexcollapse demo --tets 2000 --rounds 1)
+add_test(NAME cli.demo COMMAND hexcollapse demo --stress --tets 2000 --rounds 1)
+add_test(NAME cli.demo_collapse COMMAND hexcollapse demo --tets 1500 -o cli_demo)
 set_tests_properties(cli.unknown_command cli.bad_value PROPERTIES WILL_FAIL TRUE)
 set_tests_properties(cli.unknown_command_message PROPERTIES PASS_REGULAR_EXPRESSION "unknown command 'frobnicate'")
 set_tests_properties(cli.bad_value_message PROPERTIES PASS_REGULAR_EXPRESSION "invalid value 'abc' for --tets")
 set_tests_properties(cli.demo PROPERTIES PASS_REGULAR_EXPRESSION "check_topology +\\+ check_embedding valid" TIMEOUT 300)
+set_tests_properties(cli.demo_collapse PROPERTIES PASS_REGULAR_EXPRESSION "zero left      0.*\ncollapsed" TIMEOUT 300)
 set_tests_properties(cli.help cli.demo_help cli.unknown_command cli.unknown_command_message cli.bad_value
-                     cli.bad_value_message cli.demo PROPERTIES LABELS cli)
+                     cli.bad_value_message cli.demo cli.demo_collapse PROPERTIES LABELS cli)
 
 # io/hexex: the .hexex reader and writer; its data-driven case loads every MC3D sample.
 target_sources(hexc_tests PRIVATE test_hexex.cpp)

@@ -124,6 +124,7 @@ public:
                 rescanned = false;
                 if (m_ && opt_.derefine) {
                     const auto t0 = std::chrono::steady_clock::now();
+                    refined_.insert(refined_.end(), dirty_.verts.begin(), dirty_.verts.end());
                     derefine(*m_, dirty_, st_.shift);
                     st_.derefine_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
                 }
@@ -143,6 +144,8 @@ public:
             res.error = stuck_reason();
             return res;
         }
+        final_derefine();
+        if (opt_.check == CheckMode::every && !check("the final de-refinement", res)) return res;
         res.ok = true;
         return res;
     }
@@ -175,6 +178,28 @@ private:
             }
         }
     }
+    /// Refinement vertices that stayed needed through DirtyVerts::kMaxDerefineTries calls left the list;
+    /// once every collapse is done many are free again: one more pass over all of the run's refinement
+    /// vertices that are still alive (each id once, newest first), repeated while it removes any.
+    void final_derefine() {
+        if (!m_ || !opt_.derefine) return;
+        const auto t0 = std::chrono::steady_clock::now();
+        refined_.insert(refined_.end(), dirty_.verts.begin(), dirty_.verts.end());
+        std::sort(refined_.begin(), refined_.end());
+        refined_.erase(std::unique(refined_.begin(), refined_.end()), refined_.end());
+        for (int pass = 0; pass < 4; ++pass) {
+            DirtyVerts all;
+            for (auto it = refined_.rbegin(); it != refined_.rend(); ++it)
+                if (m_->alive(*it)) all.push_back(*it);
+            const std::uint64_t before = st_.shift.collapses;
+            derefine(*m_, all, st_.shift);
+            if (st_.shift.collapses == before) break;
+        }
+        refined_.clear();
+        dirty_ = DirtyVerts{};
+        st_.derefine_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    }
+
     /// Coordinated directions (Sec. 6.2.1): smallest unassigned zero arc first, its least-effort unlocked
     /// direction flooded across patch sides of length 0 (and their opposite sides) to the zero arcs there,
     /// each given the halfarc that runs the same way in the patch's frame.
@@ -459,6 +484,7 @@ private:
     std::mt19937_64 rng_;
     MinQueue blocks_, patches_, arcs_, quasi_;
     DirtyVerts dirty_;
+    std::vector<Vert> refined_;  ///< every refinement vertex of the run (for final_derefine)
     std::string last_op_;
     std::vector<HalfArc> preferred_;  ///< coordinated order: each zero arc's direction (by arc id)
 };

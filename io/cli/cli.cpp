@@ -46,13 +46,23 @@ std::string demo_usage() {
     const DemoOptions d;
     return str(
         "Usage: hexcollapse demo [options]\n"
+        "       hexcollapse demo --stress [options]\n"
         "\n"
-        "Generate a T-mesh with its embedded complex (or tetrahedralize a plain shape) with TetGen, then in\n"
-        "each round split pseudo-random tets, faces and edges and remove every inserted vertex again (newest\n"
-        "first) under the embedding's veto, checking the topology and the embedding as asked. Prints the\n"
-        "counts, the operations applied and refused, the volume and the check result.\n"
+        "By default: generate a conforming T-mesh (a grid of blocks cut by global planes, tetrahedralized by\n"
+        "TetGen with the complex embedded) under a random valid quantization with zero elements, collapse\n"
+        "every zero element with check_embedding and check_tmesh after every operator, write the complex\n"
+        "before and after as .vtu (demo_before.vtu, demo_after.vtu, or -o PREFIX), and print the row of the\n"
+        "paper's tables (defaults: 27 blocks, ~4000 tets, zero steps 0.3; --blocks, --tets, --seed, --zeros,\n"
+        "--check every|end).\n"
+        "\n"
+        "With --stress: generate a T-mesh with its embedded complex (or tetrahedralize a plain shape) with\n"
+        "TetGen, then in each round split pseudo-random tets, faces and edges and remove every inserted vertex\n"
+        "again (newest first) under the embedding's veto, checking the topology and the embedding as asked.\n"
+        "Prints the counts, the operations applied and refused, the volume and the check result.\n"
         "\n"
         "Options:\n"
+        "  --stress                the refine/de-refine stress instead of the collapse demo\n"
+        "  --zeros P               collapse demo: probability of a zero step per axis, 0..1 (default ", d.zeros, ")\n"
         "  --shape tmesh|box|ball  a generated T-mesh with its complex, or a plain shape (default ",
         to_string(d.shape), ")\n"
         "  --blocks N              tmesh: blocks of the T-mesh, 1..100000 (default ", d.blocks, ")\n"
@@ -66,7 +76,8 @@ std::string demo_usage() {
         "                          remove a vertex with the engine's remove_vertex (first allowed edge), or\n"
         "                          collapse it onto the vertex its split started from, the exact inverse\n"
         "                          (default ", to_string(d.derefine), ")\n"
-        "  -o, --output OUT.vtu    write the final mesh as VTK XML for ParaView (atomically)\n"
+        "  -o, --output OUT        stress: write the final mesh as OUT (.vtu); collapse demo: OUT_before.vtu\n"
+        "                          and OUT_after.vtu (atomically)\n"
         "  -h, --help              print this help and exit\n"
         "\n"
         "Exit status: 0 valid, 1 a checker found a violation, 2 usage error, 3 runtime error.\n");
@@ -103,12 +114,24 @@ std::optional<DemoOptions> parse_demo(std::span<const std::string_view> args, st
             out << demo_usage();
             return std::nullopt;
         }
-        if (name == "--shape") {
+        if (name == "--stress") {
+            r.no_value(name);
+            opt.stress = true;
+        } else if (name == "--zeros") {
+            const std::string_view v = r.value(name);
+            double z = -1;
+            const auto [end, ec] = std::from_chars(v.data(), v.data() + v.size(), z);
+            if (ec != std::errc{} || end != v.data() + v.size() || !(z >= 0 && z <= 1))
+                r.fail(str("invalid value '", v, "' for --zeros: expected a number in [0, 1]"));
+            opt.zeros = z;
+        } else if (name == "--shape") {
             opt.shape = parse_shape(r, r.value(name));
         } else if (name == "--blocks") {
             opt.blocks = parse_int<std::uint32_t>(r, name, r.value(name), 1, 100'000);
+            opt.blocks_given = true;
         } else if (name == "--tets") {
             opt.tets = parse_int<std::uint32_t>(r, name, r.value(name), 1, 10'000'000);
+            opt.tets_given = true;
         } else if (name == "--rounds") {
             opt.rounds = parse_int<std::uint32_t>(r, name, r.value(name), 0, 1'000'000);
         } else if (name == "--splits") {
@@ -132,6 +155,12 @@ std::optional<DemoOptions> parse_demo(std::span<const std::string_view> args, st
 int run_demo_command(std::span<const std::string_view> args, std::ostream& out) {
     const std::optional<DemoOptions> opt = parse_demo(args, out);
     if (!opt) return exit_ok;
+    if (!opt->stress) {
+        if (opt->check == CheckMode::off) throw UsageError("the collapse demo checks always: --check every or end", "demo");
+        return run_collapse_demo(opt->blocks_given ? opt->blocks : 27, opt->tets_given ? opt->tets : 4000, opt->seed,
+                                 opt->zeros, opt->check == CheckMode::every, opt->output.empty() ? "demo" : opt->output,
+                                 out);
+    }
     const DemoStats s = run_demo(*opt);
     print_demo_summary(*opt, s, out);
     return s.valid ? exit_ok : exit_violation;

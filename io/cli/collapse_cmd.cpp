@@ -13,6 +13,7 @@
 #include "io/vtu_complex.hpp"
 #include "quantize/check_quantization.hpp"
 #include "quantize/quantize.hpp"
+#include "synth/tmesh_gen.hpp"
 
 namespace hexc::cli {
 
@@ -204,6 +205,39 @@ std::string collapse_report_json(const CollapseReport& r, double read_s, double 
        << "  \"seconds\": {\"read\": " << read_s << ", \"build\": " << build_s << ", \"quantize\": " << quantize_s
        << ", \"collapse\": " << r.seconds_collapse << ", \"total\": " << total_s << "}\n}\n";
     return js.str();
+}
+
+int run_collapse_demo(std::uint32_t blocks, std::uint32_t tets, std::uint64_t seed, double zeros, bool check_every,
+                      const std::string& prefix, std::ostream& out) {
+    const double t_start = now();
+    synth::TMeshOptions o;
+    o.blocks = blocks;
+    o.target_tets = tets;
+    o.seed = seed;
+    o.conforming = true;
+    synth::GeneratedTMesh g = synth::generate_tmesh(o);
+    Model& m = *g.model;
+    synth::random_quantization(g.info, m.cx, seed, zeros);
+    const double gen_s = now() - t_start;
+    if (const auto qv = check_quantization(m.cx); !qv.empty())
+        throw std::runtime_error(str("the generated quantization is invalid: ", qv.front().rule, ": ", qv.front().detail));
+    collapse::CollapseOptions copt;
+    copt.check = check_every ? collapse::CheckMode::every : collapse::CheckMode::end;
+    copt.seed = seed;
+    const std::string before = prefix + "_before.vtu", after = prefix + "_after.vtu";
+    const CollapseReport rep = collapse_model(m, "generated", copt, false, before);
+    out << "demo           a conforming T-mesh of " << blocks << " blocks (seed " << seed << ", zero steps " << zeros
+        << "), collapsed with " << (check_every ? "check_embedding + check_tmesh after every operator" : "checks at the end")
+        << "\n";
+    print_collapse_report(rep, out);
+    out << "seconds        generate " << gen_s << "  collapse " << rep.seconds_collapse << "  total " << now() - t_start << "\n"
+        << "wrote          " << before << "\n";
+    if (rep.result.ok) {
+        io::write_complex_vtu(after, m.mesh, m.cx, m.emb);
+        out << "wrote          " << after << "\n";
+    }
+    out << (rep.result.ok ? "collapsed" : "not collapsed") << "\n";
+    return rep.result.ok ? exit_ok : exit_violation;
 }
 
 int run_collapse_command(std::span<const std::string_view> args, std::ostream& out) {

@@ -44,6 +44,13 @@ void print_collapse_report(const CollapseReport& r, std::ostream& out);
 [[nodiscard]] std::string collapse_report_json(const CollapseReport& r, double read_s, double build_s, double quantize_s,
                                                double total_s);
 
+/// The collapse demo (`hexcollapse demo`): a conforming T-mesh of `blocks` blocks and about `tets` tets
+/// (engine/synth, seed `seed`) under a random valid quantization with zero steps of probability `zeros`,
+/// collapsed with check_embedding + check_tmesh after every operator when `check_every`; writes
+/// `<prefix>_before.vtu` and `<prefix>_after.vtu` and prints the table row. Returns an exit code.
+int run_collapse_demo(std::uint32_t blocks, std::uint32_t tets, std::uint64_t seed, double zeros, bool check_every,
+                      const std::string& prefix, std::ostream& out);
+
 /// Pre: args excludes "collapse". Returns an exit code of cli.hpp (1: the collapse stopped with zero
 /// elements left, or a check failed — the element or violation is printed); throws UsageError for bad
 /// usage, std::exception for invalid input.

@@ -1,5 +1,6 @@
 #pragma once
-/// `hexcollapse demo`: a refine/de-refine stress of the local operations on a TetGen mesh.
+/// `hexcollapse demo`: by default the collapse demo (io/cli/collapse_cmd.hpp: run_collapse_demo); with
+/// --stress, a refine/de-refine stress of the local operations on a TetGen mesh:
 ///
 /// Each round inserts vertices with split_tet, split_face and split_edge on pseudo-random live elements
 /// (in a shuffled order of kinds), then removes every inserted vertex again, newest first, retrying the
@@ -38,6 +39,12 @@ enum class Derefine { remove_vertex, inverse };
 [[nodiscard]] const char* to_string(Derefine d);
 
 struct DemoOptions {
+    /// false: the collapse demo (the default: a generated conforming T-mesh with zero elements, collapsed
+    /// with checks after every operator, .vtu before and after, the table row); true: the refine/de-refine
+    /// stress described above.
+    bool stress = false;
+    double zeros = 0.3;                 ///< collapse demo: zero probability of the random quantization
+    bool tets_given = false, blocks_given = false;  ///< collapse demo: its own defaults unless given
     DemoShape shape = DemoShape::tmesh;
     std::uint32_t blocks = 20;          ///< tmesh: blocks of the generated T-mesh
     std::uint32_t tets = 20000;         ///< TetGen's target tet count (approximate)
