@@ -375,7 +375,7 @@ TEST_CASE("cli/usage errors exit 2 naming the culprit, with a hint on stderr") {
 
 TEST_CASE("cli/demo runs and prints the summary") {
     std::string out, err;
-    CHECK(run({"demo", "--tets=300", "--rounds", "1", "--splits", "5", "--seed=9", "--check=end", "--derefine",
+    CHECK(run({"demo", "--stress", "--tets=300", "--rounds", "1", "--splits", "5", "--seed=9", "--check=end", "--derefine",
                "inverse"},
               out, err) == cli::exit_ok);
     CHECK(err.empty());
@@ -384,7 +384,7 @@ TEST_CASE("cli/demo runs and prints the summary") {
     CHECK(out.find("check_topology     + check_embedding valid (2 checks)") != std::string::npos);
     CHECK(out.find("complex            |B| 20") != std::string::npos);
     // the plain shapes have no complex
-    CHECK(run({"demo", "--shape", "box", "--tets=300", "--rounds", "1", "--splits", "5", "--check=end"}, out, err) ==
+    CHECK(run({"demo", "--stress", "--shape", "box", "--tets=300", "--rounds", "1", "--splits", "5", "--check=end"}, out, err) ==
           cli::exit_ok);
     CHECK(out.find("check_topology     valid (2 checks)") != std::string::npos);
 }

@@ -142,10 +142,11 @@ public:
         }
         if (zeros_left()) {
             res.error = stuck_reason();
+            if (!last_refusal_.empty()) res.error += str(" (last refused: ", last_refusal_, ")");
             return res;
         }
         final_derefine();
-        if (opt_.check == CheckMode::every && !check("the final de-refinement", res)) return res;
+        if (m_ && opt_.check == CheckMode::every && !check("the final de-refinement", res)) return res;
         res.ok = true;
         return res;
     }
@@ -290,7 +291,7 @@ private:
                 std::swap(a0, a1);
             for (const Arc moving : {a0, a1}) {
                 if (!can_collapse_pillow_patch(cx_, p, moving).empty() || !patch_lock(cx_, p, moving).empty()) continue;
-                return do_patch(p, moving, err);
+                if (const int did = do_patch(p, moving, err); did != 0) return did;  // 0: refused untouched
             }
         }
         while (!arcs_.empty()) {
@@ -307,7 +308,7 @@ private:
             }
             for (const HalfArc h : {h0, h1}) {
                 if (!can_collapse_arc(cx_, h).empty() || !arc_lock(cx_, h).empty()) continue;
-                return do_arc(h, err);
+                if (const int did = do_arc(h, err); did != 0) return did;  // 0: refused untouched
             }
         }
         // 4 executable zero-patch bisection (after the arc collapses: the reference's order, REFERENCE-NOTES
@@ -367,8 +368,9 @@ private:
         const std::array<Block, 2> pb = cx_.patch_block[p.v];
         last_op_ = str("the pillow-patch collapse of patch ", p.v, " (arc ", moving.v, " onto arc ", stay.v, ")");
         if (m_) {
-            const std::string why = embed_pillow_patch_collapse(*m_, *emb_, p, moving, st_.shift, dirty_);
-            if (!why.empty()) return fail(err, why);
+            bool untouched = false;
+            const std::string why = embed_pillow_patch_collapse(*m_, *emb_, p, moving, st_.shift, dirty_, &untouched);
+            if (!why.empty()) return untouched ? refused(why) : fail(err, why);
         }
         collapse_pillow_patch_connectivity(cx_, p, moving);
         ++st_.patch_collapses;
@@ -382,13 +384,22 @@ private:
         const Node to = cx_.halfarc_to(h);
         last_op_ = str("the collapse of zero arc ", h.arc().v, " (node ", cx_.halfarc_from(h).v, " onto node ", to.v, ")");
         if (m_) {
-            const std::string why = embed_arc_collapse(*m_, *emb_, h, last_successor(cx_, h), st_.shift, dirty_);
-            if (!why.empty()) return fail(err, why);
+            bool untouched = false;
+            const std::string why = embed_arc_collapse(*m_, *emb_, h, last_successor(cx_, h), st_.shift, dirty_, &untouched);
+            if (!why.empty()) return untouched ? refused(why) : fail(err, why);
         }
         collapse_arc_connectivity(cx_, h);
         ++st_.arc_collapses;
         push_around_node(to);
         return 1;
+    }
+
+    /// An embedded operator refused before changing anything: that direction counts as locked (the element
+    /// is retried when its neighbourhood changes, and named in the final error if it never goes).
+    int refused(const std::string& why) {
+        last_refusal_ = str(last_op_, ": ", why);
+        ++st_.refused;
+        return 0;
     }
 
     int fail(std::string& err, const std::string& why) {
@@ -486,6 +497,7 @@ private:
     DirtyVerts dirty_;
     std::vector<Vert> refined_;  ///< every refinement vertex of the run (for final_derefine)
     std::string last_op_;
+    std::string last_refusal_;  ///< the last embedded refusal (reported when the run stops)
     std::vector<HalfArc> preferred_;  ///< coordinated order: each zero arc's direction (by arc id)
 };
 

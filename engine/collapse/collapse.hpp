@@ -60,6 +60,7 @@ struct CollapseStats {
     std::uint64_t arc_collapses = 0, patch_collapses = 0, block_collapses = 0;
     std::uint64_t patch_bisections = 0, block_bisections = 0;
     std::uint64_t rescans = 0;     ///< full rescans after the work lists ran dry
+    std::uint64_t refused = 0;     ///< embedded operators that refused before changing anything (locked)
     std::uint64_t checks_run = 0;  ///< invariant checks run (check_embedding + check_tmesh)
     ShiftStats shift;              ///< refinement and shift counts of the embedded collapses
     double derefine_seconds = 0;   ///< time spent in derefine() between operators

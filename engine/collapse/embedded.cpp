@@ -80,7 +80,9 @@ std::string embed_cigar_block_collapse(TetMesh& m, Embedding& emb, Block b, Shif
     return "";
 }
 
-std::string embed_arc_collapse(TetMesh& m, Embedding& emb, HalfArc h, Arc last, ShiftStats& st, DirtyVerts& dirty) {
+std::string embed_arc_collapse(TetMesh& m, Embedding& emb, HalfArc h, Arc last, ShiftStats& st, DirtyVerts& dirty,
+                               bool* untouched) {
+    if (untouched) *untouched = false;
     const Complex& cx = emb.complex();
     const Arc a = h.arc();
     const Node from = cx.halfarc_from(h), to = cx.halfarc_to(h);
@@ -104,6 +106,9 @@ std::string embed_arc_collapse(TetMesh& m, Embedding& emb, HalfArc h, Arc last, 
             if (final && emb.node_vert(from) == v) {
                 emb.tags().vert[w.v] = to.v;  // refused before any change: the other node goes back
             }
+            // every completed NODEARCPATCHSHIFT leaves a valid embedding (the node part-way along the arc),
+            // and a refusal changes nothing: only a failed refinement leaves it invalid
+            if (untouched) *untouched = r.why != ShiftRefusal::refinement_failed;
             return str("NODEARCPATCHSHIFT of node ", from.v, " along edge ", e.v, " of arc ", a.v, ": ", to_string(r.why),
                        r.stage ? str(" (", r.stage, ")") : std::string{});
         }
@@ -118,8 +123,9 @@ std::string embed_arc_collapse(TetMesh& m, Embedding& emb, HalfArc h, Arc last, 
 }
 
 std::string embed_pillow_patch_collapse(TetMesh& m, Embedding& emb, Patch p, Arc moving, ShiftStats& st,
-                                        DirtyVerts& dirty) {
+                                        DirtyVerts& dirty, bool* untouched) {
     const CollapseEmbeddingResult r = collapse_pillow_patch_embedding(m, emb, p, moving, st, dirty);
+    if (untouched) *untouched = !r.ok() && r.steps == 0 && r.why != ShiftRefusal::refinement_failed;
     if (r.ok()) return "";
     return str("pillow-patch zipper of patch ", p.v, " (moving arc ", moving.v, "): ", to_string(r.why),
                r.stage ? str(" (", r.stage, ")") : std::string{}, r.steps > 0 ? str(" after ", r.steps, " shifts") : std::string{});

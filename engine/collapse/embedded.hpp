@@ -26,12 +26,16 @@ namespace hexc::collapse {
 /// last successor (App. A.1) when the from-node sits on a critical link that runs along the arc (it takes
 /// each traversed edge), else invalid. Pre: collapse::can_collapse_arc(cx, h) is "". A refusal of the
 /// first NODEARCPATCHSHIFT leaves everything unchanged; a later failure leaves the node part-way.
+/// `untouched` (optional) is set to whether a failure left a valid embedding of the unchanged complex (a
+/// NODEARCPATCHSHIFT refused its preconditions: the node stays where the completed ones took it, part-way
+/// along the arc): the strategy then treats that direction as locked.
 [[nodiscard]] std::string embed_arc_collapse(TetMesh& m, Embedding& emb, HalfArc h, Arc last, ShiftStats& st,
-                                             DirtyVerts& dirty);
+                                             DirtyVerts& dirty, bool* untouched = nullptr);
 
 /// Pillow-patch collapse: the zipper of ARCPATCHSHIFTs of `moving` across p's faces until it lies on the
 /// other arc. Pre: collapse::can_collapse_pillow_patch(cx, p, moving) is "".
+/// `untouched` as for embed_arc_collapse (the zipper refused before its first shift).
 [[nodiscard]] std::string embed_pillow_patch_collapse(TetMesh& m, Embedding& emb, Patch p, Arc moving, ShiftStats& st,
-                                                      DirtyVerts& dirty);
+                                                      DirtyVerts& dirty, bool* untouched = nullptr);
 
 }  // namespace hexc::collapse
