@@ -1,6 +1,6 @@
 /// Whole collapse runs (engine/collapse) on generated conforming grids (engine/synth: `conforming`, about
-/// 64 blocks) under a random valid quantization with about a quarter of the blocks of zero volume
-/// (zero probability 0.1 per axis step).
+/// 64 blocks: 4 x 4 x 4) under a quantization with one zero slab across the grid, so a quarter of the
+/// blocks have zero volume.
 ///
 /// BM_collapse_generated/tets:T   per iteration: one collapse_zeros of a freshly generated model (the
 ///                                generation is not timed), check off, de-refinement on.
@@ -28,7 +28,14 @@ synth::GeneratedTMesh make(std::uint32_t tets) {
     o.seed = 3;
     o.conforming = true;
     auto g = synth::generate_tmesh(o);
-    synth::random_quantization(g.info, g.model->cx, 3, 0.1);
+    // one zero slab across the grid: a quarter of the 4x4x4 blocks have zero volume
+    std::array<std::vector<std::int32_t>, 3> map;
+    for (int k = 0; k < 3; ++k) {
+        for (std::size_t i = 0; i < g.info.coords[k].size(); ++i) map[k].push_back(static_cast<std::int32_t>(i));
+        if (k == 0 && map[k].size() > 3)
+            for (std::size_t i = 2; i < map[k].size(); ++i) map[k][i] -= 1;
+    }
+    synth::quantization_from_maps(g.info, g.model->cx, map);
     return g;
 }
 
