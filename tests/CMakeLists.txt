@@ -62,7 +62,7 @@ target_sources(hexc_tests PRIVATE test_refine.cpp)
 
 # engine/quantize: hand-made T-meshes (separation that rounding breaks, a feature plane near the boundary,
 # invalid imports), generated T-meshes, and the 13 MC3D samples with the reference quantizations.
-target_sources(hexc_tests PRIVATE test_quantize.cpp test_quantize_samples.cpp)
+target_sources(hexc_tests PRIVATE test_quantize.cpp test_quantize_samples.cpp test_collapse_samples.cpp)
 # engine/igm and engine/hex: the blockwise integer-grid map, hex extraction, the hex writers, `hexcollapse
 # mesh`, and the zero-free shared samples under their reference quantizations.
 target_sources(hexc_tests PRIVATE test_igm.cpp test_hex.cpp)
