@@ -6,12 +6,15 @@
 ///                                generation is not timed), check off, de-refinement on.
 /// BM_collapse_dry/tets:T         the same run without the mesh (connectivity only, Sec. 4.1 + 6.2).
 /// Counters: ops_per_s (collapse operators per second of the run), ops (operators per run),
-/// zero_blocks (share of the input's blocks with zero volume), derefine_share (share of the run spent in
-/// derefine()), splits_per_op and collapses_per_op (refinement splits and de-refinement edge collapses
+/// zero_blocks (share of the input's blocks with zero volume), splits_per_op and collapses_per_op (refinement splits and de-refinement edge collapses
 /// per operator), tets_in, tets_out. One iteration per run at 10^5 and 10^6 tets.
 #include <benchmark/benchmark.h>
 
 #include "bench_clock.hpp"
+#include "bench_data.hpp"
+#include "cli/quantize_cmd.hpp"
+#include "core/str.hpp"
+#include "quantize/quantize.hpp"
 #include "collapse/collapse.hpp"
 #include "quantize/check_quantization.hpp"
 #include "synth/tmesh_gen.hpp"
@@ -43,7 +46,7 @@ void run(benchmark::State& state, bool with_mesh) {
     const auto tets = static_cast<std::uint32_t>(state.range(0));
     double total_s = 0;
     std::uint64_t ops = 0, splits = 0, collapses = 0, runs = 0, tin = 0, tout = 0;
-    double zero_share = 0, derefine_s = 0;
+    double zero_share = 0;
     for (auto _ : state) {
         state.PauseTiming();
         auto g = make(tets);
@@ -65,14 +68,12 @@ void run(benchmark::State& state, bool with_mesh) {
         ops += st.arc_collapses + st.patch_collapses + st.block_collapses;
         splits += st.shift.edge_splits + st.shift.face_splits + st.shift.tet_splits;
         collapses += st.shift.collapses;
-        derefine_s += st.derefine_seconds;
         tout = md.mesh.n_tets();
         ++runs;
     }
     state.counters["ops_per_s"] = static_cast<double>(ops) / total_s;
     state.counters["ops"] = static_cast<double>(ops) / static_cast<double>(runs);
     state.counters["zero_blocks"] = zero_share;
-    state.counters["derefine_share"] = derefine_s / total_s;
     state.counters["splits_per_op"] = static_cast<double>(splits) / static_cast<double>(std::max<std::uint64_t>(1, ops));
     state.counters["collapses_per_op"] = static_cast<double>(collapses) / static_cast<double>(std::max<std::uint64_t>(1, ops));
     state.counters["tets_in"] = static_cast<double>(tin);
@@ -81,6 +82,47 @@ void run(benchmark::State& state, bool with_mesh) {
 
 void BM_collapse_generated(benchmark::State& state) { run(state, true); }
 void BM_collapse_dry(benchmark::State& state) { run(state, false); }
+
+void BM_collapse_real(benchmark::State& state, const std::filesystem::path& file) {
+    std::uint64_t ops = 0, splits = 0;
+    std::uint32_t tin = 0, tout = 0;
+    double total_s = 0;
+    for (auto _ : state) {
+        auto md = cli::read_model(file.string());
+        (void)quantize(md->cx, {});
+        tin = md->mesh.n_tets();
+        collapse::CollapseOptions opt;
+        opt.check = collapse::CheckMode::off;
+        collapse::CollapseStats st;
+        const double t0 = now_seconds();
+        const auto r = collapse::collapse_zeros(md->cx, &md->mesh, &md->emb, opt, st);
+        const double dt = now_seconds() - t0;
+        state.SetIterationTime(dt);
+        total_s += dt;
+        if (!r.ok) {
+            state.SkipWithError(r.error.c_str());
+            return;
+        }
+        ops = st.arc_collapses + st.patch_collapses + st.block_collapses + st.patch_bisections;
+        splits = st.shift.edge_splits + st.shift.face_splits + st.shift.tet_splits;
+        tout = md->mesh.n_tets();
+    }
+    state.counters["ops"] = static_cast<double>(ops);
+    state.counters["splits"] = static_cast<double>(splits);
+    state.counters["tets_in"] = tin;
+    state.counters["tets_out"] = tout;
+}
+
+[[maybe_unused]] const bool registered_real = [] {
+    for (const auto& [name, file] : bench::samples()) {
+        const std::filesystem::path f = file;
+        benchmark::RegisterBenchmark(str("BM_collapse_real/", name).c_str(), [f](benchmark::State& s) { BM_collapse_real(s, f); })
+            ->UseManualTime()
+            ->Unit(benchmark::kMillisecond)
+            ->Iterations(3);
+    }
+    return true;
+}();
 
 }  // namespace
 

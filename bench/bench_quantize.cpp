@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "bench_clock.hpp"
+#include "bench_data.hpp"
 #include "cli/quantize_cmd.hpp"
 #include "core/str.hpp"
 #include "quantize/check_quantization.hpp"
@@ -28,24 +29,8 @@ namespace fs = std::filesystem;
 using namespace hexc;
 using bench::now_seconds;
 
-fs::path samples_dir() {
-    if (const char* e = std::getenv("HEXCOLLAPSE_DATA"); e && *e) return fs::path(e) / "mc3d-samples";
-    return fs::path(HEXC_REPO_ROOT) / ".." / "shared" / "data" / "mc3d-samples";
-}
-
-/// Every sample, by model name (file stem without "_MC"), sorted.
-std::map<std::string, fs::path> samples() {
-    std::map<std::string, fs::path> out;
-    std::error_code ec;
-    if (!fs::is_directory(samples_dir(), ec)) return out;
-    for (const auto& e : fs::recursive_directory_iterator(samples_dir()))
-        if (e.is_regular_file() && e.path().extension() == ".hexex") {
-            std::string n = e.path().stem().string();
-            if (n.ends_with("_MC")) n.resize(n.size() - 3);
-            out[n] = e.path();
-        }
-    return out;
-}
+using bench::samples;
+using bench::samples_dir;
 
 /// The built model of a sample, made once.
 Model& model(const fs::path& file) {

@@ -26,6 +26,7 @@ double now() {
 struct CollapseCmdOptions {
     std::string input, quantization, output, before, stats;
     collapse::CollapseOptions c;
+    QuantizeOptions q;  ///< used when no .hexq is imported: coarsest (default) or --hexes N
     bool dry_run = false;
 };
 
@@ -45,6 +46,12 @@ std::optional<CollapseCmdOptions> parse_collapse(std::span<const std::string_vie
         };
         if (name == "--quantization" || name == "-q") {
             file(opt.quantization);
+        } else if (name == "--coarsest") {
+            r.no_value(name);
+            opt.q.mode = QuantizeOptions::Mode::coarsest;
+        } else if (name == "--hexes") {
+            opt.q.mode = QuantizeOptions::Mode::hexes;
+            opt.q.hexes = parse_int<std::uint64_t>(r, name, r.value(name), 1, 1'000'000'000);
         } else if (name == "-o" || name == "--output" || name == "--before") {
             file(name == "--before" ? opt.before : opt.output);
         } else if (name == "--stats") {
@@ -74,6 +81,8 @@ std::optional<CollapseCmdOptions> parse_collapse(std::span<const std::string_vie
         }
     }
     if (opt.input.empty()) r.fail("an input file is required: hexcollapse collapse MODEL.hexex [--quantization Q.hexq]");
+    if (!opt.quantization.empty() && opt.q.mode == QuantizeOptions::Mode::hexes)
+        r.fail("give either --quantization Q.hexq or --hexes N, not both");
     return opt;
 }
 
@@ -108,7 +117,8 @@ std::string json_string(const std::string& s) {
 }  // namespace
 
 std::string collapse_usage() {
-    return "Usage: hexcollapse collapse MODEL.hexex [--quantization Q.hexq] [--order smallest|random|coordinated]\n"
+    return "Usage: hexcollapse collapse MODEL.hexex [--quantization Q.hexq | --coarsest | --hexes N]\n"
+           "                            [--order smallest|random|coordinated]\n"
            "                            [--seed S] [--check every|end|off] [--stats S.json] [--before B.vtu]\n"
            "                            [-o OUT.vtu] [--dry-run]\n"
            "\n"
@@ -122,6 +132,8 @@ std::string collapse_usage() {
            "\n"
            "Options:\n"
            "  -q, --quantization Q  the .hexq to collapse (default: the coarsest valid quantization)\n"
+           "  --coarsest            quantize as coarse as the constraints allow (the default)\n"
+           "  --hexes N             quantize towards N hexes (hexcollapse quantize --hexes)\n"
            "  --order O             smallest (default: zero arcs by parametric length, least-effort direction)\n"
            "                        random (seeded), or coordinated (smallest first, one direction per sheet\n"
            "                        of zero arcs: Sec. 6.2.1)\n"
@@ -250,7 +262,7 @@ int run_collapse_command(std::span<const std::string_view> args, std::ostream& o
     Model& m = *md;
     double t0 = now();
     if (!opt.quantization.empty()) io::read_hexq(opt.quantization, m.mesh, m.emb, m.cx);
-    else (void)quantize(m.cx, {});
+    else (void)quantize(m.cx, opt.q);
     const double quantize_s = now() - t0;
     const auto qv = check_quantization(m.cx);
     if (!qv.empty()) throw std::runtime_error(str("the quantization is invalid: ", qv.front().rule, ": ", qv.front().detail));
