@@ -78,7 +78,7 @@ struct Stats {
 
 /// Whether a stop names a missing operator or a lock rather than a defect.
 bool expected_stop(const std::string& e) {
-    return e.find("not implemented yet") != std::string::npos || e.find("not available in this build") != std::string::npos ||
+    return e.find("not implemented yet") != std::string::npos ||
            e.find("cannot collapse") != std::string::npos || e.find("cannot be bisected") != std::string::npos;
 }
 

@@ -30,12 +30,6 @@ std::string rules(const std::vector<Violation>& v) {
     return s;
 }
 
-std::uint32_t live_blocks(const Complex& cx) {
-    std::uint32_t n = 0;
-    for (std::uint32_t b = 0; b < cx.n_blocks(); ++b) n += cx.alive(Block{b});
-    return n;
-}
-
 }  // namespace
 
 TEST_CASE("collapse/conforming generator: a grid of blocks, no T-junctions") {
@@ -163,7 +157,8 @@ TEST_CASE("collapse/an invalid quantization is stopped with the element named") 
     auto g = conforming(synth::Domain::box, 27, 2);
     Complex& cx = g.model->cx;
     synth::random_quantization(g.info, cx, 2, 0.0);
-    // zero out one boundary arc: both its nodes are boundary nodes on the boundary arc... lock by flags
+    // one boundary arc set to 0 alone: the opposite sides of its patches no longer agree, and no collapse
+    // can remove it (its parallel arcs keep their lengths)
     Arc a;
     for (std::uint32_t i = 0; i < cx.n_arcs() && !a.valid(); ++i)
         if (cx.arc_flags[i] & flag_boundary) a = Arc{i};
@@ -175,7 +170,7 @@ TEST_CASE("collapse/an invalid quantization is stopped with the element named") 
     const auto r = collapse::collapse_zeros(cx, nullptr, nullptr, opt, st);
     CHECK_FALSE(r.ok);
     CHECK_MESSAGE(r.error.find("zero") != std::string::npos, r.error);
-    (void)live_blocks(cx);
+    CHECK(st.arc_collapses + st.patch_collapses + st.block_collapses < 3);
 }
 
 TEST_CASE("collapse/embedded: zero arcs, pillow patches and blocks of conforming grids collapse with the embedding valid after each") {

@@ -5,9 +5,11 @@
 ///   repeat, highest priority first, until no zero element remains:
 ///     1 pillow-block collapse     a block with two halfpatches on patches with the same arcs
 ///     2 pillow-patch collapse     a patch with two arcs (its other two sides collapsed: zero area)
-///     3 zero-block bisection      (not yet: issue 5 — a quasi-pillow block ends the run with an error)
-///     4 zero-patch bisection      (not yet: issue 5 — a quasi-pillow patch ends the run with an error)
-///     5 zero-arc collapse         an arc of length 0 between two distinct nodes
+///     3 zero-arc collapse         an arc of length 0 between two distinct nodes
+///     4 zero-patch bisection      an executable quasi-pillow patch (Alg. 3, collapse/bisect.hpp)
+///     zero-block bisection (Alg. 4) is not there yet: a quasi-pillow block ends the run with an error.
+/// This is the reference's code order (REFERENCE-NOTES 4.7), not the paper's (bisections before the
+/// zero-arc collapse): engine/DESIGN.md says why.
 ///
 /// Work lists, one per class, hold candidate ids with a key (the order) and are refilled only from the
 /// cells around each operation, so no operation rescans the complex; a full rescan happens only when all

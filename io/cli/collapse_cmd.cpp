@@ -103,16 +103,6 @@ std::string zero_json(const ZeroCounts& z) {
     return str("{\"blocks\": ", z.blocks, ", \"patches\": ", z.patches, ", \"arcs\": ", z.arcs, "}");
 }
 
-/// JSON string literal (quotes, backslashes and control characters escaped).
-std::string json_string(const std::string& s) {
-    std::string o = "\"";
-    for (const char c : s) {
-        if (c == '"' || c == '\\') o += '\\', o += c;
-        else if (static_cast<unsigned char>(c) < 0x20) o += ' ';
-        else o += c;
-    }
-    return o + "\"";
-}
 
 }  // namespace
 
@@ -124,11 +114,12 @@ std::string collapse_usage() {
            "\n"
            "Read a tet mesh with charts and walls, rebuild the embedded complex, quantize it (coarsest) or import\n"
            "a quantization, and collapse every zero element (paper Sec. 6.2): pillow-block, cigar-block and\n"
-           "pillow-patch collapses and zero-arc collapses (NODEARCPATCHSHIFT edge by edge), with the embedding in\n"
+           "pillow-patch collapses, zero-arc collapses (NODEARCPATCHSHIFT edge by edge) and patch bisections\n"
+           "(Alg. 3), with the embedding in\n"
            "the tet mesh kept valid by local refinement and de-refinement. Prints the row of the paper's tables:\n"
            "counts before and after, zero elements, operations, refinement, tets and times.\n"
-           "Not yet: patch and block bisection (quasi-pillow patches and blocks of T-meshes stop the run with the\n"
-           "element named).\n"
+           "Not yet: block bisection (Alg. 4; a quasi-pillow block of a T-mesh stops the run with the block\n"
+           "named).\n"
            "\n"
            "Options:\n"
            "  -q, --quantization Q  the .hexq to collapse (default: the coarsest valid quantization)\n"

@@ -71,16 +71,6 @@ std::optional<QuantizeCmdOptions> parse_quantize(std::span<const std::string_vie
     return opt;
 }
 
-/// JSON string literal of a file name (quotes, backslashes and control characters escaped).
-std::string json_string(const std::string& s) {
-    std::string o = "\"";
-    for (const char c : s) {
-        if (c == '"' || c == '\\') o += '\\', o += c;
-        else if (static_cast<unsigned char>(c) < 0x20) o += str("\\u00", "0123456789abcdef"[(c >> 4) & 15], "0123456789abcdef"[c & 15]);
-        else o += c;
-    }
-    return o + "\"";
-}
 
 struct Times {
     double read = 0, build = 0, quantize = 0, check = 0;
@@ -152,6 +142,16 @@ int run_quantize(const QuantizeCmdOptions& opt, std::ostream& out) {
 }
 
 }  // namespace
+
+std::string json_string(const std::string& s) {
+    std::string o = "\"";
+    for (const char c : s) {
+        if (c == '"' || c == '\\') o += '\\', o += c;
+        else if (static_cast<unsigned char>(c) < 0x20) o += str("\\u00", "0123456789abcdef"[(c >> 4) & 15], "0123456789abcdef"[c & 15]);
+        else o += c;
+    }
+    return o + "\"";
+}
 
 std::unique_ptr<Model> read_model(const std::string& path, double* read_s, double* build_s) {
     double t = now();

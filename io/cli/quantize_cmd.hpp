@@ -16,6 +16,9 @@ namespace hexc::cli {
 /// Throws io::ParseError / BuildError (exit 3 in run_cli).
 [[nodiscard]] std::unique_ptr<Model> read_model(const std::string& path, double* read_s = nullptr, double* build_s = nullptr);
 
+/// A JSON string literal of s (quotes, backslashes and control characters escaped): the stats files.
+[[nodiscard]] std::string json_string(const std::string& s);
+
 /// Pre: args excludes "quantize". Returns an exit code of cli.hpp (1: the imported quantization is
 /// invalid); throws UsageError for bad usage, std::exception for invalid input or a failed quantization.
 int run_quantize_command(std::span<const std::string_view> args, std::ostream& out);
