@@ -52,45 +52,61 @@ bool contains(const std::vector<T>& xs, const T& x) {
 
 /// The result of the connectivity part, for the embedding part.
 struct Bisected {
-    ArcSplit split;  ///< invalid node: nothing split
-    HalfArc first;   ///< q's arc at N0 on side k (the near piece when split)
+    std::array<ArcSplit, 2> split;  ///< per cut end (0: side k, 1: side k+2); invalid node: not split
     Arc c;
     Patch q;
 };
 
-/// Pre: can_bisect_patch is "" and, when bp.split != 0, the split arc was split (sp). Adds c and q.
-Bisected split_patch_connectivity(Complex& cx, const PatchBisection& bp, const ArcSplit& sp, double c_param_length) {
-    const Patch p = bp.p;
-    const int k = bp.side;
-    std::vector<HalfArc> sk = cx.patch_side(p, k), sk2 = cx.patch_side(p, side_mod(k + 2));
-    const HalfArc first = sk.front(), last = sk2.back();
-    const Node nx = cx.halfarc_to(first), ny = cx.halfarc_from(last);
+/// Pre: can_cut_patch(cx, pc.p, pc.side, pc.d) is "" and the arcs pc asks to split were split (sp).
+/// Adds c from X (side k) to Y (side k+2); q takes the half at corner N0 (the start of side k):
+///     q = S_k[..X], c, S_k+2[Y..], S_k+3        p = S_k[X..], S_k+1, S_k+2[..Y], c^-1
+Bisected split_patch_connectivity(Complex& cx, const PatchCut& pc, const std::array<ArcSplit, 2>& sp,
+                                  double c_param_length) {
+    const Patch p = pc.p;
+    const int k = pc.side;
+    std::array<std::vector<HalfArc>, 4> s;
+    for (int j = 0; j < 4; ++j) s[j] = cx.patch_side(p, side_mod(k + j));
+    const Node nx = sp[0].node.valid() ? sp[0].node : pc.node[0];
+    const Node ny = sp[1].node.valid() ? sp[1].node : pc.node[1];
+    std::size_t ix = 0, iy = 0;  // S_k[0..ix) reaches X; S_k+2[iy..) leaves Y
+    while (ix < s[0].size() && cx.halfarc_from(s[0][ix]) != nx) ++ix;
+    while (iy < s[2].size() && cx.halfarc_from(s[2][iy]) != ny) ++iy;
+    std::int32_t c_length = 0;
+    for (const HalfArc h : s[3]) c_length += cx.arc_length[h.arc().v];
     const std::uint8_t pflags = cx.patch_flags[p.v] & static_cast<std::uint8_t>(~flag_dead);
     const Arc c = cx.add_arc(nx, ny, pflags & flag_boundary);
-    cx.arc_length[c.v] = 0;
+    cx.arc_length[c.v] = c_length;
     cx.arc_param_length[c.v] = c_param_length;
-    // p keeps the arcs beyond c: the rest of side k, nothing on k+1, the rest of side k+2, c back on k+3
-    std::vector<HalfArc> rest(sk.begin() + 1, sk.end());
-    const auto l1 = static_cast<std::uint8_t>(rest.size());
-    rest.insert(rest.end(), sk2.begin(), sk2.end() - 1);
-    const auto l12 = static_cast<std::uint8_t>(rest.size());
+    const auto cat = [](std::vector<HalfArc>& out, const std::vector<HalfArc>& v, std::size_t b, std::size_t e) {
+        out.insert(out.end(), v.begin() + static_cast<std::ptrdiff_t>(b), v.begin() + static_cast<std::ptrdiff_t>(e));
+    };
+    // sides in order k, k+1, k+2, k+3 of each half; begins relative to side k at index 0
+    std::vector<HalfArc> rest, qc;
+    std::array<std::uint8_t, 4> pb{}, qb{};
+    pb[0] = 0;
+    cat(rest, s[0], ix, s[0].size());
+    pb[1] = static_cast<std::uint8_t>(rest.size());
+    cat(rest, s[1], 0, s[1].size());
+    pb[2] = static_cast<std::uint8_t>(rest.size());
+    cat(rest, s[2], 0, iy);
+    pb[3] = static_cast<std::uint8_t>(rest.size());
     rest.push_back(HalfArc(c, true));
+    qb[0] = 0;
+    cat(qc, s[0], 0, ix);
+    qb[1] = static_cast<std::uint8_t>(qc.size());
+    qc.push_back(HalfArc(c, false));
+    qb[2] = static_cast<std::uint8_t>(qc.size());
+    cat(qc, s[2], iy, s[2].size());
+    qb[3] = static_cast<std::uint8_t>(qc.size());
+    cat(qc, s[3], 0, s[3].size());
+    for (std::uint8_t& b : qb) b = static_cast<std::uint8_t>(b % qc.size());
     for (const HalfArc h : cx.patch_arcs[p.v]) std::erase(cx.arc_patches[h.arc().v], p);
     cx.patch_arcs[p.v] = std::move(rest);
     for (const HalfArc h : cx.patch_arcs[p.v]) cx.arc_patches[h.arc().v].push_back(p);
-    auto& pb = cx.patch_side_begin[p.v];
-    pb[k] = 0;
-    pb[side_mod(k + 1)] = l1;
-    pb[side_mod(k + 2)] = l1;
-    pb[side_mod(k + 3)] = l12;
-    // q = {first, c, last}: its side k+3 is the empty corner N0, like p's was
+    for (int j = 0; j < 4; ++j) cx.patch_side_begin[p.v][side_mod(k + j)] = pb[j];
     const std::array<Block, 2> blocks = cx.patch_block[p.v];
-    const Patch q = cx.add_patch({first, HalfArc(c, false), last}, blocks[0], blocks[1], pflags);
-    auto& qb = cx.patch_side_begin[q.v];
-    qb[k] = 0;
-    qb[side_mod(k + 1)] = 1;
-    qb[side_mod(k + 2)] = 2;
-    qb[side_mod(k + 3)] = 0;
+    const Patch q = cx.add_patch(std::move(qc), blocks[0], blocks[1], pflags);
+    for (int j = 0; j < 4; ++j) cx.patch_side_begin[q.v][side_mod(k + j)] = qb[j];
     cx.patch_side_dir[q.v] = cx.patch_side_dir[p.v];
     cx.patch_rotation[q.v] = cx.patch_rotation[p.v];
     // frames: q faces p's blocks from the same sides and lies on the same block side; c is a T-arc there
@@ -100,14 +116,14 @@ Bisected split_patch_connectivity(Complex& cx, const PatchBisection& bp, const A
         const Block b = blocks[j];
         if (!b.valid() || (j == 1 && b == blocks[0])) continue;
         BlockFrame& f = cx.block_frame[b.v];
-        for (int s = 0; s < 6; ++s)
-            if (contains(f.side_patches[s], p) && !contains(f.side_patches[s], q)) {
-                f.side_patches[s].push_back(q);
-                f.side_arcs[s].push_back(c);
+        for (int sd = 0; sd < 6; ++sd)
+            if (contains(f.side_patches[sd], p) && !contains(f.side_patches[sd], q)) {
+                f.side_patches[sd].push_back(q);
+                f.side_arcs[sd].push_back(c);
             }
         detail::normalize_frame(f, cx);
     }
-    return {sp, first, c, q};
+    return {sp, c, q};
 }
 
 // ---- the embedding part -------------------------------------------------------------------------
@@ -265,30 +281,32 @@ std::string route_new_arc(TetMesh& m, Embedding& emb, Patch p, Vert from, Vert t
                " after refinement");
 }
 
-/// Moves the embedding onto the bisected complex. Pre: the connectivity was bisected (b); vx is the
-/// split node's vertex and `beyond` the split arc's edges from vx to its old far node (when an arc was
-/// split); path the new arc's edges; seed a side-0 half-face of p on first's side of the path; hfs0 the
-/// side-0 half-faces of p before the bisection.
-void embed_bisection(const TetMesh& m, Embedding& emb, const Bisected& b, Patch p, Vert vx,
-                     const std::vector<Edge>& beyond, const std::vector<Edge>& path, HalfFace seed,
-                     const std::vector<HalfFace>& hfs0, Arc split_arc) {
+/// Moves the embedding onto the bisected complex. Pre: the connectivity was cut (b); per cut end that was
+/// split, vx[e] is the new node's vertex and beyond[e] the split arc's edges from vx[e] to its old node 1;
+/// path the new arc's edges; seed a side-0 half-face of p on q's side of the path; hfs0 p's side-0
+/// half-faces before the cut.
+void embed_bisection(const TetMesh& m, Embedding& emb, const Bisected& b, Patch p, const std::array<Vert, 2>& vx,
+                     const std::array<std::vector<Edge>, 2>& beyond, const std::vector<Edge>& path, HalfFace seed,
+                     const std::vector<HalfFace>& hfs0, const std::array<Arc, 2>& split_arc) {
     emb.fit_cells();
-    if (b.split.node.valid()) {
-        for (const Edge e : beyond) emb.assign_edge(m, e, b.split.piece);
-        emb.set_node(vx, b.split.node);
-        emb.set_node_vert(b.split.node, vx);
-        emb.refresh_arc_ends(m, split_arc);
-        emb.refresh_arc_ends(m, b.split.piece);
+    for (int e = 0; e < 2; ++e) {
+        if (!b.split[e].node.valid()) continue;
+        for (const Edge x : beyond[e]) emb.assign_edge(m, x, b.split[e].piece);
+        emb.set_node(vx[e], b.split[e].node);
+        emb.set_node_vert(b.split[e].node, vx[e]);
+        emb.refresh_arc_ends(m, split_arc[e]);
+        emb.refresh_arc_ends(m, b.split[e].piece);
     }
     for (const Edge e : path) emb.assign_edge(m, e, b.c);
     emb.refresh_arc_ends(m, b.c);
-    // q takes the faces on first's side of c: patch_halffaces floods from the anchor up to arc edges
+    // q takes the faces on its side of c: patch_halffaces floods from the anchor up to arc edges
     const HalfFace p_anchor = emb.patch_anchor(p);
     emb.set_patch_anchor(p, seed);
     std::vector<HalfFace> region;
     emb.patch_halffaces(m, p, region);
     for (const HalfFace h : region) emb.assign_face(m, h, HalfPatch(b.q, 0));
     emb.set_patch_anchor(b.q, seed);
+    // p's anchor: the old one if it stayed in p, else any face of p from before that did
     HalfFace keep = p_anchor;
     if (emb.patch_of(keep) != p)
         for (const HalfFace h : hfs0)
@@ -309,30 +327,86 @@ HalfFace face_at_edge(const TetMesh& m, const std::vector<HalfFace>& hfs, Edge e
 
 // ---- checks and plan ----------------------------------------------------------------------------------
 
-std::string can_bisect_patch(const Complex& cx, Patch p) {
+std::string can_cut_patch(const Complex& cx, Patch p, int k, std::int32_t d) {
     if (!p.valid() || p.v >= cx.n_patches() || !cx.alive(p)) return "not a live patch";
-    const auto& cyc = cx.patch_arcs[p.v];
-    if (cyc.size() <= 2) return str("patch ", p.v, " has ", cyc.size(), " arcs: not a quasi-pillow patch");
-    const int k = nonempty_pair(cx, p);
-    if (k < 0) return str("patch ", p.v, " does not have exactly two non-empty sides, opposite each other");
+    if (k < 0 || k > 3) return str("patch ", p.v, ": no side ", k);
     std::vector<Arc> arcs;
-    for (const HalfArc h : cyc) {
+    for (const HalfArc h : cx.patch_arcs[p.v]) {
         const Arc a = h.arc();
         if (cx.arc_length[a.v] == Complex::kUnset) return str("arc ", a.v, " of patch ", p.v, " has no length");
-        if (cx.arc_length[a.v] == 0)
-            return str("patch ", p.v, " has the zero arc ", a.v, " on a side: the bisection is not executable");
         if (cx.arc_node[a.v][0] == cx.arc_node[a.v][1]) return str("arc ", a.v, " of patch ", p.v, " is a loop");
         arcs.push_back(a);
     }
     std::sort(arcs.begin(), arcs.end());
     if (std::adjacent_find(arcs.begin(), arcs.end()) != arcs.end())
         return str("patch ", p.v, " holds an arc twice (self-adjacent): not supported");
+    for (const int j : {k, side_mod(k + 2)})
+        for (const HalfArc h : cx.patch_side(p, j))
+            if (cx.arc_length[h.arc().v] == 0)
+                return str("patch ", p.v, " has the zero arc ", h.arc().v, " on side ", j,
+                           ": the bisection is not executable");
+    const std::int64_t len = cx.patch_side_length(p, k);
+    if (d <= 0 || d >= len) return str("patch ", p.v, ": distance ", d, " is not inside side ", k, " (length ", len, ")");
+    const PatchCut pc = plan_patch_cut(cx, p, k, d);
+    if (!pc.split[0] && !pc.split[1] && pc.node[0] == pc.node[1])
+        return str("patch ", p.v, ": the new arc would be a loop at node ", pc.node[0].v);
+    return "";
+}
+
+PatchCut plan_patch_cut(const Complex& cx, Patch p, int k, std::int32_t d) {
+    PatchCut pc;
+    pc.p = p;
+    pc.side = k;
+    pc.d = d;
+    // X: along side k from its start
+    std::int32_t acc = 0;
+    for (const HalfArc h : cx.patch_side(p, k)) {
+        const std::int32_t l = cx.arc_length[h.arc().v];
+        if (acc + l >= d) {
+            pc.at[0] = h;
+            pc.split[0] = acc + l > d;
+            const std::int32_t r = d - acc;  // from the halfarc's from-end
+            pc.first_length[0] = h.reversed() ? l - r : r;
+            if (!pc.split[0]) pc.node[0] = cx.halfarc_to(h);
+            break;
+        }
+        acc += l;
+    }
+    // Y: along side k+2 back from its end
+    const std::vector<HalfArc> s2 = cx.patch_side(p, side_mod(k + 2));
+    acc = 0;
+    for (auto it = s2.rbegin(); it != s2.rend(); ++it) {
+        const HalfArc h = *it;
+        const std::int32_t l = cx.arc_length[h.arc().v];
+        if (acc + l >= d) {
+            pc.at[1] = h;
+            pc.split[1] = acc + l > d;
+            const std::int32_t r = l - (d - acc);  // from the halfarc's from-end
+            pc.first_length[1] = h.reversed() ? l - r : r;
+            if (!pc.split[1]) pc.node[1] = cx.halfarc_from(h);
+            break;
+        }
+        acc += l;
+    }
+    return pc;
+}
+
+std::string can_bisect_patch(const Complex& cx, Patch p) {
+    if (!p.valid() || p.v >= cx.n_patches() || !cx.alive(p)) return "not a live patch";
+    const auto& cyc = cx.patch_arcs[p.v];
+    if (cyc.size() <= 2) return str("patch ", p.v, " has ", cyc.size(), " arcs: not a quasi-pillow patch");
+    const int k = nonempty_pair(cx, p);
+    if (k < 0) return str("patch ", p.v, " does not have exactly two non-empty sides, opposite each other");
+    for (const HalfArc h : cyc)
+        if (cx.arc_length[h.arc().v] == 0)
+            return str("patch ", p.v, " has the zero arc ", h.arc().v, " on a side: the bisection is not executable");
     const HalfArc first = cx.patch_side(p, k).front(), last = cx.patch_side(p, k + 2).back();
     if (cx.halfarc_from(first) != cx.halfarc_to(last))
         return str("patch ", p.v, ": sides ", k, " and ", k + 2, " do not meet at one corner node");
-    if (cx.arc_length[first.arc().v] == cx.arc_length[last.arc().v] && cx.halfarc_to(first) == cx.halfarc_from(last))
-        return str("patch ", p.v, ": the new arc would be a loop at node ", cx.halfarc_to(first).v);
-    return "";
+    if (cx.arc_length[first.arc().v] == Complex::kUnset || cx.arc_length[last.arc().v] == Complex::kUnset)
+        return str("patch ", p.v, " has an arc without length");
+    const std::int32_t d = std::min(cx.arc_length[first.arc().v], cx.arc_length[last.arc().v]);
+    return can_cut_patch(cx, p, k, d);
 }
 
 PatchBisection plan_patch_bisection(const Complex& cx, Patch p) {
@@ -391,59 +465,75 @@ ArcSplit split_arc_connectivity(Complex& cx, Arc a, std::int32_t first_length, d
 
 std::string bisect_patch(Complex& cx, TetMesh* m, Embedding* emb, Patch p, ShiftStats& st, DirtyVerts& dirty,
                          BisectResult* out) {
-    if ((m == nullptr) != (emb == nullptr)) return "bisect_patch: a mesh without its embedding (or the reverse)";
     const std::string why = can_bisect_patch(cx, p);
     if (!why.empty()) return why;
     const PatchBisection bp = plan_patch_bisection(cx, p);
-    // the split arc, and the length of its piece from arc_node[a][0]: the piece at N0 gets near_length
-    const HalfArc hs = bp.split == 1 ? bp.first : bp.last;
-    const Arc a = hs.arc();
-    const Node n0 = cx.halfarc_from(bp.first);
-    const std::int32_t la = cx.arc_length[a.v];
-    const std::int32_t first_length = cx.arc_node[a.v][0] == n0 ? bp.near_length : la - bp.near_length;
-    double fraction = la > 0 ? static_cast<double>(first_length) / la : 0.5;
+    return cut_patch(cx, m, emb, p, bp.side, bp.near_length, st, dirty, out);
+}
+
+std::string cut_patch(Complex& cx, TetMesh* m, Embedding* emb, Patch p, int k, std::int32_t d, ShiftStats& st,
+                      DirtyVerts& dirty, BisectResult* out) {
+    if ((m == nullptr) != (emb == nullptr)) return "cut_patch: a mesh without its embedding (or the reverse)";
+    const std::string why = can_cut_patch(cx, p, k, d);
+    if (!why.empty()) return why;
+    const PatchCut pc = plan_patch_cut(cx, p, k, d);
+    std::array<Arc, 2> a;
+    std::array<double, 2> fraction{0.5, 0.5};
+    for (int e = 0; e < 2; ++e) {
+        a[e] = pc.at[e].arc();
+        const std::int32_t la = cx.arc_length[a[e].v];
+        if (pc.split[e]) fraction[e] = static_cast<double>(pc.first_length[e]) / la;
+    }
     // embedding first (the complex unchanged until everything that can fail has run)
-    Vert vx;
-    std::vector<Edge> path, beyond;
+    std::array<Vert, 2> vx;
+    std::array<std::vector<Edge>, 2> beyond;
+    std::vector<Edge> path;
     std::vector<HalfFace> hfs0;
     HalfFace seed;
     double c_length = 0;
+    const auto fail = [&](const std::string& w) {
+        for (const Vert v : vx)  // a split of a one-edge arc made a vertex no node took
+            if (v.valid() && !emb->node_of(v).valid()) dirty.push_back(v);
+        return str("patch bisection of ", p.v, " failed: ", w);
+    };
     if (m) {
-        if (bp.split != 0) {
-            const std::string w = place_split_vertex(*m, *emb, a, fraction, st, vx, fraction);
-            if (!w.empty()) return str("patch bisection of ", p.v, " failed: ", w);
-        }
-        const Vert v_from = bp.split == 1 ? vx : emb->node_vert(cx.halfarc_to(bp.first));
-        const Vert v_to = bp.split == 2 ? vx : emb->node_vert(cx.halfarc_from(bp.last));
+        for (int e = 0; e < 2; ++e)
+            if (pc.split[e]) {
+                const std::string w = place_split_vertex(*m, *emb, a[e], fraction[e], st, vx[e], fraction[e]);
+                if (!w.empty()) return fail(w);
+            }
+        const Vert v_from = pc.split[0] ? vx[0] : emb->node_vert(pc.node[0]);
+        const Vert v_to = pc.split[1] ? vx[1] : emb->node_vert(pc.node[1]);
         const std::string w = route_new_arc(*m, *emb, p, v_from, v_to, st, dirty, path);
-        if (!w.empty()) {
-            if (vx.valid() && !emb->node_of(vx).valid()) dirty.push_back(vx);  // a split of a one-edge arc
-            return str("patch bisection of ", p.v, " failed: ", w);
-        }
+        if (!w.empty()) return fail(w);
         for (const Edge e : path) c_length += edge_length(*m, e);
         emb->patch_halffaces(*m, p, hfs0);
-        // after the refinement (which splits no arc edge): the split arc's edges beyond vx, and the face
-        // of p at first's edge at N0 (it lies on q's side of the new arc)
-        if (bp.split != 0) {
+        // after the refinement (which splits no arc edge): the split arcs' edges beyond their new vertex
+        for (int e = 0; e < 2; ++e) {
+            if (!pc.split[e]) continue;
             std::vector<Edge> edges;
             std::vector<Vert> verts;
-            if (!emb->arc_path(*m, a, edges, verts))
-                return str("patch bisection of ", p.v, " failed: arc ", a.v, " has a broken path");
-            const auto at = std::find(verts.begin(), verts.end() - 1, vx);
-            if (at == verts.end() - 1)
-                return str("patch bisection of ", p.v, " failed: the split vertex left arc ", a.v);
-            beyond.assign(edges.begin() + (at - verts.begin()), edges.end());
+            if (!emb->arc_path(*m, a[e], edges, verts)) return fail(str("arc ", a[e].v, " has a broken path"));
+            const auto at = std::find(verts.begin(), verts.end() - 1, vx[e]);
+            if (at == verts.end() - 1) return fail(str("the split vertex left arc ", a[e].v));
+            beyond[e].assign(edges.begin() + (at - verts.begin()), edges.end());
         }
-        const Arc fa = bp.first.arc();
-        const Edge e0 = cx.arc_node[fa.v][0] == n0 ? emb->arc_first(fa) : emb->arc_last(fa);
+        // the face of p at side k's first edge at N0 lies on q's side of the new arc
+        const HalfArc h0 = cx.patch_side(p, k).front();
+        const Arc fa = h0.arc();
+        const Edge e0 = h0.reversed() ? emb->arc_last(fa) : emb->arc_first(fa);
         seed = face_at_edge(*m, hfs0, e0);
-        if (!seed.valid()) return str("patch bisection of ", p.v, " failed: no face of the patch at edge ", e0.v);
+        if (!seed.valid()) return fail(str("no face of the patch at edge ", e0.v));
+    } else {
+        for (const HalfArc h : cx.patch_side(p, side_mod(k + 3))) c_length += cx.arc_param_length[h.arc().v];
     }
-    ArcSplit sp;
-    if (bp.split != 0) sp = split_arc_connectivity(cx, a, first_length, fraction);
-    const Bisected b = split_patch_connectivity(cx, bp, sp, c_length);
+    std::array<ArcSplit, 2> sp;
+    for (int e = 0; e < 2; ++e)
+        if (pc.split[e]) sp[e] = split_arc_connectivity(cx, a[e], pc.first_length[e], fraction[e]);
+    const Bisected b = split_patch_connectivity(cx, pc, sp, c_length);
     if (m) embed_bisection(*m, *emb, b, p, vx, beyond, path, seed, hfs0, a);
-    if (out) *out = {sp.node, sp.piece, b.c, b.q};
+    if (out) *out = {sp[0].node.valid() ? sp[0].node : sp[1].node, sp[0].node.valid() ? sp[0].piece : sp[1].piece,
+                     b.c, b.q, sp[0].node.valid() ? sp[1].node : Node{}, sp[0].node.valid() ? sp[1].piece : Arc{}};
     return "";
 }
 

@@ -31,6 +31,7 @@
 /// of its boundary that are not arc edges are split at their midpoint, faces of p whose three edges are
 /// arc edges are split 1:3) and the search repeats. q takes the faces of p on a_first's side of c (a
 /// flood across edges of no arc). check_embedding holds after it when it held before.
+#include <array>
 #include <cstdint>
 #include <string>
 
@@ -57,13 +58,40 @@ struct PatchBisection {
 /// The choice of Alg. 3. Pre: can_bisect_patch(cx, p) is "".
 [[nodiscard]] PatchBisection plan_patch_bisection(const Complex& cx, Patch p);
 
+/// A cut of patch p by a new arc c parallel to side k+3, at quantized distance d from it: the points X
+/// on side k and Y on side k+2 at distance d from side k+3 (measured along side k from its start N0 and
+/// along side k+2 back from its end N3) become the ends of c; an arc of side k or k+2 with such a point
+/// inside is split there. c gets the length of side k+3 (0 when side k+3 is empty, the quasi-pillow case).
+/// This is Alg. 3's split for any patch: the quasi-pillow bisection is the cut at the nearest T-junction,
+/// the block bisection (collapse/block_bisect.hpp) extends a T-junction across patches with it.
+struct PatchCut {
+    Patch p;
+    int side = -1;          ///< k
+    std::int32_t d = 0;     ///< distance of c from side k+3
+    /// Per end (0: X on side k, 1: Y on side k+2): the halfarc of that side holding the point inside
+    /// (split) or ending at it (not split; then `node` is the point).
+    std::array<HalfArc, 2> at;
+    std::array<bool, 2> split{};
+    std::array<std::int32_t, 2> first_length{};  ///< when split: length of the piece from arc_node[a][0]
+    std::array<Node, 2> node;
+};
+
+/// Returns "" when the cut of p at side k, distance d is executable: p live with no arc twice, no loop
+/// arc, no zero arc on sides k and k+2 (the point could be either of two nodes), every length set,
+/// 0 < d < length of side k, and c would not be a loop (X != Y).
+[[nodiscard]] std::string can_cut_patch(const Complex& cx, Patch p, int k, std::int32_t d);
+/// Pre: can_cut_patch(cx, p, k, d) is "".
+[[nodiscard]] PatchCut plan_patch_cut(const Complex& cx, Patch p, int k, std::int32_t d);
+
 /// What a bisection created (ids in cx).
 struct BisectResult {
-    Node new_node;  ///< the split node X or Y (invalid when nothing was split)
+    Node new_node;  ///< the split node X or Y (invalid when nothing was split); cut_patch: X's split
     /// the split arc's part from the new node to its old node 1 (the old id keeps the part from node 0)
     Arc split_piece;
-    Arc new_arc;      ///< c, length 0
-    Patch new_patch;  ///< q = {a_first, c, b_last}; p keeps the rest
+    Arc new_arc;      ///< c
+    Patch new_patch;  ///< q: the part at corner N0 ({a_first, c, b_last} for a quasi-pillow patch)
+    Node new_node_y;  ///< cut_patch: Y's split node (invalid when Y was a node)
+    Arc split_piece_y;
 };
 
 /// Bisects p per Alg. 3: returns "" on success, or why it is not executable (then nothing changed).
@@ -74,6 +102,10 @@ struct BisectResult {
 /// unchanged and the embedding valid, possibly refined.
 [[nodiscard]] std::string bisect_patch(Complex& cx, TetMesh* m, Embedding* emb, Patch p, ShiftStats& st,
                                        DirtyVerts& dirty, BisectResult* out = nullptr);
+
+/// The cut of PatchCut, embedded like bisect_patch (same contract; `out`'s y fields name Y's split).
+[[nodiscard]] std::string cut_patch(Complex& cx, TetMesh* m, Embedding* emb, Patch p, int k, std::int32_t d,
+                                    ShiftStats& st, DirtyVerts& dirty, BisectResult* out = nullptr);
 
 // ---- the connectivity pieces (exposed for tests and for the block bisection) ----------------------
 
