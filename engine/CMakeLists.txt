@@ -23,6 +23,7 @@ add_library(hexc_engine
   collapse/connectivity.cpp
   collapse/embedded.cpp
   collapse/bisect.cpp
+  collapse/block_bisect.cpp
   collapse/collapse.cpp
   param/transition.cpp
   param/charts.cpp

@@ -9,11 +9,11 @@
 /// collapse::collapse_zeros with check_embedding + check_tmesh after every operator. Outcomes:
 ///   passed    every zero element collapsed; the compacted complex is a zero-free T-mesh, the embedding
 ///             valid, and the hex count (the quantization's volume) unchanged;
-///   stopped   the strategy stopped at an element only a missing operator handles (patch or block
-///             bisection, feature surfaces next to zero arcs: the error says "not implemented"), or a
-///             lock the strategy names (both sides of a zero element fixed, as in the reference);
-///             counted and reported, not a failure;
-///   failed    anything else: a violated invariant, an operator that could not complete, an exception.
+///   stopped   the strategy stopped at an element no operator applies to and named it: a lock (both
+///             sides of a zero element fixed, as in the reference), a pinch, a 2-cycle of zero arcs
+///             bounding no patch, a bisection that is not executable; counted and reported, not a failure;
+///   failed    anything else: a violated invariant, an operator that could not complete (a block
+///             bisection whose embedding failed included), an exception.
 /// A failure prints the case's seed and parameters and the error, writes the input and the last state as
 /// .vtu files (fuzz_collapse_<seed>_<case>_{input,state}.vtu), and exits 1. Ends with
 /// "<passed> passed, <stopped> stopped, <failed> failed".
@@ -71,13 +71,16 @@ Case decode(ByteSource& in, const Options& opt) {
 enum class Outcome { passed, stopped, failed };
 
 struct Stats {
-    std::uint64_t passed = 0, stopped = 0, arc = 0, patch = 0, block = 0, checks = 0, tets0 = 0, tets1 = 0;
+    std::uint64_t passed = 0, stopped = 0, arc = 0, patch = 0, block = 0, pbis = 0, bbis = 0, checks = 0, tets0 = 0, tets1 = 0;
     ShiftStats shift;
     std::string message;
 };
 
 /// Whether a stop names a missing operator or a lock rather than a defect.
+/// A block bisection that failed after its checks (its embedding could not be built) is a defect even
+/// though the run then stops at the block.
 bool expected_stop(const std::string& e) {
+    if (e.find("block bisection of") != std::string::npos && e.find("failed") != std::string::npos) return false;
     return e.find("not implemented yet") != std::string::npos ||
            e.find("cannot collapse") != std::string::npos || e.find("cannot be bisected") != std::string::npos;
 }
@@ -97,6 +100,7 @@ Outcome run_case(const Case& c, const Options& opt, Stats& st, const std::string
     const collapse::CollapseResult r = collapse::collapse_zeros(md.cx, opt.dry_run ? nullptr : &md.mesh,
                                                                 opt.dry_run ? nullptr : &md.emb, c.col, cs);
     st.arc += cs.arc_collapses, st.patch += cs.patch_collapses, st.block += cs.block_collapses, st.checks += cs.checks_run;
+    st.pbis += cs.patch_bisections, st.bbis += cs.block_bisections;
     st.shift.edge_splits += cs.shift.edge_splits, st.shift.face_splits += cs.shift.face_splits;
     st.shift.tet_splits += cs.shift.tet_splits, st.shift.collapses += cs.shift.collapses;
     if (dump_prefix && !opt.dry_run) io::write_complex_vtu(*dump_prefix + "_state.vtu", md.mesh, md.cx, md.emb);
@@ -198,7 +202,8 @@ int main(int argc, char** argv) {
         }
     }
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::cout << "  " << st.arc << " arc, " << st.patch << " pillow-patch, " << st.block << " block collapses; "
+    std::cout << "  " << st.arc << " arc, " << st.patch << " pillow-patch, " << st.block << " block collapses, " << st.pbis << " patch and " << st.bbis
+              << " block bisections; "
               << st.checks << (opt.dry_run ? " checks (check_tmesh" : " checks (check_embedding + check_tmesh") << " after every operator); splits: "
               << st.shift.edge_splits << " edge, " << st.shift.face_splits << " face, " << st.shift.tet_splits
               << " tet; de-refinement collapses " << st.shift.collapses << "; longest case " << longest_ops

@@ -1,8 +1,8 @@
 /// engine/collapse on the 13 shared MC3D samples under the reference implementation's coarsest
-/// quantizations (.hexq): every sample but fandisk collapses completely (fandisk needs block bisection,
-/// Alg. 4, not implemented yet: its run must stop naming a quasi-pillow block), the connectivity alone
-/// (dry run) on all of them and the embedded collapse, with check_embedding + check_tmesh after every
-/// operator, on the samples of up to 8000 tets whose zeros collapse with little refinement.
+/// quantizations (.hexq): every sample collapses completely (fandisk needs a block bisection, Alg. 4),
+/// the connectivity alone (dry run) on all of them and the embedded collapse, with check_embedding +
+/// check_tmesh after every operator, on the samples of up to 8000 tets whose zeros collapse with little
+/// refinement (fandisk among them).
 #include <doctest/doctest.h>
 
 #include <set>
@@ -29,7 +29,8 @@ TEST_CASE("collapse/MC3D samples with the reference quantizations: dry runs, and
         return;
     }
     const std::set<std::string> embedded{"s07c_notch", "broken_bullet", "2019_-_Symmetric_Moving_Frames_hex_brokenbullet",
-                                         "s10c_cyl_cutsphere"};
+                                         "s10c_cyl_cutsphere",
+                                         "2017_-_Hexahedral_Mesh_Generation_via_Constrained_Quadrilateralization_fandisk"};
     int collapsed = 0, embedded_runs = 0;
     for (const fs::path& f : files) {
         std::string name = f.stem().string();
@@ -37,7 +38,6 @@ TEST_CASE("collapse/MC3D samples with the reference quantizations: dry runs, and
         CAPTURE(name);
         const fs::path q = refs / (name + ".hexq");
         REQUIRE(fs::exists(q));
-        const bool fandisk = name.find("fandisk") != std::string::npos;
         for (const bool with_mesh : {false, true}) {
             if (with_mesh && !embedded.count(name)) continue;
             const auto md = cli::read_model(f.string());
@@ -52,11 +52,7 @@ TEST_CASE("collapse/MC3D samples with the reference quantizations: dry runs, and
             MESSAGE(name, std::string(with_mesh ? " embedded" : " dry"), ": zero ", z0.blocks, "/", z0.patches, "/", z0.arcs, ", ops ",
                     st.arc_collapses, "/", st.patch_collapses, "/", st.block_collapses, ", bisections ", st.patch_bisections,
                     ", tets ", md->mesh.n_tets(), r.ok ? "" : str(": ", r.error));
-            if (fandisk) {
-                CHECK_FALSE(r.ok);
-                CHECK_MESSAGE(r.error.find("block bisection") != std::string::npos, r.error);
-                continue;
-            }
+            if (name.find("fandisk") != std::string::npos) CHECK(st.block_bisections > 0);
             REQUIRE_MESSAGE(r.ok, r.error);
             CHECK(check_tmesh(md->cx, {.after_collapse = true}).empty());
             CHECK(hex_count(md->cx) == hexes);
@@ -68,6 +64,6 @@ TEST_CASE("collapse/MC3D samples with the reference quantizations: dry runs, and
             }
         }
     }
-    CHECK(collapsed == 12);
-    CHECK(embedded_runs == 4);
+    CHECK(collapsed == 13);
+    CHECK(embedded_runs == 5);
 }

@@ -8,6 +8,7 @@
 #include "check/check_embedding.hpp"
 #include "check/check_tmesh.hpp"
 #include "collapse/bisect.hpp"
+#include "collapse/block_bisect.hpp"
 #include "collapse/embedded.hpp"
 #include "core/str.hpp"
 #include "quantize/check_quantization.hpp"
@@ -101,6 +102,17 @@ bool is_zero_patch(const Complex& cx, Patch p) {
     return cx.patch_side_length(p, 0) == 0 || cx.patch_side_length(p, 1) == 0;
 }
 
+/// A block with an edge run of length 0 (zero volume).
+bool is_zero_block(const Complex& cx, Block b) {
+    const BlockFrame& f = cx.block_frame[b.v];
+    for (int ax = 0; ax < 3; ++ax) {
+        std::int64_t s = 0;
+        for (const HalfArc h : f.edge_arcs[4 * ax]) s += cx.arc_length[h.arc().v];
+        if (s == 0) return true;
+    }
+    return false;
+}
+
 class Collapser {
 public:
     Collapser(Complex& cx, TetMesh* m, Embedding* emb, const CollapseOptions& opt, CollapseStats& st)
@@ -159,7 +171,9 @@ private:
     double key(double natural) { return opt_.order == Order::random ? std::uniform_real_distribution<double>(0, 1)(rng_) : natural; }
 
     void push_block(Block b) {
-        if (cx_.alive(b) && cx_.block_patches[b.v].size() <= 2) blocks_.push({key(b.v), b.v});
+        if (!cx_.alive(b)) return;
+        if (cx_.block_patches[b.v].size() <= 2) blocks_.push({key(b.v), b.v});
+        else if (is_zero_block(cx_, b)) quasi_blocks_.push({key(b.v), b.v});
     }
     void push_patch(Patch p) {
         if (!cx_.alive(p)) return;
@@ -319,7 +333,42 @@ private:
             if (!cx_.alive(p) || !can_bisect_patch(cx_, p).empty()) continue;
             return do_bisect(p, err);
         }
+        // 5 executable zero-block bisection (Alg. 4; last, as in the reference: it needs the zero arcs and
+        //   zero patches of the block's four empty sides gone)
+        while (opt_.bisect && !quasi_blocks_.empty()) {
+            const Block b{quasi_blocks_.top().second};
+            quasi_blocks_.pop();
+            if (!cx_.alive(b) || !can_bisect_block(cx_, b).empty()) continue;
+            if (const int did = do_block_bisect(b, err); did != 0) return did;
+        }
         return 0;
+    }
+
+    int do_block_bisect(Block b, std::string& err) {
+        last_op_ = str("the bisection of quasi-pillow block ", b.v);
+        BlockBisectResult out;
+        const std::string why = bisect_block(cx_, m_, emb_, b, st_.shift, dirty_, &out);
+        st_.patch_bisections += out.cuts;
+        for (const Patch p : out.cut_patches) {
+            push_patch(p);
+            for (const HalfArc h : cx_.patch_arcs[p.v]) push_arc(h.arc());
+        }
+        if (!why.empty()) {
+            // every cut made is a complete operation: the complex and the embedding are valid
+            if (out.cuts == 0) return refused(why);
+            last_refusal_ = str(last_op_, ": ", why);
+            ++st_.refused;
+            push_block(b);
+            return 1;
+        }
+        (void)err;
+        ++st_.block_bisections;
+        push_patch(out.new_patch);
+        push_block(b);
+        push_block(out.new_block);
+        for (const HalfArc h : cx_.patch_arcs[out.new_patch.v])
+            for (const Node n : cx_.arc_node[h.arc().v]) push_around_node(n);
+        return 1;
     }
 
     int do_bisect(Patch p, std::string& err) {
@@ -442,19 +491,13 @@ private:
         for (std::uint32_t i = 0; i < cx_.n_blocks(); ++i) {
             const Block b{i};
             if (!cx_.alive(b)) continue;
-            const BlockFrame& f = cx_.block_frame[i];
-            bool zero = false;
-            for (int ax = 0; ax < 3 && !zero; ++ax) {
-                std::int64_t s = 0;
-                for (const HalfArc h : f.edge_arcs[4 * ax]) s += cx_.arc_length[h.arc().v];
-                zero = s == 0;
-            }
-            if (!zero) continue;
+            if (!is_zero_block(cx_, b)) continue;
             if (cx_.block_patches[i].size() == 1)
                 return str("zero block ", i, " is a cigar block that cannot collapse: ", can_collapse_cigar_block(cx_, b));
             if (cx_.block_patches[i].size() != 2)
                 return str("zero block ", i, " has ", cx_.block_patches[i].size(),
-                           " halfpatches: a quasi-pillow block needs block bisection (paper Alg. 4), not implemented yet");
+                           " halfpatches and cannot be bisected: ",
+                           opt_.bisect ? can_bisect_block(cx_, b) : std::string("bisection is off (CollapseOptions::bisect)"));
             const Patch p1 = cx_.block_patches[i][0].patch(), p2 = cx_.block_patches[i][1].patch();
             std::string why = can_collapse_pillow_block(cx_, b, p1);
             if (why.empty()) why = block_lock(cx_, p1);
@@ -493,7 +536,7 @@ private:
     const CollapseOptions& opt_;
     CollapseStats& st_;
     std::mt19937_64 rng_;
-    MinQueue blocks_, patches_, arcs_, quasi_;
+    MinQueue blocks_, patches_, arcs_, quasi_, quasi_blocks_;
     DirtyVerts dirty_;
     std::vector<Vert> refined_;  ///< every refinement vertex of the run (for final_derefine)
     std::string last_op_;

@@ -7,7 +7,7 @@
 ///     2 pillow-patch collapse     a patch with two arcs (its other two sides collapsed: zero area)
 ///     3 zero-arc collapse         an arc of length 0 between two distinct nodes
 ///     4 zero-patch bisection      an executable quasi-pillow patch (Alg. 3, collapse/bisect.hpp)
-///     zero-block bisection (Alg. 4) is not there yet: a quasi-pillow block ends the run with an error.
+///     5 zero-block bisection      an executable quasi-pillow block (Alg. 4, collapse/block_bisect.hpp)
 /// This is the reference's code order (REFERENCE-NOTES 4.7), not the paper's (bisections before the
 /// zero-arc collapse): engine/DESIGN.md says why.
 ///
@@ -51,8 +51,8 @@ struct CollapseOptions {
     CheckMode check = CheckMode::end;
     /// Remove refinement vertices after every operation (App. A.2, last paragraph).
     bool derefine = true;
-    /// Bisect executable quasi-pillow patches (Alg. 3). Off: the run stops at them (tests that drive the
-    /// bisection themselves).
+    /// Bisect executable quasi-pillow patches (Alg. 3) and blocks (Alg. 4). Off: the run stops at them
+    /// (tests that drive the bisections themselves).
     bool bisect = true;
     /// Upper bound on operations (a guard against a bug cycling forever; never reached on valid input).
     std::uint64_t max_ops = 10'000'000;

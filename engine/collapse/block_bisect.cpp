@@ -1,0 +1,609 @@
+#include "collapse/block_bisect.hpp"
+
+#include <algorithm>
+#include <unordered_map>
+#include <unordered_set>
+
+#include "collapse/bisect.hpp"
+#include "collapse/frame_detail.hpp"
+#include "core/local.hpp"
+#include "core/str.hpp"
+#include "mesh/ops.hpp"
+#include "quantize/block_geometry.hpp"
+
+namespace hexc::collapse {
+
+namespace {
+
+[[nodiscard]] int side_index(int axis, bool neg) { return static_cast<int>(make_dir(axis, neg)); }
+
+/// The block edge along `axis` through the corner with bit mask `bits`.
+[[nodiscard]] int edge_index(int axis, int bits) {
+    const int lo = axis == 0 ? 1 : 0, hi = axis == 2 ? 1 : 2;
+    return block_edge_index(axis, (bits >> lo) & 1, (bits >> hi) & 1);
+}
+
+[[nodiscard]] std::int64_t run_length(const Complex& cx, const std::vector<HalfArc>& run) {
+    std::int64_t s = 0;
+    for (const HalfArc h : run) s += cx.arc_length[h.arc().v];
+    return s;
+}
+
+/// The axis t whose two sides are b's only non-empty ones, or -1.
+int thin_axis(const Complex& cx, Block b) {
+    const BlockFrame& f = cx.block_frame[b.v];
+    int t = -1;
+    for (int ax = 0; ax < 3; ++ax) {
+        const bool lo = !f.side_patches[side_index(ax, true)].empty(), hi = !f.side_patches[side_index(ax, false)].empty();
+        if (lo != hi) return -1;
+        if (lo) {
+            if (t >= 0) return -1;
+            t = ax;
+        }
+    }
+    return t;
+}
+
+/// The frame and integer geometry of b during the bisection (recomputed after every patch cut).
+struct BlockView {
+    const Complex& cx;
+    Block b;
+    int t = -1, l = -1, a = -1;
+    std::int64_t a0 = 0, l_len = 0;
+    BlockNodes bn;
+
+    void refresh() { bn = block_nodes(cx, b); }
+    [[nodiscard]] bool known(Node n) const { return bn.find(n) != NONE; }
+    [[nodiscard]] const IVec3& pos(Node n) const { return bn.at(n); }
+    [[nodiscard]] bool on_rim(Node n) const { return pos(n)[l] == 0 || pos(n)[l] == l_len; }
+    /// Range of the node positions of p along axis x.
+    [[nodiscard]] std::pair<std::int64_t, std::int64_t> range(Patch p, int x) const {
+        std::int64_t lo = INT64_MAX, hi = INT64_MIN;
+        for (const HalfArc h : cx.patch_arcs[p.v]) {
+            const std::int64_t v = pos(cx.halfarc_from(h))[x];
+            lo = std::min(lo, v);
+            hi = std::max(hi, v);
+        }
+        return {lo, hi};
+    }
+};
+
+template <class T>
+bool contains(const std::vector<T>& xs, const T& x) {
+    return std::find(xs.begin(), xs.end(), x) != xs.end();
+}
+
+/// One step of the line from node n along sign `dir` of axis l inside side `side` of the block: the side
+/// arc that continues it, or, when none does, the cut (Alg. 3) of the patch ahead of n at n. Returns ""
+/// and the halfarc leaving n, or why not.
+std::string line_step(Complex& cx, TetMesh* m, Embedding* emb, BlockView& v, int side, Node n, int dir, ShiftStats& st,
+                      DirtyVerts& dirty, BlockBisectResult& res, HalfArc& step) {
+    const BlockFrame& f = cx.block_frame[v.b.v];
+    const IVec3& pn = v.pos(n);
+    for (const HalfArc h : cx.node_halfarcs[n.v]) {
+        if (!contains(f.side_arcs[side], h.arc())) continue;
+        const Node to = cx.halfarc_to(h);
+        if (!v.known(to)) continue;
+        const IVec3& pt = v.pos(to);
+        if (pt[v.a] == v.a0 && (pt[v.l] - pn[v.l]) * dir > 0) {
+            step = h;
+            return "";
+        }
+    }
+    // the patch of the side whose interior the line enters at n
+    std::vector<Patch> side_patches = f.side_patches[side];
+    std::sort(side_patches.begin(), side_patches.end());
+    for (const Patch p : side_patches) {
+        const auto [amin, amax] = v.range(p, v.a);
+        const auto [lmin, lmax] = v.range(p, v.l);
+        if (!(amin < v.a0 && v.a0 < amax) || (dir > 0 ? lmin : lmax) != pn[v.l]) continue;
+        for (int k = 0; k < 4; ++k) {
+            const std::vector<HalfArc> s = cx.patch_side(p, k);
+            std::int32_t d = 0;
+            for (std::size_t i = 0; i + 1 < s.size(); ++i) {
+                d += cx.arc_length[s[i].arc().v];
+                if (cx.halfarc_to(s[i]) != n) continue;
+                BisectResult out;
+                const std::string why = cut_patch(cx, m, emb, p, k, d, st, dirty, &out);
+                if (!why.empty()) return str("extending the T-junction at node ", n.v, " across patch ", p.v, ": ", why);
+                ++res.cuts;
+                res.cut_patches.push_back(p);
+                res.cut_patches.push_back(out.new_patch);
+                v.refresh();
+                if (!v.bn.inconsistency.empty()) return str("after a cut: ", v.bn.inconsistency);
+                step = HalfArc(out.new_arc, cx.arc_node[out.new_arc.v][0] != n);
+                return "";
+            }
+        }
+        return str("node ", n.v, " is not inside a side of patch ", p.v);
+    }
+    return str("no patch of side ", side, " of block ", v.b.v, " continues the line at node ", n.v);
+}
+
+/// Walks the line from n along `dir` through side `side` to the block's rim (at least one step when
+/// `leave` is set, for a start on the rim). Appends the halfarcs in walking order; `end` is the rim node.
+std::string walk_line(Complex& cx, TetMesh* m, Embedding* emb, BlockView& v, int side, Node n, int dir, bool leave,
+                      ShiftStats& st, DirtyVerts& dirty, BlockBisectResult& res, std::vector<HalfArc>& line,
+                      Node& end) {
+    const std::size_t bound = 4 * cx.n_arcs() + 16;  // every step moves along l by at least 1
+    for (std::size_t i = 0; i < bound; ++i) {
+        if ((!leave || i > 0) && v.on_rim(n)) {
+            end = n;
+            return "";
+        }
+        HalfArc h;
+        const std::string why = line_step(cx, m, emb, v, side, n, dir, st, dirty, res, h);
+        if (!why.empty()) return why;
+        line.push_back(h);
+        n = cx.halfarc_to(h);
+    }
+    return str("the line through side ", side, " of block ", v.b.v, " does not reach the rim");
+}
+
+/// `line` walked against +l, as halfarcs in +l order.
+std::vector<HalfArc> reversed_line(std::vector<HalfArc> line) {
+    std::reverse(line.begin(), line.end());
+    for (HalfArc& h : line) h = h.opp();
+    return line;
+}
+
+// ---- the embedding: pulling the new patch off the block boundary -------------------------------------
+
+/// Labels b's tets: `left` (they stay in b) or not (the new block), so that the faces between the two
+/// parts form a disk bounded by the cycle's edges that touches b's boundary nowhere else. Pre: the
+/// boundary half P_<- (the faces of b's patches marked in left_patch) is a disk bounded by the cycle.
+class Carver {
+public:
+    Carver(TetMesh& m, Embedding& emb, Block b, const std::vector<std::uint8_t>& left_patch, ShiftStats& st,
+           DirtyVerts& dirty)
+        : m_(m), emb_(emb), b_(b), left_patch_(left_patch), st_(st), dirty_(dirty) {}
+
+    std::string run(std::vector<Tet>& left_tets) {
+        std::vector<Tet> tets;
+        emb_.block_tets(m_, b_, tets);
+        classify(tets);
+        if (const std::string w = split_crossing_edges(tets); !w.empty()) return w;
+        emb_.block_tets(m_, b_, tets);
+        std::vector<Tet> pending;
+        for (const Tet t : tets)
+            if (bad(t)) pending.push_back(t);
+        const std::size_t max_splits = 8 * pending.size() + 64;
+        std::size_t splits = 0;
+        while (!pending.empty()) {
+            std::vector<Tet> next;
+            bool moved = false;
+            for (const Tet t : pending) {
+                if (in_left(t)) continue;
+                if (can_move(t)) {
+                    move(t);
+                    moved = true;
+                } else {
+                    next.push_back(t);
+                }
+            }
+            pending = std::move(next);
+            if (moved || pending.empty()) continue;
+            if (++splits > max_splits)
+                return str("the new patch could not be pulled off the boundary of block ", b_.v, " (", pending.size(),
+                           " tets stuck after ", splits - 1, " refinements)");
+            // every pending tet blocks: refine one, those touching the moving surface first
+            std::vector<Tet> order;
+            for (const Tet t : pending)
+                if (surface_faces(t) > 0) order.push_back(t);
+            for (const Tet t : pending)
+                if (surface_faces(t) == 0) order.push_back(t);
+            std::string why;
+            bool refined = false;
+            for (const Tet t : order)
+                if ((refined = refine(t, pending, why))) break;
+            if (!refined) return str("refining a stuck tet of block ", b_.v, " failed: ", why);
+        }
+        emb_.block_tets(m_, b_, tets);
+        left_tets.clear();
+        for (const Tet t : tets)
+            if (in_left(t)) left_tets.push_back(t);
+        if (left_tets.empty() || left_tets.size() == tets.size())
+            return str("block ", b_.v, ": the new patch would leave one part empty");
+        return "";
+    }
+
+private:
+    static constexpr std::uint8_t kLeft = 1, kRight = 2;
+
+    /// Gives stuck tet t of the right part an interior vertex: a 1:4 split at its centroid, else a split of
+    /// its longest interior edge, else of an interior face, away from the left part (whose labels are by
+    /// tet id, so none of its tets may change). Updates `pending`; false (with why) when nothing could split.
+    bool refine(Tet t, std::vector<Tet>& pending, std::string& why) {
+        const SplitTetResult r = split_tet(m_, t, Eigen::Vector4d(0.25, 0.25, 0.25, 0.25));
+        if (r.ok()) {
+            ++st_.tet_splits;
+            dirty_.push_back(r.v);
+            std::erase(pending, t);
+            for (const Tet c : r.tets)
+                if (bad(c)) pending.push_back(c);
+            return true;
+        }
+        why = to_string(r.why);
+        std::array<std::pair<double, Edge>, 6> edges;
+        for (int k = 0; k < 6; ++k) {
+            const Edge e = m_.edge(t, k);
+            edges[k] = {-(m_.pos(m_.edge_v(e, 0)) - m_.pos(m_.edge_v(e, 1))).squaredNorm(), e};
+        }
+        std::sort(edges.begin(), edges.end());
+        for (const auto& [len, e] : edges) {
+            if (emb_.on_patch(e) || on_right_boundary(e)) continue;
+            const SplitEdgeResult re = split_edge(m_, e, 0.5);
+            if (!re.ok()) continue;
+            ++st_.edge_splits;
+            dirty_.push_back(re.v);
+            refill(pending);
+            return true;
+        }
+        for (int lf = 0; lf < 4; ++lf) {
+            const HalfFace h = hf(t, lf);
+            const HalfFace o = m_.opp(h);
+            if (emb_.patch_of(h).valid() || !o.valid() || in_left(tet_of(o))) continue;
+            const SplitFaceResult rf = split_face(m_, h, Eigen::Vector3d(1.0 / 3, 1.0 / 3, 1.0 / 3));
+            if (!rf.ok()) continue;
+            ++st_.face_splits;
+            dirty_.push_back(rf.v);
+            refill(pending);
+            return true;
+        }
+        return false;
+    }
+
+    /// pending = every tet of the right part that must still move (after a split that renumbered tets).
+    void refill(std::vector<Tet>& pending) {
+        std::vector<Tet> tets;
+        emb_.block_tets(m_, b_, tets);
+        pending.clear();
+        for (const Tet t : tets)
+            if (!in_left(t) && bad(t)) pending.push_back(t);
+    }
+
+    [[nodiscard]] std::uint8_t cls_v(Vert v) const {
+        const auto it = vcls_.find(v.v);
+        return it == vcls_.end() ? 0 : it->second;
+    }
+    [[nodiscard]] std::uint8_t cls_e(Edge e) const {
+        const auto it = ecls_.find(e.v);
+        return it == ecls_.end() ? 0 : it->second;
+    }
+    [[nodiscard]] bool in_left(Tet t) const { return left_.contains(t.v); }
+
+    /// Marks every vertex and edge of b's boundary faces with the half(s) it lies on (both: the cycle).
+    void classify(const std::vector<Tet>& tets) {
+        for (const Tet t : tets)
+            for (int lf = 0; lf < 4; ++lf) {
+                const Patch p = emb_.patch_of(hf(t, lf));
+                if (!p.valid()) continue;
+                const std::uint8_t c = left_patch_[p.v] ? kLeft : kRight;
+                for (const std::uint8_t lv : local::face_vert[lf]) vcls_[m_.vert(t, lv).v] |= c;
+                for (const std::uint8_t le : local::face_edge[lf]) ecls_[m_.edge(t, le).v] |= c;
+            }
+    }
+
+    /// Splits the interior edges of b joining a vertex of the left half only to one of the right half
+    /// only: every tet at such an edge would have to be in both parts.
+    std::string split_crossing_edges(const std::vector<Tet>& tets) {
+        std::vector<Edge> crossing;
+        for (const Tet t : tets)
+            for (int k = 0; k < 6; ++k) {
+                const Edge e = m_.edge(t, k);
+                if (emb_.on_patch(e)) continue;
+                const std::uint8_t c0 = cls_v(m_.edge_v(e, 0)), c1 = cls_v(m_.edge_v(e, 1));
+                if ((c0 == kLeft && c1 == kRight) || (c0 == kRight && c1 == kLeft)) crossing.push_back(e);
+            }
+        std::sort(crossing.begin(), crossing.end());
+        crossing.erase(std::unique(crossing.begin(), crossing.end()), crossing.end());
+        for (const Edge e : crossing) {
+            const SplitEdgeResult r = split_edge(m_, e, 0.5);
+            if (!r.ok()) return str("splitting an edge across block ", b_.v, " failed: ", to_string(r.why));
+            ++st_.edge_splits;
+            dirty_.push_back(r.v);
+        }
+        return "";
+    }
+
+    /// A tet that must end in the left part: it touches the left half off the cycle.
+    [[nodiscard]] bool bad(Tet t) const {
+        for (int i = 0; i < 4; ++i)
+            if (cls_v(m_.vert(t, i)) == kLeft) return true;
+        for (int k = 0; k < 6; ++k)
+            if (cls_e(m_.edge(t, k)) == kLeft) return true;
+        for (int lf = 0; lf < 4; ++lf)
+            if (const Patch p = emb_.patch_of(hf(t, lf)); p.valid() && left_patch_[p.v]) return true;
+        return false;
+    }
+
+    /// Whether face lf of a tet of the right part is on the moving surface S: a face of the left boundary
+    /// half not yet covered, or a face against the left part.
+    [[nodiscard]] bool on_surface(Tet t, int lf) const {
+        const HalfFace h = hf(t, lf);
+        if (const Patch p = emb_.patch_of(h); p.valid()) return left_patch_[p.v] != 0;
+        const HalfFace o = m_.opp(h);
+        return o.valid() && in_left(tet_of(o));
+    }
+    [[nodiscard]] int surface_faces(Tet t) const {
+        int k = 0;
+        for (int lf = 0; lf < 4; ++lf) k += on_surface(t, lf);
+        return k;
+    }
+    /// On the boundary of the right part (S or the right boundary half), for elements of one of its tets.
+    [[nodiscard]] bool on_right_boundary(Vert v) const {
+        const auto it = lcount_v_.find(v.v);
+        return emb_.on_patch(v) || (it != lcount_v_.end() && it->second > 0);
+    }
+    [[nodiscard]] bool on_right_boundary(Edge e) const {
+        const auto it = lcount_e_.find(e.v);
+        return emb_.on_patch(e) || (it != lcount_e_.end() && it->second > 0);
+    }
+
+    /// The shelling condition: t may leave the right part when it meets the right part's boundary in a
+    /// disk of 1-3 faces of S and nothing else (no face on the right boundary half).
+    [[nodiscard]] bool can_move(Tet t) const {
+        if (emb_.block_of(t) != b_ || in_left(t)) return false;
+        std::array<int, 4> s{};
+        int k = 0;
+        for (int lf = 0; lf < 4; ++lf) {
+            const Patch p = emb_.patch_of(hf(t, lf));
+            if (p.valid() && !left_patch_[p.v]) return false;
+            s[lf] = on_surface(t, lf);
+            k += s[lf];
+        }
+        if (k == 0 || k == 4) return false;
+        if (k == 1) {
+            for (int lf = 0; lf < 4; ++lf)
+                if (s[lf]) return !on_right_boundary(m_.vert(t, lf));  // face lf is opposite vertex lf
+        }
+        if (k == 2) {
+            int i = -1, j = -1;
+            for (int lf = 0; lf < 4; ++lf)
+                if (s[lf]) (i < 0 ? i : j) = lf;
+            return !on_right_boundary(m_.edge(t, local::edge_of[i][j]));
+        }
+        return true;  // k == 3: the three faces are the whole star of their common vertex on the boundary
+    }
+
+    void move(Tet t) {
+        left_.insert(t.v);
+        for (int i = 0; i < 4; ++i) ++lcount_v_[m_.vert(t, i).v];
+        for (int k = 0; k < 6; ++k) ++lcount_e_[m_.edge(t, k).v];
+        ++st_.patch_shifts;
+    }
+
+    TetMesh& m_;
+    Embedding& emb_;
+    Block b_;
+    const std::vector<std::uint8_t>& left_patch_;
+    ShiftStats& st_;
+    DirtyVerts& dirty_;
+    std::unordered_map<std::uint32_t, std::uint8_t> vcls_, ecls_;
+    std::unordered_map<std::uint32_t, int> lcount_v_, lcount_e_;
+    std::unordered_set<std::uint32_t> left_;
+};
+
+// ---- the connectivity -----------------------------------------------------------------------------------
+
+/// The interior nodes of an edge run.
+std::vector<Node> run_nodes(const Complex& cx, const std::vector<HalfArc>& run) {
+    std::vector<Node> out;
+    for (std::size_t i = 0; i + 1 < run.size(); ++i) out.push_back(cx.halfarc_to(run[i]));
+    return out;
+}
+
+/// Splits b's frame at the cycle and adds the new patch and block. line_lo / line_hi: the cycle's arcs on
+/// sides -t / +t in +l order (X -> Y); left_patch marks b's patches with a <= a0.
+void split_block_connectivity(Complex& cx, const BlockView& v, const std::vector<HalfArc>& line_lo,
+                              const std::vector<HalfArc>& line_hi, Node x, Node y,
+                              const std::vector<std::uint8_t>& left_patch, BlockBisectResult& res) {
+    const Block b = v.b;
+    const int t = v.t, l = v.l, a = v.a;
+    const BlockFrame old = cx.block_frame[b.v];
+    const Block nb = cx.add_block(cx.block_flags[b.v] & static_cast<std::uint8_t>(~flag_boundary));
+    // the new patch: normal +a out of b; cycle counter-clockwise about +a in the (l, t) plane
+    const bool lt_is_a = (l + 1) % 3 == t;  // e_l x e_t = +e_a
+    std::vector<HalfArc> cyc;
+    std::array<std::uint8_t, 4> begin{};
+    std::array<Dir, 4> dirs{};
+    const auto n_lo = static_cast<std::uint8_t>(line_lo.size()), n_hi = static_cast<std::uint8_t>(line_hi.size());
+    if (lt_is_a) {  // +l at t = 0, (+t), -l at t = 1, (-t)
+        cyc = line_lo;
+        for (const HalfArc h : reversed_line(line_hi)) cyc.push_back(h);
+        begin = {0, n_lo, n_lo, 0};
+        dirs = {make_dir(l, false), make_dir(t, false), make_dir(l, true), make_dir(t, true)};
+    } else {  // (+t), +l at t = 1, (-t), -l at t = 0
+        cyc = line_hi;
+        for (const HalfArc h : reversed_line(line_lo)) cyc.push_back(h);
+        begin = {0, 0, n_hi, n_hi};
+        dirs = {make_dir(t, false), make_dir(l, false), make_dir(t, true), make_dir(l, true)};
+    }
+    const Patch np = cx.add_patch(std::move(cyc), b, nb, 0);
+    cx.patch_side_begin[np.v] = begin;
+    cx.patch_side_dir[np.v] = dirs;
+    res.new_patch = np;
+    res.new_block = nb;
+    // the halfpatches: b keeps the left ones, nb takes the right ones
+    std::vector<HalfPatch> keep{HalfPatch(np, 0)}, give{HalfPatch(np, 1)};
+    for (const HalfPatch hp : cx.block_patches[b.v]) {
+        if (left_patch[hp.patch().v]) {
+            keep.push_back(hp);
+        } else {
+            give.push_back(hp);
+            cx.patch_block[hp.patch().v][hp.side()] = nb;
+        }
+    }
+    cx.block_patches[b.v] = std::move(keep);
+    cx.block_patches[nb.v] = std::move(give);
+    // the frames: b = [0, a0] along a, nb = [a0, A]
+    for (const bool right : {false, true}) {
+        BlockFrame f;
+        for (int c = 0; c < 8; ++c) {
+            const bool hi_a = (c >> a) & 1;
+            f.corner[c] = hi_a != right ? (((c >> l) & 1) ? y : x) : old.corner[c];
+        }
+        for (int c = 0; c < 8; ++c) {
+            if ((c >> a) & 1) continue;  // one per edge along a: from its low corner
+            const int e = edge_index(a, c);
+            const Node cut = ((c >> l) & 1) ? y : x;
+            const auto& run = old.edge_arcs[e];
+            std::size_t i = 0;
+            while (i < run.size() && cx.halfarc_to(run[i]) != cut) ++i;
+            if (right) f.edge_arcs[e].assign(run.begin() + static_cast<std::ptrdiff_t>(std::min(i + 1, run.size())), run.end());
+            else f.edge_arcs[e].assign(run.begin(), run.begin() + static_cast<std::ptrdiff_t>(std::min(i + 1, run.size())));
+        }
+        for (int c = 0; c < 8; ++c) {
+            if ((c >> l) & 1) continue;  // edges along l, from their low corner
+            const int e = edge_index(l, c);
+            const bool at_cut = (((c >> a) & 1) != 0) != right;
+            f.edge_arcs[e] = at_cut ? (((c >> t) & 1) ? line_hi : line_lo) : old.edge_arcs[e];
+        }
+        // edges along t stay empty (zero thickness)
+        for (int e = 0; e < 12; ++e) f.edge_nodes[e] = run_nodes(cx, f.edge_arcs[e]);
+        const auto mine = [&](Node n) {
+            const std::int64_t pa = v.pos(n)[a];
+            return right ? pa > v.a0 : pa < v.a0;
+        };
+        for (const bool neg : {false, true}) {
+            const int s = side_index(t, neg);
+            for (const Patch p : old.side_patches[s])
+                if ((left_patch[p.v] != 0) != right) f.side_patches[s].push_back(p);
+            for (const Arc arc : old.side_arcs[s]) {
+                const Node n0 = cx.arc_node[arc.v][0], n1 = cx.arc_node[arc.v][1];
+                if (mine(n0) || mine(n1)) f.side_arcs[s].push_back(arc);
+            }
+            for (const Node n : old.side_nodes[s])
+                if (mine(n)) f.side_nodes[s].push_back(n);
+        }
+        f.side_patches[side_index(a, right)].push_back(np);
+        const Block blk = right ? nb : b;
+        cx.block_frame[blk.v] = std::move(f);
+        detail::normalize_frame(cx.block_frame[blk.v], cx);
+        std::uint8_t flags = cx.block_flags[b.v] & static_cast<std::uint8_t>(~flag_boundary);
+        for (const HalfPatch hp : cx.block_patches[blk.v])
+            if (cx.is_boundary(hp.patch())) flags |= flag_boundary;
+        cx.block_flags[blk.v] = flags;
+    }
+}
+
+}  // namespace
+
+std::string can_bisect_block(const Complex& cx, Block b) {
+    if (!b.valid() || b.v >= cx.n_blocks() || !cx.alive(b)) return "not a live block";
+    const auto& hps = cx.block_patches[b.v];
+    if (hps.size() <= 2) return str("block ", b.v, " has ", hps.size(), " halfpatches: not a quasi-pillow block");
+    std::vector<Patch> ps;
+    for (const HalfPatch hp : hps) ps.push_back(hp.patch());
+    std::sort(ps.begin(), ps.end());
+    if (std::adjacent_find(ps.begin(), ps.end()) != ps.end())
+        return str("block ", b.v, " is self-adjacent (a patch on both sides): not supported");
+    const int t = thin_axis(cx, b);
+    if (t < 0) return str("block ", b.v, " does not have exactly two non-empty sides, opposite each other");
+    const BlockFrame& f = cx.block_frame[b.v];
+    if (run_length(cx, f.edge_arcs[4 * t]) != 0) return str("block ", b.v, " is not of zero extent along its sides' axis");
+    for (const Patch p : ps)
+        for (const HalfArc h : cx.patch_arcs[p.v]) {
+            const Arc a = h.arc();
+            if (cx.arc_length[a.v] == Complex::kUnset) return str("arc ", a.v, " of block ", b.v, " has no length");
+            if (cx.arc_length[a.v] == 0)
+                return str("block ", b.v, " has the zero arc ", a.v, ": the bisection is not executable");
+            if (cx.arc_node[a.v][0] == cx.arc_node[a.v][1]) return str("arc ", a.v, " of block ", b.v, " is a loop");
+        }
+    if (f.side_arcs[side_index(t, false)].empty() && f.side_arcs[side_index(t, true)].empty())
+        return str("block ", b.v, " has no T-arc to extend");
+    const BlockNodes bn = block_nodes(cx, b);
+    if (!bn.inconsistency.empty()) return str("block ", b.v, ": ", bn.inconsistency);
+    return "";
+}
+
+std::string bisect_block(Complex& cx, TetMesh* m, Embedding* emb, Block b, ShiftStats& st, DirtyVerts& dirty,
+                         BlockBisectResult* out) {
+    BlockBisectResult local;
+    BlockBisectResult& res = out ? *out : local;
+    res = {};
+    if ((m == nullptr) != (emb == nullptr)) return "bisect_block: a mesh without its embedding (or the reverse)";
+    if (const std::string why = can_bisect_block(cx, b); !why.empty()) return why;
+    BlockView v{cx, b, -1, -1, -1, 0, 0, {}};
+    v.t = thin_axis(cx, b);
+    v.refresh();
+    // the T-arc to extend: the smallest side arc of side +t, else of side -t
+    int side = side_index(v.t, false);
+    {
+        const BlockFrame& f = cx.block_frame[b.v];
+        if (f.side_arcs[side].empty()) side = side_index(v.t, true);
+    }
+    const auto& sa = cx.block_frame[b.v].side_arcs[side];
+    const Arc s0 = *std::min_element(sa.begin(), sa.end());
+    const IVec3 &p0 = v.pos(cx.arc_node[s0.v][0]), &p1 = v.pos(cx.arc_node[s0.v][1]);
+    for (int ax = 0; ax < 3; ++ax)
+        if (ax != v.t && p0[ax] != p1[ax]) v.l = ax;
+    if (v.l < 0) return str("block ", b.v, ": T-arc ", s0.v, " has no direction");
+    v.a = 3 - v.t - v.l;
+    v.a0 = p0[v.a];
+    v.l_len = run_length(cx, cx.block_frame[b.v].edge_arcs[4 * v.l]);
+    const HalfArc h0(s0, p1[v.l] < p0[v.l]);  // along +l
+    // line on `side`: from X (l = 0) to Y (l = L)
+    std::vector<HalfArc> back, fwd;
+    Node x, y;
+    std::string why = walk_line(cx, m, emb, v, side, cx.halfarc_from(h0), -1, false, st, dirty, res, back, x);
+    if (why.empty()) why = walk_line(cx, m, emb, v, side, cx.halfarc_to(h0), +1, false, st, dirty, res, fwd, y);
+    if (!why.empty()) return why;
+    std::vector<HalfArc> line_side = reversed_line(back);
+    line_side.push_back(h0);
+    line_side.insert(line_side.end(), fwd.begin(), fwd.end());
+    // and back from Y to X on the opposite side
+    const int other = side ^ 1;
+    std::vector<HalfArc> back_other;
+    Node x2;
+    why = walk_line(cx, m, emb, v, other, y, -1, true, st, dirty, res, back_other, x2);
+    if (!why.empty()) return why;
+    if (x2 != x)
+        return str("block ", b.v, ": the T-arc cycle does not close (line through side ", other, " ends at node ", x2.v,
+                   ", not ", x.v, ")");
+    const std::vector<HalfArc> line_other = reversed_line(back_other);
+    const bool side_is_hi = side == side_index(v.t, false);
+    const std::vector<HalfArc>& line_hi = side_is_hi ? line_side : line_other;
+    const std::vector<HalfArc>& line_lo = side_is_hi ? line_other : line_side;
+    // the two halves of the boundary
+    std::vector<std::uint8_t> left_patch(cx.n_patches() + 1, 0);
+    for (const HalfPatch hp : cx.block_patches[b.v]) {
+        const auto [amin, amax] = v.range(hp.patch(), v.a);
+        if (amax <= v.a0) left_patch[hp.patch().v] = 1;
+        else if (amin < v.a0) return str("block ", b.v, ": patch ", hp.patch().v, " crosses the cycle");
+    }
+    std::vector<Tet> left_tets;
+    if (m) {
+        Carver carver(*m, *emb, b, left_patch, st, dirty);
+        why = carver.run(left_tets);
+        if (!why.empty()) return str("block bisection of ", b.v, " failed: ", why);
+    }
+    split_block_connectivity(cx, v, line_lo, line_hi, x, y, left_patch, res);
+    if (m) {
+        emb->fit_cells();
+        std::vector<Tet> all;
+        emb->block_tets(*m, b, all);
+        std::sort(left_tets.begin(), left_tets.end());
+        HalfFace anchor;
+        Tet right_anchor;
+        for (const Tet t : all) {
+            if (std::binary_search(left_tets.begin(), left_tets.end(), t)) continue;
+            emb->move_tet(t, res.new_block);
+            right_anchor = t;
+        }
+        for (const Tet t : left_tets)
+            for (int lf = 0; lf < 4; ++lf) {
+                const HalfFace h = hf(t, lf);
+                const HalfFace o = m->opp(h);
+                if (!o.valid() || emb->patch_of(h).valid() || emb->block_of(tet_of(o)) != res.new_block) continue;
+                emb->assign_face(*m, h, HalfPatch(res.new_patch, 0));
+                anchor = h;
+            }
+        emb->set_patch_anchor(res.new_patch, anchor);
+        emb->set_block_anchor(b, left_tets.front());
+        emb->set_block_anchor(res.new_block, right_anchor);
+    }
+    return "";
+}
+
+}  // namespace hexc::collapse

@@ -1,0 +1,58 @@
+#pragma once
+/// Block bisection (paper Sec. 6.1.2, App. A Alg. 4): a quasi-pillow block — a zero block whose four
+/// sides of zero area are empty (their patches collapsed) while the two others, ±t, hold more than two
+/// patches between them (T-junctions) — is split in two by a new patch that extends a T-arc around it:
+///
+///        side +t:   X ══ line+ ══ Y       the T-arc s (an arc inside side +t along l, at a = a0) is
+///                   ║             ║       extended along l to the block's rim on both ends, patch by
+///        side -t:   X ══ line- ══ Y       patch (cut_patch at the T-node, collapse/bisect.hpp); from Y
+///                                          the same line runs back to X through side -t.
+///
+/// The cycle A° = line+ ∪ line- (both in the plane a = a0 of the block's chart) splits the block's
+/// boundary in two; a new patch bounded by A° splits the block: b keeps the patches with a <= a0 (and
+/// the new patch on its +a side), a new block takes those with a >= a0. The new patch is a zero patch
+/// (its sides along t have length 0): a pillow patch when both lines are single arcs, else a quasi-pillow
+/// patch; the strategy collapses it next, and recursive bisection leaves pillow blocks (Fig. 14).
+///
+/// This extends one T-arc (the paper's Sec. 6.1.2) rather than every T-node first (Alg. 4's "for
+/// simplicity" loop, which the reference follows): fewer cuts, the same end.
+///
+/// Executable (the paper's word): no zero arc on the block's patches (a zero arc could put the opposite
+/// point of a cut on either of two nodes). Other refusals: not a quasi-pillow block, self-adjacent, the
+/// cycle does not close.
+///
+/// Embedding (when a mesh is given): the new patch starts as the faces of the block's boundary half
+/// a <= a0 and is pulled off into the block's interior by PATCHSHIFTs (Alg. 4): tets of the block move
+/// one at a time into the part b keeps, each only when its contact with the rest's boundary is a disk
+/// (1-3 faces of the moving surface, nothing else: a shelling step), so the surface stays a disk bounded
+/// by A° and the two parts stay balls; it stops when the surface touches the block's boundary only on
+/// A°. Interior edges joining the two halves of the boundary are split first (no tet can go to either
+/// part otherwise); a tet that blocks every step is split 1:4. check_embedding holds after it.
+#include <string>
+#include <vector>
+
+#include "complex/complex.hpp"
+#include "complex/embedding.hpp"
+#include "mesh/tet_mesh.hpp"
+#include "shift/shift.hpp"
+
+namespace hexc::collapse {
+
+/// Returns "" when b is a quasi-pillow block whose bisection is executable, else why not (see above).
+[[nodiscard]] std::string can_bisect_block(const Complex& cx, Block b);
+
+/// What a block bisection created (ids in cx).
+struct BlockBisectResult {
+    Patch new_patch;                ///< bounded by A°, between b (side 0) and new_block (side 1)
+    Block new_block;                ///< the part a >= a0
+    std::vector<Patch> cut_patches;  ///< both halves of every patch the extension cut (for the work lists)
+    std::uint32_t cuts = 0;          ///< patch cuts (Alg. 3 splits) made to close the cycle
+};
+
+/// Bisects b: returns "" on success, or why not (then `out->cuts` tells whether patch cuts were already
+/// made: each left a valid complex and embedding). m and emb are both given or both null (dry run).
+/// Refinement splits are counted in st; their vertices are pushed to dirty.
+[[nodiscard]] std::string bisect_block(Complex& cx, TetMesh* m, Embedding* emb, Block b, ShiftStats& st,
+                                       DirtyVerts& dirty, BlockBisectResult* out = nullptr);
+
+}  // namespace hexc::collapse
