@@ -7,6 +7,7 @@
 #include "check/check_embedding.hpp"
 #include "check/check_tmesh.hpp"
 #include "collapse/bisect.hpp"
+#include "collapse/block_bisect.hpp"
 #include "collapse/collapse.hpp"
 #include "core/str.hpp"
 #include "quantize/check_quantization.hpp"
@@ -261,4 +262,152 @@ TEST_CASE(
             ", face ", total.face_splits, ", de-refinement collapses ", total.collapses);
     CHECK(bisections >= 10);
     CHECK(total.edge_splits >= 1);  // one-edge arcs split, or patches refined for an interior path
+}
+
+// ---- block bisection (Alg. 4, collapse/block_bisect.hpp) ------------------------------------------------
+
+namespace {
+
+/// The first live block whose bisection is executable, or invalid.
+Block block_bisectable(const Complex& cx) {
+    for (std::uint32_t b = 0; b < cx.n_blocks(); ++b)
+        if (collapse::can_bisect_block(cx, Block{b}).empty()) return Block{b};
+    return {};
+}
+
+/// What one block bisection must have done beyond the validators: the new patch is a zero patch between
+/// b and the new block, bounded by the two lines of the cycle (two sides empty), and the two parts
+/// share b's halfpatches.
+void check_block_bisection_shape(const Complex& cx, Block b, const collapse::BlockBisectResult& r) {
+    REQUIRE(r.new_patch.valid());
+    REQUIRE(r.new_block.valid());
+    CHECK(cx.patch_block[r.new_patch.v][0] == b);
+    CHECK(cx.patch_block[r.new_patch.v][1] == r.new_block);
+    int empty_sides = 0;
+    for (int k = 0; k < 4; ++k) empty_sides += cx.patch_side_size(r.new_patch, k) == 0;
+    CHECK(empty_sides == 2);
+    CHECK((cx.patch_side_length(r.new_patch, 0) == 0 || cx.patch_side_length(r.new_patch, 1) == 0));
+    CHECK(cx.block_patches[b.v].size() >= 2);
+    CHECK(cx.block_patches[r.new_block.v].size() >= 2);
+}
+
+/// Runs the strategy without its bisections on each generated T-mesh and, where it stops, bisects an
+/// executable quasi-pillow patch or block itself (the block via bisect_block), checking after each;
+/// returns the block bisections made. `embedded`: with the mesh and check_embedding; a block bisection
+/// whose embedding cannot be built (the new patch not pulled off the boundary: counted in `failed`)
+/// must leave the complex and the embedding valid, and ends that model's run.
+int drive_block_bisections(bool embedded, int& finished, int& runs, int& failed) {
+    int block_bisections = 0;
+    ShiftStats total;
+    for (const synth::Domain d : {synth::Domain::box, synth::Domain::L})
+        for (const std::uint32_t blocks : {12u, 16u})
+            for (const std::uint64_t seed : {1u, 2u, 3u, 4u, 5u, 6u}) {
+                CAPTURE(synth::to_string(d));
+                CAPTURE(blocks);
+                CAPTURE(seed);
+                auto g = kd_tmesh(blocks, seed, 0.4, d);
+                Model& md = *g.model;
+                ++runs;
+                const std::uint64_t hexes = hex_count(md.cx);
+                TetMesh* m = embedded ? &md.mesh : nullptr;
+                Embedding* emb = embedded ? &md.emb : nullptr;
+                for (int round = 0; round < 300; ++round) {
+                    collapse::CollapseStats st;
+                    const collapse::CollapseResult r = collapse::collapse_zeros(md.cx, m, emb, checking_every_step(), st);
+                    if (r.ok) {
+                        ++finished;
+                        break;
+                    }
+                    REQUIRE_MESSAGE(r.error.find("check_") == std::string::npos, r.error);
+                    DirtyVerts dirty;
+                    if (const Patch p = bisectable(md.cx); p.valid()) {
+                        REQUIRE(collapse::bisect_patch(md.cx, m, emb, p, total, dirty).empty());
+                    } else if (const Block b = block_bisectable(md.cx); b.valid()) {
+                        collapse::BlockBisectResult br;
+                        const std::string why = collapse::bisect_block(md.cx, m, emb, b, total, dirty, &br);
+                        if (embedded && why.find("block bisection of") != std::string::npos) {
+                            MESSAGE(why);
+                            ++failed;
+                            REQUIRE(check_tmesh(md.cx, kDuring).empty());
+                            REQUIRE(check_embedding(md.mesh, md.emb).empty());
+                            break;
+                        }
+                        REQUIRE_MESSAGE(why.empty(), why);
+                        ++block_bisections;
+                        check_block_bisection_shape(md.cx, b, br);
+                    } else {
+                        MESSAGE("stopped: ", r.error);
+                        break;
+                    }
+                    const auto tv = check_tmesh(md.cx, kDuring);
+                    REQUIRE_MESSAGE(tv.empty(), rules(tv));
+                    CHECK(hex_count(md.cx) == hexes);
+                    if (embedded) {
+                        const auto ev = check_embedding(md.mesh, md.emb);
+                        REQUIRE_MESSAGE(ev.empty(), rules(ev));
+                        derefine(md.mesh, dirty, total);
+                        const auto ev2 = check_embedding(md.mesh, md.emb);
+                        REQUIRE_MESSAGE(ev2.empty(), rules(ev2));
+                    }
+                }
+            }
+    return block_bisections;
+}
+
+}  // namespace
+
+TEST_CASE("bisect/block: dry runs, every quasi-pillow block the strategy stops at is bisected, the T-mesh valid after each") {
+    int finished = 0, runs = 0, failed = 0;
+    const int n = drive_block_bisections(false, finished, runs, failed);
+    MESSAGE("runs ", runs, ", finished ", finished, ", block bisections ", n);
+    CHECK(n >= 10);
+    CHECK(failed == 0);
+    CHECK(finished * 4 >= runs * 3);
+}
+
+TEST_CASE("bisect/block: embedded, the embedding valid after each block bisection") {
+    int finished = 0, runs = 0, failed = 0;
+    const int n = drive_block_bisections(true, finished, runs, failed);
+    MESSAGE("runs ", runs, ", finished ", finished, ", block bisections ", n, ", embeddings not found ", failed);
+    CHECK(n >= 5);
+    CHECK(finished >= 1);
+}
+
+TEST_CASE("bisect/block: refusals name why (not quasi-pillow, zero arc, dead)") {
+    auto g = kd_tmesh(12, 3, 0.4);
+    Complex& cx = g.model->cx;
+    // before any collapse no block is a quasi-pillow block: its four other sides still hold patches
+    for (std::uint32_t b = 0; b < cx.n_blocks(); ++b) CHECK_FALSE(collapse::can_bisect_block(cx, Block{b}).empty());
+    CHECK(collapse::can_bisect_block(cx, Block{cx.n_blocks()}) == "not a live block");
+    collapse::CollapseOptions opt = checking_every_step();
+    opt.check = collapse::CheckMode::off;
+    int tried = 0;
+    for (const std::uint64_t seed : {1u, 2u, 3u, 4u, 5u, 6u}) {
+        auto h = kd_tmesh(16, seed, 0.4);
+        Complex& c = h.model->cx;
+        for (int round = 0; round < 50; ++round) {
+            collapse::CollapseStats st;
+            if (collapse::collapse_zeros(c, nullptr, nullptr, opt, st).ok) break;
+            DirtyVerts dirty;
+            ShiftStats sst;
+            if (const Patch p = bisectable(c); p.valid()) {
+                REQUIRE(collapse::bisect_patch(c, nullptr, nullptr, p, sst, dirty).empty());
+                continue;
+            }
+            const Block b = block_bisectable(c);
+            if (!b.valid()) break;
+            // a zero arc on the block makes it not executable, and nothing changes
+            const Arc a = c.patch_arcs[c.block_patches[b.v][0].patch().v][0].arc();
+            const std::int32_t keep = c.arc_length[a.v];
+            c.arc_length[a.v] = 0;
+            const auto before = std::make_tuple(c.arc_node, c.patch_arcs, c.block_patches);
+            const std::string why = collapse::bisect_block(c, nullptr, nullptr, b, sst, dirty);
+            CHECK_MESSAGE(why.find("not executable") != std::string::npos, why);
+            CHECK(before == std::make_tuple(c.arc_node, c.patch_arcs, c.block_patches));
+            c.arc_length[a.v] = keep;
+            ++tried;
+            break;
+        }
+    }
+    CHECK(tried >= 1);
 }

@@ -154,22 +154,68 @@ std::vector<HalfArc> reversed_line(std::vector<HalfArc> line) {
 /// boundary half P_<- (the faces of b's patches marked in left_patch) is a disk bounded by the cycle.
 class Carver {
 public:
-    Carver(TetMesh& m, Embedding& emb, Block b, const std::vector<std::uint8_t>& left_patch, ShiftStats& st,
-           DirtyVerts& dirty)
-        : m_(m), emb_(emb), b_(b), left_patch_(left_patch), st_(st), dirty_(dirty) {}
+    /// cycle_arc marks the cycle's arcs (by id); axis is the cut axis a of b's chart.
+    Carver(TetMesh& m, Embedding& emb, Block b, const std::vector<std::uint8_t>& left_patch,
+           const std::vector<std::uint8_t>& cycle_arc, int axis, ShiftStats& st, DirtyVerts& dirty)
+        : m_(m), emb_(emb), b_(b), left_patch_(left_patch), cycle_arc_(cycle_arc), axis_(axis), st_(st), dirty_(dirty) {}
 
     std::string run(std::vector<Tet>& left_tets) {
         std::vector<Tet> tets;
         emb_.block_tets(m_, b_, tets);
         classify(tets);
+        if (const std::string w = split_boundary_chords(tets); !w.empty()) return w;
+        emb_.block_tets(m_, b_, tets);
+        classify(tets);
         if (const std::string w = split_crossing_edges(tets); !w.empty()) return w;
         emb_.block_tets(m_, b_, tets);
+        // first the collar of the left half: every tet touching it off the cycle
+        for (const Tet t : tets)
+            if (bad(t)) move(t);
+        fill_pockets(tets);
+        std::string collar = check_surface(tets);
+        // a non-manifold edge or vertex of the collar's surface: the tets of the right part around it that
+        // touch nothing of the right half join the left part (a few rounds)
+        for (int round = 0; round < 16 && !collar.empty() && (bad_edge_.valid() || bad_vert_.valid()); ++round) {
+            std::vector<Tet> around;
+            if (bad_edge_.valid()) {
+                std::vector<RingTet> ring;
+                m_.edge_ring(bad_edge_, ring);
+                for (const RingTet& r : ring) around.push_back(r.t);
+            } else {
+                m_.vert_star(bad_vert_, around);
+            }
+            bool moved = false;
+            for (const Tet t : around)
+                if (emb_.block_of(t) == b_ && !in_left(t) && !touches_right(t)) {
+                    move(t);
+                    moved = true;
+                }
+            if (!moved) break;
+            collar = check_surface(tets);
+        }
+        if (collar.empty()) {
+            left_tets.clear();
+            for (const Tet t : tets)
+                if (in_left(t)) left_tets.push_back(t);
+            return "";
+        }
+        // else the sweep of PATCHSHIFTs from the boundary half
+        left_.clear();
+        lcount_v_.clear();
+        lcount_e_.clear();
+        a0_ = cycle_coordinate(tets);
+        // candidates: the tets that must move, and those on the left of the cycle's plane, swept in order
+        // of their parametric coordinate along a (a plane sweep: its fronts are mostly shelling steps)
         std::vector<Tet> pending;
         for (const Tet t : tets)
-            if (bad(t)) pending.push_back(t);
-        const std::size_t max_splits = 8 * pending.size() + 64;
+            if (candidate(t)) pending.push_back(t);
+        const std::size_t max_splits = std::min<std::size_t>(4 * pending.size() + 64, 256);
         std::size_t splits = 0;
-        while (!pending.empty()) {
+        while (true) {
+            std::sort(pending.begin(), pending.end(), [&](Tet x, Tet y) {
+                const double ax = centroid_a(x), ay = centroid_a(y);
+                return ax != ay ? ax < ay : x < y;
+            });
             std::vector<Tet> next;
             bool moved = false;
             for (const Tet t : pending) {
@@ -182,21 +228,24 @@ public:
                 }
             }
             pending = std::move(next);
-            if (moved || pending.empty()) continue;
+            if (std::none_of(pending.begin(), pending.end(), [&](Tet t) { return bad(t); })) break;
+            if (moved) continue;
             if (++splits > max_splits)
                 return str("the new patch could not be pulled off the boundary of block ", b_.v, " (", pending.size(),
-                           " tets stuck after ", splits - 1, " refinements)");
-            // every pending tet blocks: refine one, those touching the moving surface first
+                           " tets stuck after ", splits - 1, " refinements; the collar: ", collar, ")");
+            // every pending tet blocks: refine one that must move, those touching the moving surface first
             std::vector<Tet> order;
             for (const Tet t : pending)
-                if (surface_faces(t) > 0) order.push_back(t);
+                if (bad(t) && surface_faces(t) > 0) order.push_back(t);
             for (const Tet t : pending)
-                if (surface_faces(t) == 0) order.push_back(t);
+                if (bad(t) && surface_faces(t) == 0) order.push_back(t);
             std::string why;
             bool refined = false;
             for (const Tet t : order)
                 if ((refined = refine(t, pending, why))) break;
-            if (!refined) return str("refining a stuck tet of block ", b_.v, " failed: ", why);
+            if (!refined)
+                return str("refining a stuck tet of block ", b_.v, " failed (after ", splits - 1, " refinements): ", why,
+                           "; the collar: ", collar);
         }
         emb_.block_tets(m_, b_, tets);
         left_tets.clear();
@@ -208,7 +257,7 @@ public:
     }
 
 private:
-    static constexpr std::uint8_t kLeft = 1, kRight = 2;
+    static constexpr std::uint8_t kLeft = 1, kRight = 2, kBoth = 3;
 
     /// Gives stuck tet t of the right part an interior vertex: a 1:4 split at its centroid, else a split of
     /// its longest interior edge, else of an interior face, away from the left part (whose labels are by
@@ -220,7 +269,7 @@ private:
             dirty_.push_back(r.v);
             std::erase(pending, t);
             for (const Tet c : r.tets)
-                if (bad(c)) pending.push_back(c);
+                if (candidate(c)) pending.push_back(c);
             return true;
         }
         why = to_string(r.why);
@@ -259,7 +308,149 @@ private:
         emb_.block_tets(m_, b_, tets);
         pending.clear();
         for (const Tet t : tets)
-            if (!in_left(t) && bad(t)) pending.push_back(t);
+            if (!in_left(t) && candidate(t)) pending.push_back(t);
+    }
+
+    /// Returns "" when the faces between the left part and the rest form a disk bounded by the cycle that
+    /// meets b's boundary nowhere else, and both parts are connected; else what is wrong.
+    [[nodiscard]] std::string check_surface(const std::vector<Tet>& tets) {
+        bad_edge_ = Edge{};
+        bad_vert_ = Vert{};
+        std::vector<HalfFace> faces;
+        std::size_t n_left = 0;
+        for (const Tet t : tets) {
+            if (!in_left(t)) continue;
+            ++n_left;
+            for (int lf = 0; lf < 4; ++lf) {
+                const HalfFace h = hf(t, lf);
+                if (const Patch p = emb_.patch_of(h); p.valid()) {
+                    if (!left_patch_[p.v]) return "a tet of the left part has a face on the right half";
+                    continue;
+                }
+                if (!in_left(tet_of(m_.opp(h)))) faces.push_back(h);
+            }
+        }
+        if (n_left == 0 || n_left == tets.size()) return "one part is empty";
+        std::unordered_map<std::uint32_t, int> edge_faces;
+        std::unordered_map<std::uint32_t, std::vector<std::uint32_t>> vert_faces;
+        for (std::uint32_t i = 0; i < faces.size(); ++i) {
+            const Tet t = tet_of(faces[i]);
+            const int lf = lf_of(faces[i]);
+            for (const std::uint8_t le : local::face_edge[lf]) ++edge_faces[m_.edge(t, le).v];
+            for (const std::uint8_t lv : local::face_vert[lf]) vert_faces[m_.vert(t, lv).v].push_back(i);
+        }
+        std::size_t rim = 0;
+        for (const auto& [e, n] : edge_faces) {
+            const Edge edge{e};
+            const Arc a = emb_.arc_of(edge);
+            const bool on_cycle = a.valid() && cycle_arc_[a.v];
+            if (on_cycle ? n != 1 : n != 2) {
+                bad_edge_ = edge;
+                return str("edge ", e, " has ", n, " faces of the surface");
+            }
+            if (!on_cycle && emb_.on_patch(edge)) return str("the surface meets the boundary at edge ", e);
+            rim += on_cycle;
+        }
+        std::size_t cycle_edges = 0;
+        for (const auto& [e, c] : ecls_) cycle_edges += c == kBoth;
+        if (rim != cycle_edges) return "the surface does not span the whole cycle";
+        // Euler characteristic of a disk, and one fan of faces at every vertex
+        const long chi = static_cast<long>(vert_faces.size()) - static_cast<long>(edge_faces.size()) +
+                         static_cast<long>(faces.size());
+        if (chi != 1) return str("the surface has Euler characteristic ", chi);
+        for (const auto& [v, fs] : vert_faces) {
+            if (emb_.on_patch(Vert{v}) && cls_v(Vert{v}) != kBoth) return str("the surface meets the boundary at vertex ", v);
+            // faces at v connected through their edges at v
+            std::vector<std::uint32_t> seen{fs.front()}, todo{fs.front()};
+            while (!todo.empty()) {
+                const std::uint32_t i = todo.back();
+                todo.pop_back();
+                for (const std::uint32_t j : fs) {
+                    if (std::find(seen.begin(), seen.end(), j) != seen.end()) continue;
+                    if (shared_edges_at(faces[i], faces[j], Vert{v})) {
+                        seen.push_back(j);
+                        todo.push_back(j);
+                    }
+                }
+            }
+            if (seen.size() != fs.size()) {
+                bad_vert_ = Vert{v};
+                return str("the surface is pinched at vertex ", v);
+            }
+        }
+        return "";
+    }
+
+    /// Tets of the right part that cannot reach the right half without crossing the left part (pockets the
+    /// collar enclosed) join the left part.
+    void fill_pockets(const std::vector<Tet>& tets) {
+        std::unordered_set<std::uint32_t> reached;
+        std::vector<Tet> todo;
+        for (const Tet t : tets)
+            if (!in_left(t) && touches_right(t)) {
+                reached.insert(t.v);
+                todo.push_back(t);
+            }
+        while (!todo.empty()) {
+            const Tet t = todo.back();
+            todo.pop_back();
+            for (int lf = 0; lf < 4; ++lf) {
+                const HalfFace h = hf(t, lf);
+                if (emb_.patch_of(h).valid()) continue;
+                const Tet n = tet_of(m_.opp(h));
+                if (in_left(n) || !reached.insert(n.v).second) continue;
+                todo.push_back(n);
+            }
+        }
+        for (const Tet t : tets)
+            if (!in_left(t) && !reached.contains(t.v)) move(t);
+    }
+
+    /// Whether t touches the right half off the cycle (a vertex, edge or face of it).
+    [[nodiscard]] bool touches_right(Tet t) const {
+        for (int i = 0; i < 4; ++i)
+            if (cls_v(m_.vert(t, i)) == kRight) return true;
+        for (int k = 0; k < 6; ++k)
+            if (cls_e(m_.edge(t, k)) == kRight) return true;
+        for (int lf = 0; lf < 4; ++lf)
+            if (const Patch p = emb_.patch_of(hf(t, lf)); p.valid() && !left_patch_[p.v]) return true;
+        return false;
+    }
+
+    /// Whether the faces of half-faces x and y share an edge at v.
+    [[nodiscard]] bool shared_edges_at(HalfFace x, HalfFace y, Vert v) const {
+        const auto vx = m_.hf_verts(x), vy = m_.hf_verts(y);
+        int common = 0;
+        bool has_v = false;
+        for (const Vert a : vx)
+            for (const Vert b : vy)
+                if (a == b) {
+                    ++common;
+                    has_v = has_v || a == v;
+                }
+        return common >= 2 && has_v;
+    }
+
+    /// The parametric coordinate along the cut axis of t's centroid (b's chart).
+    [[nodiscard]] double centroid_a(Tet t) const {
+        const Vec3* uvw = &m_.tet_uvw[4 * t.v];
+        return 0.25 * (uvw[0][axis_] + uvw[1][axis_] + uvw[2][axis_] + uvw[3][axis_]);
+    }
+    [[nodiscard]] bool candidate(Tet t) const { return bad(t) || centroid_a(t) < a0_; }
+
+    /// The mean parametric coordinate along a of the cycle's edge ends (the plane the sweep stops at).
+    [[nodiscard]] double cycle_coordinate(const std::vector<Tet>& tets) const {
+        double sum = 0;
+        std::size_t n = 0;
+        for (const Tet t : tets)
+            for (int k = 0; k < 6; ++k) {
+                const Arc a = emb_.arc_of(m_.edge(t, k));
+                if (!a.valid() || !cycle_arc_[a.v]) continue;
+                const Vec3* uvw = &m_.tet_uvw[4 * t.v];
+                sum += uvw[local::edge_vert[k][0]][axis_] + uvw[local::edge_vert[k][1]][axis_];
+                n += 2;
+            }
+        return n ? sum / static_cast<double>(n) : 0.0;
     }
 
     [[nodiscard]] std::uint8_t cls_v(Vert v) const {
@@ -272,8 +463,35 @@ private:
     }
     [[nodiscard]] bool in_left(Tet t) const { return left_.contains(t.v); }
 
+    /// Splits the edges of b's boundary that join two vertices of the cycle without being on it (chords of
+    /// either half): a face there would tie the cycle to the other half.
+    std::string split_boundary_chords(const std::vector<Tet>& tets) {
+        std::vector<Edge> chords;
+        for (const Tet t : tets)
+            for (int lf = 0; lf < 4; ++lf) {
+                if (!emb_.patch_of(hf(t, lf)).valid()) continue;
+                for (const std::uint8_t le : local::face_edge[lf]) {
+                    const Edge e = m_.edge(t, le);
+                    const Arc a = emb_.arc_of(e);
+                    if (a.valid() && cycle_arc_[a.v]) continue;
+                    if (cls_v(m_.edge_v(e, 0)) == kBoth && cls_v(m_.edge_v(e, 1)) == kBoth) chords.push_back(e);
+                }
+            }
+        std::sort(chords.begin(), chords.end());
+        chords.erase(std::unique(chords.begin(), chords.end()), chords.end());
+        for (const Edge e : chords) {
+            const SplitEdgeResult r = split_edge(m_, e, 0.5);
+            if (!r.ok()) return str("splitting a boundary edge of block ", b_.v, " failed: ", to_string(r.why));
+            ++st_.edge_splits;
+            dirty_.push_back(r.v);
+        }
+        return "";
+    }
+
     /// Marks every vertex and edge of b's boundary faces with the half(s) it lies on (both: the cycle).
     void classify(const std::vector<Tet>& tets) {
+        vcls_.clear();
+        ecls_.clear();
         for (const Tet t : tets)
             for (int lf = 0; lf < 4; ++lf) {
                 const Patch p = emb_.patch_of(hf(t, lf));
@@ -285,7 +503,8 @@ private:
     }
 
     /// Splits the interior edges of b joining a vertex of the left half only to one of the right half
-    /// only: every tet at such an edge would have to be in both parts.
+    /// only (every tet at such an edge would have to be in both parts) and those joining two vertices of
+    /// the cycle (the surface would have a chord there, or pinch at the cycle).
     std::string split_crossing_edges(const std::vector<Tet>& tets) {
         std::vector<Edge> crossing;
         for (const Tet t : tets)
@@ -293,7 +512,7 @@ private:
                 const Edge e = m_.edge(t, k);
                 if (emb_.on_patch(e)) continue;
                 const std::uint8_t c0 = cls_v(m_.edge_v(e, 0)), c1 = cls_v(m_.edge_v(e, 1));
-                if ((c0 == kLeft && c1 == kRight) || (c0 == kRight && c1 == kLeft)) crossing.push_back(e);
+                if (c0 != 0 && c1 != 0) crossing.push_back(e);
             }
         std::sort(crossing.begin(), crossing.end());
         crossing.erase(std::unique(crossing.begin(), crossing.end()), crossing.end());
@@ -377,6 +596,11 @@ private:
     Embedding& emb_;
     Block b_;
     const std::vector<std::uint8_t>& left_patch_;
+    const std::vector<std::uint8_t>& cycle_arc_;
+    int axis_;
+    double a0_ = 0;
+    Edge bad_edge_;  ///< check_surface: the edge or vertex where the surface is not a disk
+    Vert bad_vert_;
     ShiftStats& st_;
     DirtyVerts& dirty_;
     std::unordered_map<std::uint32_t, std::uint8_t> vcls_, ecls_;
@@ -574,7 +798,10 @@ std::string bisect_block(Complex& cx, TetMesh* m, Embedding* emb, Block b, Shift
     }
     std::vector<Tet> left_tets;
     if (m) {
-        Carver carver(*m, *emb, b, left_patch, st, dirty);
+        std::vector<std::uint8_t> cycle_arc(cx.n_arcs(), 0);
+        for (const auto* line : {&line_lo, &line_hi})
+            for (const HalfArc h : *line) cycle_arc[h.arc().v] = 1;
+        Carver carver(*m, *emb, b, left_patch, cycle_arc, v.a, st, dirty);
         why = carver.run(left_tets);
         if (!why.empty()) return str("block bisection of ", b.v, " failed: ", why);
     }
