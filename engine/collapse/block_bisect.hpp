@@ -21,13 +21,20 @@
 /// point of a cut on either of two nodes). Other refusals: not a quasi-pillow block, self-adjacent, the
 /// cycle does not close.
 ///
-/// Embedding (when a mesh is given): the new patch starts as the faces of the block's boundary half
-/// a <= a0 and is pulled off into the block's interior by PATCHSHIFTs (Alg. 4): tets of the block move
-/// one at a time into the part b keeps, each only when its contact with the rest's boundary is a disk
-/// (1-3 faces of the moving surface, nothing else: a shelling step), so the surface stays a disk bounded
-/// by A° and the two parts stay balls; it stops when the surface touches the block's boundary only on
-/// A°. Interior edges joining the two halves of the boundary are split first (no tet can go to either
-/// part otherwise); a tet that blocks every step is split 1:4. check_embedding holds after it.
+/// Embedding (when a mesh is given): the new patch is the frontier between the tets b keeps (L) and the
+/// rest, and must be a disk bounded by A° that meets the block's boundary nowhere else (Alg. 4 pulls the
+/// boundary half a <= a0 off into the interior by PATCHSHIFTs). First the block is refined so that such a
+/// frontier can exist: boundary edges joining two vertices of A° off it, interior edges joining two
+/// boundary vertices (every tet gets an interior vertex; a zero block is often one tet thick). Then L is
+/// the collar of the open boundary half (every tet touching it), pockets of the rest enclosed by it
+/// added, and the frontier is checked (every edge in two faces, A°'s in one, Euler characteristic 1, one
+/// fan per vertex, no contact with the boundary off A°). When the collar fails, the PATCHSHIFT sweep:
+/// tets join L one at a time in order of their parametric coordinate along a, each only when its contact
+/// with the rest's boundary is a disk of 1-3 faces (a shelling step), a stuck tet refined (1:4, else an
+/// edge or face split; at most 256). When both fail the operator fails with the reason: nothing of the
+/// complex changed after the cuts, the embedding is valid (only refined). Measured on generated kd
+/// T-meshes (tests/test_bisect.cpp): 44 of 52 embedded block bisections succeed; the 8 others are
+/// collars with handles (thin blocks whose two sides' collars meet) where the sweep also gets stuck.
 #include <string>
 #include <vector>
 
