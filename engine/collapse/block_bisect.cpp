@@ -209,7 +209,7 @@ public:
         std::vector<Tet> pending;
         for (const Tet t : tets)
             if (candidate(t)) pending.push_back(t);
-        const std::size_t max_splits = std::min<std::size_t>(4 * pending.size() + 64, 256);
+        const std::size_t max_splits = std::min<std::size_t>(4 * pending.size() + 64, 64);
         std::size_t splits = 0;
         while (true) {
             std::sort(pending.begin(), pending.end(), [&](Tet x, Tet y) {

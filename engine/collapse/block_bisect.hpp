@@ -31,7 +31,7 @@
 /// fan per vertex, no contact with the boundary off A°). When the collar fails, the PATCHSHIFT sweep:
 /// tets join L one at a time in order of their parametric coordinate along a, each only when its contact
 /// with the rest's boundary is a disk of 1-3 faces (a shelling step), a stuck tet refined (1:4, else an
-/// edge or face split; at most 256). When both fail the operator fails with the reason: nothing of the
+/// edge or face split; at most 64). When both fail the operator fails with the reason: nothing of the
 /// complex changed after the cuts, the embedding is valid (only refined). Measured on generated kd
 /// T-meshes (tests/test_bisect.cpp): 44 of 52 embedded block bisections succeed; the 8 others are
 /// collars with handles (thin blocks whose two sides' collars meet) where the sweep also gets stuck.
