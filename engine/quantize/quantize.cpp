@@ -1,5 +1,6 @@
 #include "quantize/quantize.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -139,6 +140,11 @@ std::vector<std::int32_t> solve(const Problem& pb) {
     ilp.obj.resize(static_cast<std::size_t>(ilp.n_int + ilp.n_cont), 1.0);
     ilp.seconds = pb.opt.seconds_per_solve;
     if (!coarsest) ilp.rel_gap = pb.opt.hexes_gap, ilp.node_limit = pb.opt.node_limit;
+    const double min_len = pb.opt.min_arc_length;
+    if (min_len > 0) {  // the e_a columns stay >= 0
+        ilp.lb.assign(ilp.obj.size(), 0.0);
+        std::fill_n(ilp.lb.begin(), n, min_len);
+    }
     auto row = [&](const Form& f, char sense, double rhs) {
         IlpRow r{{}, sense, rhs};
         for (const auto& [a, c] : f) r.terms.emplace_back(static_cast<int>(a), static_cast<double>(c));
@@ -167,11 +173,11 @@ std::vector<std::int32_t> solve(const Problem& pb) {
         lp.n_int = 0;
         if (const IlpResult relaxed = solve_ilp(lp); relaxed.x) {
             Ilp boxed = ilp;
-            boxed.lb.assign(ilp.obj.size(), 0.0);
+            if (boxed.lb.empty()) boxed.lb.assign(ilp.obj.size(), 0.0);
             boxed.ub.assign(ilp.obj.size(), std::numeric_limits<double>::infinity());
             for (int a = 0; a < n; ++a) {
                 const double v = (*relaxed.x)[static_cast<std::size_t>(a)];
-                boxed.lb[static_cast<std::size_t>(a)] = std::max(0.0, std::floor(v + 1e-9) - 1);
+                boxed.lb[static_cast<std::size_t>(a)] = std::max(min_len, std::floor(v + 1e-9) - 1);
                 boxed.ub[static_cast<std::size_t>(a)] = std::ceil(v - 1e-9) + 1;
             }
             r = solve_ilp(boxed);
@@ -210,6 +216,7 @@ QuantizeStats quantize(Complex& cx, const QuantizeOptions& opt) {
     double total = 0;
     for (const double l : cx.arc_param_length) total += l;
     pb.tol = 1e-9 * total + 1e-12;
+    if (opt.min_arc_length < 0) throw QuantizeError("quantize: min_arc_length must not be negative");
     if (opt.mode == QuantizeOptions::Mode::hexes) {
         if (opt.hexes == 0) throw QuantizeError("quantize: the target hex count must be at least 1");
         st.scale = hex_scale(cx, opt.hexes);

@@ -5,7 +5,7 @@
 ///
 /// Algorithm (ours): an integer program (ilp.hpp: GLPK, or Cbc when configured so), with separation as
 /// lazy constraints, cutting-plane style.
-///   variables   x_a >= 0 integer, one per arc;
+///   variables   x_a >= min_arc_length (default 0) integer, one per arc;
 ///   rows        Σ side k - Σ side k+2 = 0 for every patch and k = 0, 1; Σ_{a in link} x_a >= 1 per
 ///               critical link; the cuts found so far;
 ///   objective   coarsest: min Σ x_a (the paper's stress test: as few hex layers as the constraints allow);
@@ -41,6 +41,9 @@ struct QuantizeOptions {
     double seconds_per_solve = 60;      ///< solver time limit per ILP (a safety net; see Ilp::seconds)
     double hexes_gap = 0.01;            ///< Mode::hexes: relative optimality gap accepted (deviation Σ|x - sL|)
     int node_limit = 500;               ///< Mode::hexes: branch-and-bound nodes per ILP once a solution exists
+    /// Lower bound on every arc length: 0 (zero elements allowed), or 1 for a strictly positive
+    /// quantization (the block-structured mode of Sec. 8.5 re-quantizes a collapsed complex so).
+    std::int32_t min_arc_length = 0;
 };
 
 struct QuantizeStats {
