@@ -14,6 +14,7 @@
 
 #include "core/str.hpp"
 #include "mesh/ops.hpp"
+#include "quantize/block_geometry.hpp"
 
 namespace hexc::igm {
 
@@ -122,23 +123,34 @@ void place_patch_boundary(const Complex& cx, const std::vector<ArcMap>& arcs, Pa
 /// The patch's own shape in its block-0 chart, scaled per axis onto [0,A]×[0,B] (s along side 0's
 /// direction, t along side 1's): where the quantization keeps the patch's proportions this is exactly the
 /// integer map, and mean-value weights reproduce affine maps, so Tutte with weights from it returns it.
+/// Third coordinate: the chart coordinate along the patch normal (see below).
 std::vector<Vec3> patch_reference(const TetMesh& m, const Complex& cx, Patch p, const std::vector<HalfFace>& hfs,
                                   const PatchMap& pm) {
     const Dir ds = cx.patch_side_dir[p.v][0], dt = cx.patch_side_dir[p.v][1];
+    const int an = 3 - axis(ds) - axis(dt);
     std::vector<Vec3> ref(pm.verts.size(), Vec3::Zero());
     for (const HalfFace h : hfs) {
         const Tet t = tet_of(h);
         for (const std::uint8_t c : local::face_vert[lf_of(h)]) {
             const Vec3& u = m.tet_uvw[4 * t.v + c];
             ref[local_index(pm.verts, m.vert(t, c))] = Vec3(negative(ds) ? -u[axis(ds)] : u[axis(ds)],
-                                                            negative(dt) ? -u[axis(dt)] : u[axis(dt)], 0);
+                                                            negative(dt) ? -u[axis(dt)] : u[axis(dt)], u[an]);
         }
     }
     Vec3 lo = Vec3::Constant(1e300), hi = Vec3::Constant(-1e300);
     for (const Vec3& r : ref) lo = lo.cwiseMin(r), hi = hi.cwiseMax(r);
     const double len[2] = {double(cx.patch_side_length(p, 0)), double(cx.patch_side_length(p, 1))};
-    for (Vec3& r : ref)
-        for (int k = 0; k < 2; ++k) r[k] = hi[k] > lo[k] ? (r[k] - lo[k]) * len[k] / (hi[k] - lo[k]) : 0.0;
+    double scale[2];
+    for (int k = 0; k < 2; ++k) scale[k] = hi[k] > lo[k] ? len[k] / (hi[k] - lo[k]) : 0.0;
+    // The normal coordinate is constant on a patch that is planar in the chart (then the weights are those
+    // of the projected shape). Where it is not, it keeps the triangles their extent: after a collapse a
+    // patch holds the faces of the zero patches it absorbed, which stand across the patch plane and would
+    // project to slivers or folds, with weights ~ 1 / (projected length) that squash the map there.
+    const double scale_n = std::sqrt(scale[0] * scale[1]);
+    for (Vec3& r : ref) {
+        for (int k = 0; k < 2; ++k) r[k] = (r[k] - lo[k]) * scale[k];
+        r[2] = (r[2] - lo[2]) * scale_n;
+    }
     return ref;
 }
 
@@ -202,9 +214,6 @@ PatchMap map_patch(const TetMesh& m, const Complex& cx, const std::vector<ArcMap
 
 // ---------------------------------------------------------------- blocks: frame and boundary
 
-IVec3 operator_add(const IVec3& a, const IVec3& b, std::int64_t s = 1) {
-    return {a[0] + s * b[0], a[1] + s * b[1], a[2] + s * b[2]};
-}
 Vec3 to_vec(const IVec3& a) { return Vec3(double(a[0]), double(a[1]), double(a[2])); }
 
 const IVec3* find_node(const BlockMap& bm, Node n) {
@@ -213,59 +222,24 @@ const IVec3* find_node(const BlockMap& bm, Node n) {
     return it != bm.nodes.end() && it->first == n ? &it->second : nullptr;
 }
 
-/// Node positions of block b by a BFS over its boundary's halfarcs from corner 0 at the origin; a
-/// direction is the dominant axis of the arc's chord in the block chart.
-void place_block_nodes(const TetMesh& m, const Embedding& emb, const Complex& cx, Block b,
-                       const std::vector<Vec3>& uvw, BlockMap& bm) {
-    std::vector<Arc> arcs;
-    for (const HalfPatch hp : cx.block_patches[b.v])
-        for (const HalfArc h : cx.patch_arcs[hp.patch().v]) arcs.push_back(h.arc());
-    std::sort(arcs.begin(), arcs.end());
-    arcs.erase(std::unique(arcs.begin(), arcs.end()), arcs.end());
-    // adjacency: node -> (other node, step vector)
-    std::vector<std::pair<Node, std::pair<Node, IVec3>>> adj;
-    for (const Arc a : arcs) {
-        const Node n0 = cx.arc_node[a.v][0], n1 = cx.arc_node[a.v][1];
-        const std::uint32_t l0 = local_index(bm.verts, emb.node_vert(n0)), l1 = local_index(bm.verts, emb.node_vert(n1));
-        if (l0 == NONE || l1 == NONE)
-            throw std::runtime_error(str("igm: block ", b.v, ": arc ", a.v, " has an end node outside the block"));
-        const Vec3 d = uvw[l1] - uvw[l0];
-        int ax = 0;
-        for (int k = 1; k < 3; ++k)
-            if (std::abs(d[k]) > std::abs(d[ax])) ax = k;
-        IVec3 step{0, 0, 0};
-        step[ax] = d[ax] > 0 ? cx.arc_length[a.v] : -cx.arc_length[a.v];
-        adj.push_back({n0, {n1, step}});
-        adj.push_back({n1, {n0, IVec3{-step[0], -step[1], -step[2]}}});
-    }
-    std::sort(adj.begin(), adj.end(), [](const auto& x, const auto& y) {
-        return x.first != y.first ? x.first < y.first : x.second.first < y.second.first;
-    });
-    const BlockFrame& f = cx.block_frame[b.v];
-    std::vector<std::pair<Node, IVec3>> found{{f.corner[0], IVec3{0, 0, 0}}};
-    std::vector<std::pair<Node, IVec3>> queue = found;
-    auto lookup = [&](Node n) -> const IVec3* {
-        for (const auto& x : found)
-            if (x.first == n) return &x.second;
-        return nullptr;
-    };
-    for (std::size_t qi = 0; qi < queue.size(); ++qi) {
-        const auto [n, at] = queue[qi];
-        auto it = std::lower_bound(adj.begin(), adj.end(), n, [](const auto& x, Node y) { return x.first < y; });
-        for (; it != adj.end() && it->first == n; ++it) {
-            const IVec3 q = operator_add(at, it->second.second);
-            if (const IVec3* old = lookup(it->second.first)) {
-                if (*old != q)
-                    throw std::runtime_error(str("igm: block ", b.v, ": node ", it->second.first.v,
-                                                 " gets two integer positions: the quantization is invalid"));
-                continue;
-            }
-            found.push_back({it->second.first, q});
-            queue.push_back({it->second.first, q});
-        }
+/// Node positions of block b from the complex's frames (quantize/block_geometry.hpp: a BFS from corner 0
+/// over the halfarcs of its patches, each arc along its patch side's direction in the block's frame).
+/// The directions come from the frames, not from the chart: after a collapse an arc need not run along a
+/// chart axis (a node shifted along a zero arc drags its arcs off the axes, and a block absorbs the
+/// geometry of the zero elements it took over), so the dominant axis of a chord can be the wrong one.
+void place_block_nodes(const Embedding& emb, const Complex& cx, Block b, BlockMap& bm) {
+    const BlockNodes bn = block_nodes(cx, b);
+    if (!bn.inconsistency.empty())
+        throw std::runtime_error(str("igm: block ", b.v, ": ", bn.inconsistency, ": the quantization is invalid"));
+    std::vector<std::pair<Node, IVec3>> found;
+    for (std::size_t e = 0; e < bn.nodes.size(); ++e) {
+        if (local_index(bm.verts, emb.node_vert(bn.nodes[e])) == NONE)
+            throw std::runtime_error(str("igm: block ", b.v, ": node ", bn.nodes[e].v, " is outside the block"));
+        found.push_back({bn.nodes[e], bn.pos[e]});
     }
     std::sort(found.begin(), found.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
     bm.nodes = std::move(found);
+    const BlockFrame& f = cx.block_frame[b.v];
     const IVec3* top = find_node(bm, f.corner[7]);
     if (!top) throw std::runtime_error(str("igm: block ", b.v, ": corner 7 is not reached from corner 0"));
     bm.size = *top;
@@ -280,7 +254,6 @@ void place_block_nodes(const TetMesh& m, const Embedding& emb, const Complex& cx
         if (bm.size[k] < 1)
             throw std::invalid_argument(str("igm: block ", b.v, " has extent ", bm.size[k], " along axis ", k,
                                             ": zero elements present"));
-    (void)m;
 }
 
 /// The affine maps of the block's patches: origin at the patch's corner 0, e_s and e_t from corners 1, 3.
@@ -328,17 +301,13 @@ BlockMap setup_block(const TetMesh& m, const Embedding& emb, const Complex& cx, 
     std::sort(bm.verts.begin(), bm.verts.end());
     bm.verts.erase(std::unique(bm.verts.begin(), bm.verts.end()), bm.verts.end());
     const std::size_t n = bm.verts.size();
-    std::vector<Vec3> uvw(n, Vec3::Zero());
     for (const Tet t : tets) {
         std::array<std::uint32_t, 4> q{};
-        for (int i = 0; i < 4; ++i) {
-            q[i] = local_index(bm.verts, m.vert(t, i));
-            uvw[q[i]] = m.tet_uvw[4 * t.v + i];
-        }
+        for (int i = 0; i < 4; ++i) q[i] = local_index(bm.verts, m.vert(t, i));
         bm.tets.push_back(q);
     }
     for (const Vert v : bm.verts) bm.xyz.push_back(m.pos(v));
-    place_block_nodes(m, emb, cx, b, uvw, bm);
+    place_block_nodes(emb, cx, b, bm);
     place_block_sides(cx, b, bm);
     bm.igm.assign(n, Vec3::Zero());
     bm.fixed.assign(n, 0);
@@ -542,6 +511,23 @@ void map_block(const TetMesh& m, const std::vector<Tet>& tets, BlockMap& bm, Blo
     const auto ref = reference_shapes(m, tets, bm);
     bm.untangle_rounds = untangle(bm.igm, bm.tets, ref, bm.fixed, opt);
     bm.inverted_final = count_inverted(bm.igm, bm.tets);
+    if (bm.inverted_final > 0) {
+        // The chart shapes weight each tet by its chart volume: after a collapse the refinement it left
+        // has tets many orders of magnitude smaller than the rest, whose inversions the energy then barely
+        // sees. Retry with every tet's reference the regular tet of the mean volume (equal weights).
+        const double vol = double(bm.size[0]) * double(bm.size[1]) * double(bm.size[2]) / double(bm.tets.size());
+        const double a = std::cbrt(6.0 * std::sqrt(2.0) * vol);  // edge of the regular tet of volume vol
+        const std::array<Vec3, 4> regular{Vec3(0, 0, 0), Vec3(a, 0, 0), Vec3(a / 2, a * std::sqrt(3.0) / 2, 0),
+                                          Vec3(a / 2, a * std::sqrt(3.0) / 6, a * std::sqrt(2.0 / 3.0))};
+        const std::vector<std::array<Vec3, 4>> uniform(bm.tets.size(), regular);
+        std::vector<Vec3> x = bm.igm;
+        const std::uint32_t rounds = untangle(x, bm.tets, uniform, bm.fixed, opt);
+        if (const std::uint32_t inv = count_inverted(x, bm.tets); inv < bm.inverted_final) {
+            bm.igm = std::move(x);
+            bm.inverted_final = inv;
+            bm.untangle_rounds += rounds;
+        }
+    }
 }
 
 /// Runs f(0..n-1) on up to `threads` threads; f writes only its own slot. Rethrows the lowest index's

@@ -9,13 +9,14 @@
 ///      or flat. Done on a copy of the mesh (the caller's model is untouched); none occur on seamless
 ///      inputs without zero elements, so there is usually no copy.
 ///   2. nodes: per block, integer positions by a BFS over the halfarcs of its patches (corner 0 at the
-///      origin, the next node at + length · direction; directions from the block chart); a conflict is an
-///      invalid quantization.
+///      origin, the next node at + length · direction; directions from the patch sides in the block's
+///      frame, quantize/block_geometry.hpp, not from the chart: after a collapse arcs need not follow a
+///      chart axis); a conflict is an invalid quantization.
 ///   3. arcs: vertices at fractions of the arc's cumulative XYZ length between the end nodes.
 ///   4. patches: the patch's integer rectangle [0,A]×[0,B] in its own coordinates (s along side 0, t along
 ///      side 1, so halfpatch 0's triangles are counter-clockwise), boundary from the arcs, interior by a
 ///      2D Tutte embedding with mean-value weights (positive) taken from the patch's chart shape scaled onto
-///      the rectangle, so the map is exactly that shape where the quantization keeps proportions. One map per patch; each incident
+///      the rectangle (its normal coordinate kept, so faces of absorbed zero patches do not project flat), so the map is exactly that shape where the quantization keeps proportions. One map per patch; each incident
 ///      block reads it through the integer affine map (origin, e_s, e_t) of its own frame, so both blocks
 ///      see the same patch map and the blockwise maps stitch.
 ///   5. blocks (in parallel, one block per task, deterministic): interior vertices by a 3D Tutte embedding
@@ -23,6 +24,9 @@
 ///      minimise Σ vol_ref · [(1-θ)‖J‖²/χ^{2/3} + θ(det J² + 1)/χ], χ(D, ε) = (D + √(ε² + D²))/2, over the
 ///      interior vertices with L-BFGS, shrinking ε by the paper's rule; J is measured against the tet's
 ///      shape in the block chart scaled per axis to the cuboid (the ideal map is then close to affine).
+///      A block left inverted is untangled once more with equal weights (every reference the regular tet of
+///      the mean volume): the chart-volume weights all but ignore the tiny tets a collapse's refinement
+///      leaves; the result is kept only where it has fewer inverted tets.
 ///      Bijectivity (every tet positive, exact orient3d) is recorded after Tutte and after untangling.
 ///   6. a block still inverted is refined at its inverted tets (edges off the patches between fixed
 ///      vertices, else such faces, else the longest interior edge, else the tet; on the copy) and mapped
