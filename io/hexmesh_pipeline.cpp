@@ -20,6 +20,15 @@ double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock:
 
 }  // namespace
 
+void scale_lengths(Complex& cx, std::int32_t scale, const std::string& source) {
+    if (scale < 1) throw std::invalid_argument(str("scale_lengths: scale ", scale, " < 1"));
+    for (std::int32_t& l : cx.arc_length) {
+        if (std::int64_t(l) * scale > INT32_MAX)
+            throw std::runtime_error(str(source, ": length ", l, " times ", scale, " overflows"));
+        l *= scale;
+    }
+}
+
 std::unique_ptr<Model> read_quantized_model(const std::filesystem::path& hexex, const std::filesystem::path& hexq,
                                             std::int32_t scale, double* read_seconds, double* build_seconds) {
     if (scale < 1) throw std::invalid_argument(str("read_quantized_model: scale ", scale, " < 1"));
@@ -29,15 +38,11 @@ std::unique_ptr<Model> read_quantized_model(const std::filesystem::path& hexex, 
     t0 = Clock::now();
     std::unique_ptr<Model> md = io::build_model(hm);
     read_hexq(hexq, md->mesh, md->emb, md->cx);
-    for (std::int32_t& l : md->cx.arc_length) {
-        if (std::int64_t(l) * scale > INT32_MAX)
-            throw std::runtime_error(str(hexq.string(), ": length ", l, " times ", scale, " overflows"));
-        l *= scale;
-    }
+    scale_lengths(md->cx, scale, hexq.string());
     if (build_seconds) *build_seconds = since(t0);
     if (const std::uint32_t z = igm::zero_arcs(md->cx); z > 0)
         throw std::runtime_error(str(hexq.string(), ": ", z, " arcs of length 0: zero elements present: collapse is "
-                                     "needed (not available yet)"));
+                                     "needed first (hexcollapse mesh runs it)"));
     return md;
 }
 

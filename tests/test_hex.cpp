@@ -227,7 +227,7 @@ TEST_CASE("hex/writers: .mesh, .vtu, .ovm are consistent, byte-stable and atomic
     }
 }
 
-TEST_CASE("cli/mesh: generated model in, valid hex mesh and stats out, zeros refused") {
+TEST_CASE("cli/mesh: generated model in, valid hex mesh and stats out") {
     TempDir d;
     std::string out, err;
     const std::string model = (d.path / "m.hexex").string();
@@ -251,11 +251,7 @@ TEST_CASE("cli/mesh: generated model in, valid hex mesh and stats out, zeros ref
     CHECK(run({"mesh", model}, out, err) == cli::exit_usage);
     CHECK(err.find("a quantization is required") != std::string::npos);
     CHECK(run({"mesh", model, "-q", hexq, "-o", "x.obj"}, out, err) == cli::exit_usage);
-    // zero elements: refused with the reason
-    REQUIRE(run({"generate", "--blocks", "6", "--tets", "2000", "--seed", "3", "--zeros", "0.7", "-o", model}, out,
-                err) == 0);
-    CHECK(run({"mesh", model, "--quantization", hexq}, out, err) == cli::exit_runtime);
-    CHECK(err.find("zero elements present: collapse is needed (not available yet)") != std::string::npos);
+    // zero elements: collapsed first (tests/test_pipeline.cpp)
 }
 
 TEST_CASE("hex/the zero-free shared samples under their reference quantizations") {
@@ -286,7 +282,7 @@ TEST_CASE("hex/the zero-free shared samples under their reference quantizations"
     }
     // a sample with zero elements is refused
     CHECK_THROWS_WITH_AS((void)io::run_hex_pipeline(samples / "hex-me/s07c_notch_MC.hexex", quant / "s07c_notch.hexq"),
-                         doctest::Contains("zero elements present: collapse is needed (not available yet)"),
+                         doctest::Contains("zero elements present: collapse is needed first"),
                          std::runtime_error);
 }
 

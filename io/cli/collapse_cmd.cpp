@@ -6,9 +6,12 @@
 
 #include "cli/args.hpp"
 #include "cli/cli.hpp"
+#include "cli/mesh_cmd.hpp"
 #include "cli/quantize_cmd.hpp"
 #include "collapse/collapse.hpp"
 #include "io/atomic_file.hpp"
+#include "io/hexmesh_out.hpp"
+#include "io/hexmesh_pipeline.hpp"
 #include "io/hexq.hpp"
 #include "io/vtu_complex.hpp"
 #include "quantize/check_quantization.hpp"
@@ -24,9 +27,9 @@ double now() {
 }
 
 struct CollapseCmdOptions {
-    std::string input, quantization, output, before, stats;
+    std::string input, output, before, stats;
     collapse::CollapseOptions c;
-    QuantizeOptions q;  ///< used when no .hexq is imported: coarsest (default) or --hexes N
+    QuantizationSource quant;  ///< default: coarsest
     bool dry_run = false;
 };
 
@@ -44,32 +47,12 @@ std::optional<CollapseCmdOptions> parse_collapse(std::span<const std::string_vie
             into = std::string(r.value(name));
             if (into.empty()) r.fail(str("option '", name, "' needs a file name"));
         };
-        if (name == "--quantization" || name == "-q") {
-            file(opt.quantization);
-        } else if (name == "--coarsest") {
-            r.no_value(name);
-            opt.q.mode = QuantizeOptions::Mode::coarsest;
-        } else if (name == "--hexes") {
-            opt.q.mode = QuantizeOptions::Mode::hexes;
-            opt.q.hexes = parse_int<std::uint64_t>(r, name, r.value(name), 1, 1'000'000'000);
+        if (parse_quantization_option(r, name, opt.quant) ||
+            parse_collapse_option(r, name, opt.c)) {
         } else if (name == "-o" || name == "--output" || name == "--before") {
             file(name == "--before" ? opt.before : opt.output);
         } else if (name == "--stats") {
             file(opt.stats);
-        } else if (name == "--order") {
-            const std::string_view v = r.value(name);
-            if (v == "smallest") opt.c.order = collapse::Order::smallest;
-            else if (v == "random") opt.c.order = collapse::Order::random;
-            else if (v == "coordinated") opt.c.order = collapse::Order::coordinated;
-            else r.fail(str("invalid value '", v, "' for --order: expected smallest, random or coordinated"));
-        } else if (name == "--seed") {
-            opt.c.seed = parse_int<std::uint64_t>(r, name, r.value(name), 0, UINT64_MAX);
-        } else if (name == "--check") {
-            const std::string_view v = r.value(name);
-            if (v == "every") opt.c.check = collapse::CheckMode::every;
-            else if (v == "end") opt.c.check = collapse::CheckMode::end;
-            else if (v == "off") opt.c.check = collapse::CheckMode::off;
-            else r.fail(str("invalid value '", v, "' for --check: expected every, end or off"));
         } else if (name == "--dry-run") {
             r.no_value(name);
             opt.dry_run = true;
@@ -81,8 +64,6 @@ std::optional<CollapseCmdOptions> parse_collapse(std::span<const std::string_vie
         }
     }
     if (opt.input.empty()) r.fail("an input file is required: hexcollapse collapse MODEL.hexex [--quantization Q.hexq]");
-    if (!opt.quantization.empty() && opt.q.mode == QuantizeOptions::Mode::hexes)
-        r.fail("give either --quantization Q.hexq or --hexes N, not both");
     return opt;
 }
 
@@ -105,6 +86,68 @@ std::string zero_json(const ZeroCounts& z) {
 
 
 }  // namespace
+
+bool parse_quantization_option(ArgReader& r, std::string_view name, QuantizationSource& src) {
+    const bool import = name == "--quantization" || name == "-q";
+    if (!import && name != "--coarsest" && name != "--hexes") return false;
+    if (src.given) r.fail("give one of --quantization Q.hexq, --coarsest, --hexes N");
+    src.given = true;
+    if (import) {
+        src.hexq = std::string(r.value(name));
+        if (src.hexq.empty()) r.fail(str("option '", name, "' needs a file name"));
+    } else if (name == "--coarsest") {
+        r.no_value(name);
+        src.q.mode = QuantizeOptions::Mode::coarsest;
+    } else {
+        src.q.mode = QuantizeOptions::Mode::hexes;
+        src.q.hexes = parse_int<std::uint64_t>(r, name, r.value(name), 1, 1'000'000'000);
+    }
+    return true;
+}
+
+bool parse_collapse_option(ArgReader& r, std::string_view name, collapse::CollapseOptions& c) {
+    if (name == "--order") {
+        const std::string_view v = r.value(name);
+        if (v == "smallest") c.order = collapse::Order::smallest;
+        else if (v == "random") c.order = collapse::Order::random;
+        else if (v == "coordinated") c.order = collapse::Order::coordinated;
+        else r.fail(str("invalid value '", v, "' for --order: expected smallest, random or coordinated"));
+    } else if (name == "--seed") {
+        c.seed = parse_int<std::uint64_t>(r, name, r.value(name), 0, UINT64_MAX);
+    } else if (name == "--check") {
+        const std::string_view v = r.value(name);
+        if (v == "every") c.check = collapse::CheckMode::every;
+        else if (v == "end") c.check = collapse::CheckMode::end;
+        else if (v == "off") c.check = collapse::CheckMode::off;
+        else r.fail(str("invalid value '", v, "' for --check: expected every, end or off"));
+    } else {
+        return false;
+    }
+    return true;
+}
+
+double quantize_or_import(Model& m, const QuantizationSource& src) {
+    const double t0 = now();
+    if (!src.hexq.empty()) io::read_hexq(src.hexq, m.mesh, m.emb, m.cx);
+    else (void)quantize(m.cx, src.q);
+    const double seconds = now() - t0;
+    const auto qv = check_quantization(m.cx);
+    if (!qv.empty()) throw std::runtime_error(str("the quantization is invalid: ", qv.front().rule, ": ", qv.front().detail));
+    return seconds;
+}
+
+std::string collapse_json_members(const CollapseReport& r) {
+    const collapse::CollapseStats& st = r.st;
+    return str("  \"zero\": ", zero_json(r.zero), ",\n",
+               "  \"ops\": {\"arc_collapses\": ", st.arc_collapses, ", \"patch_collapses\": ", st.patch_collapses,
+               ", \"block_collapses\": ", st.block_collapses, ", \"patch_bisections\": ", st.patch_bisections,
+               ", \"block_bisections\": ", st.block_bisections, "},\n",
+               "  \"complex_after\": ", counts_json(r.after), ",\n",
+               "  \"refinement\": {\"edge_splits\": ", st.shift.edge_splits, ", \"face_splits\": ", st.shift.face_splits,
+               ", \"tet_splits\": ", st.shift.tet_splits, ", \"edge_collapses\": ", st.shift.collapses, "},\n",
+               "  \"tets_after\": ", r.tets_after, ",\n  \"zero_remaining\": ", r.zero_left, ",\n",
+               "  \"checks_run\": ", st.checks_run, ",\n");
+}
 
 std::string collapse_usage() {
     return "Usage: hexcollapse collapse MODEL.hexex [--quantization Q.hexq | --coarsest | --hexes N]\n"
@@ -189,20 +232,12 @@ void print_collapse_report(const CollapseReport& r, std::ostream& out) {
 }
 
 std::string collapse_report_json(const CollapseReport& r, double read_s, double build_s, double quantize_s, double total_s) {
-    const collapse::CollapseStats& st = r.st;
     std::ostringstream js;
     js << "{\n  \"input\": {\"file\": " << json_string(r.input) << ", \"vertices\": " << r.verts << ", \"tets\": " << r.tets
        << ", \"walls\": " << r.walls << "},\n"
        << "  \"complex_before\": " << counts_json(r.before) << ",\n"
-       << "  \"zero\": " << zero_json(r.zero) << ",\n"
-       << "  \"ops\": {\"arc_collapses\": " << st.arc_collapses << ", \"patch_collapses\": " << st.patch_collapses
-       << ", \"block_collapses\": " << st.block_collapses << ", \"patch_bisections\": " << st.patch_bisections
-       << ", \"block_bisections\": " << st.block_bisections << "},\n"
-       << "  \"complex_after\": " << counts_json(r.after) << ",\n"
-       << "  \"refinement\": {\"edge_splits\": " << st.shift.edge_splits << ", \"face_splits\": " << st.shift.face_splits
-       << ", \"tet_splits\": " << st.shift.tet_splits << ", \"edge_collapses\": " << st.shift.collapses << "},\n"
-       << "  \"tets_after\": " << r.tets_after << ",\n  \"zero_remaining\": " << r.zero_left << ",\n"
-       << "  \"valid\": " << (r.result.ok ? "true" : "false") << ",\n  \"checks_run\": " << st.checks_run << ",\n"
+       << collapse_json_members(r)
+       << "  \"valid\": " << (r.result.ok ? "true" : "false") << ",\n"
        << "  \"dry_run\": " << (r.dry_run ? "true" : "false") << ",\n"
        << "  \"error\": " << json_string(r.result.error) << ",\n"
        << "  \"seconds\": {\"read\": " << read_s << ", \"build\": " << build_s << ", \"quantize\": " << quantize_s
@@ -219,7 +254,9 @@ int run_collapse_demo(std::uint32_t blocks, std::uint32_t tets, std::uint64_t se
     o.seed = seed;
     o.conforming = true;
     synth::GeneratedTMesh g = synth::generate_tmesh(o);
-    Model& m = *g.model;
+    io::HexRun run;
+    run.model = std::move(g.model);
+    Model& m = *run.model;
     synth::random_quantization(g.info, m.cx, seed, zeros);
     const double gen_s = now() - t_start;
     if (const auto qv = check_quantization(m.cx); !qv.empty())
@@ -227,20 +264,37 @@ int run_collapse_demo(std::uint32_t blocks, std::uint32_t tets, std::uint64_t se
     collapse::CollapseOptions copt;
     copt.check = check_every ? collapse::CheckMode::every : collapse::CheckMode::end;
     copt.seed = seed;
-    const std::string before = prefix + "_before.vtu", after = prefix + "_after.vtu";
+    const std::string before = prefix + "_before.vtu", after = prefix + "_after.vtu", hexes = prefix + "_hex.vtu";
     const CollapseReport rep = collapse_model(m, "generated", copt, false, before);
     out << "demo           a conforming T-mesh of " << blocks << " blocks (seed " << seed << ", zero steps " << zeros
         << "), collapsed with " << (check_every ? "check_embedding + check_tmesh after every operator" : "checks at the end")
-        << "\n";
+        << ", then mapped and meshed\n";
     print_collapse_report(rep, out);
-    out << "seconds        generate " << gen_s << "  collapse " << rep.seconds_collapse << "  total " << now() - t_start << "\n"
+    bool valid = rep.result.ok;
+    if (valid) {  // the rest of the pipeline on the collapsed complex
+        // a small untangling budget and no refine-and-map-again rounds: around a collapse the untangler
+        // leaves some blocks inverted whatever the budget, the rounds only make them worse and cost most of
+        // the time (engine/DESIGN.md, "The pipeline on collapsed complexes"); the demo stays a few seconds
+        igm::IgmOptions io;
+        io.max_refinements = 0;
+        io.max_rounds = 10;
+        io.max_lbfgs = 300;
+        io::mesh_model(run, io);
+        print_hex_report(run, out);
+        valid = run.quality.inverted == 0 && run.conformity.ok() &&
+                std::uint64_t{run.quality.hexes} == hex_count(m.cx);
+    }
+    out << "seconds        generate " << gen_s << "  collapse " << rep.seconds_collapse << "  igm " << run.seconds.igm
+        << "  extract " << run.seconds.extract << "  total " << now() - t_start << "\n"
         << "wrote          " << before << "\n";
     if (rep.result.ok) {
         io::write_complex_vtu(after, m.mesh, m.cx, m.emb);
-        out << "wrote          " << after << "\n";
+        io::write_hex_mesh(hexes, run.hexes);
+        out << "wrote          " << after << "\n" << "wrote          " << hexes << "\n";
     }
-    out << (rep.result.ok ? "collapsed" : "not collapsed") << "\n";
-    return rep.result.ok ? exit_ok : exit_violation;
+    out << (!rep.result.ok ? "not collapsed" : valid ? "collapsed and meshed: valid" : "collapsed, hex mesh INVALID")
+        << "\n";
+    return valid ? exit_ok : exit_violation;
 }
 
 int run_collapse_command(std::span<const std::string_view> args, std::ostream& out) {
@@ -251,12 +305,7 @@ int run_collapse_command(std::span<const std::string_view> args, std::ostream& o
     const double t_start = now();
     const std::unique_ptr<Model> md = read_model(opt.input, &read_s, &build_s);
     Model& m = *md;
-    double t0 = now();
-    if (!opt.quantization.empty()) io::read_hexq(opt.quantization, m.mesh, m.emb, m.cx);
-    else (void)quantize(m.cx, opt.q);
-    const double quantize_s = now() - t0;
-    const auto qv = check_quantization(m.cx);
-    if (!qv.empty()) throw std::runtime_error(str("the quantization is invalid: ", qv.front().rule, ": ", qv.front().detail));
+    const double quantize_s = quantize_or_import(m, opt.quant);
     const CollapseReport rep = collapse_model(m, opt.input, opt.c, opt.dry_run, opt.before);
     const double total_s = now() - t_start;
     out << "file           " << opt.input << "\n";

@@ -8,9 +8,11 @@
 #include <string>
 #include <string_view>
 
+#include "cli/args.hpp"
 #include "collapse/collapse.hpp"
 #include "complex/model.hpp"
 #include "quantize/check_quantization.hpp"
+#include "quantize/quantize.hpp"
 
 namespace hexc::cli {
 
@@ -18,6 +20,24 @@ namespace hexc::cli {
 struct Counts {
     std::uint32_t blocks = 0, patches = 0, arcs = 0, nodes = 0;
 };
+
+/// Where a command's quantization comes from: an imported .hexq, or quantize() with q.
+struct QuantizationSource {
+    std::string hexq;   ///< empty: quantize with q
+    QuantizeOptions q;  ///< coarsest unless --hexes N
+    bool given = false;  ///< one of the options below was given
+};
+
+/// Parses --quantization/-q Q.hexq, --coarsest or --hexes N into src (a second one is a usage error);
+/// returns false, consuming nothing, for any other option. Shared by `collapse` and `mesh`.
+bool parse_quantization_option(ArgReader& r, std::string_view name, QuantizationSource& src);
+/// Parses the collapse's --order, --seed and --check into c; returns false, consuming nothing, for any
+/// other option. Shared by `collapse` and `mesh`.
+bool parse_collapse_option(ArgReader& r, std::string_view name, collapse::CollapseOptions& c);
+/// Imports src.hexq into m (when given) or quantizes m.cx with src.q, then validates (check_quantization).
+/// Returns the seconds spent importing or quantizing. Throws std::runtime_error for an invalid
+/// quantization, io::ParseError / QuantizeError from the import or the quantizer.
+double quantize_or_import(Model& m, const QuantizationSource& src);
 
 /// One row of the paper's Tables 1-3 for one collapse run.
 struct CollapseReport {
@@ -40,14 +60,21 @@ struct CollapseReport {
                                             bool dry_run, const std::string& before_vtu);
 /// The report's lines (input, complex before, zero, operations, complex after, refinement, tets, checks).
 void print_collapse_report(const CollapseReport& r, std::ostream& out);
+/// The collapse's members of a stats JSON object, one per line, each indented by two spaces and followed
+/// by a comma: zero, ops, complex_after, refinement, tets_after, zero_remaining, checks_run. Shared by
+/// `collapse --stats` and `mesh --stats`.
+[[nodiscard]] std::string collapse_json_members(const CollapseReport& r);
 /// The report as the stats JSON of `hexcollapse collapse --stats` (keys of issue 5).
 [[nodiscard]] std::string collapse_report_json(const CollapseReport& r, double read_s, double build_s, double quantize_s,
                                                double total_s);
 
-/// The collapse demo (`hexcollapse demo`): a conforming T-mesh of `blocks` blocks and about `tets` tets
+/// The pipeline demo (`hexcollapse demo`): a conforming T-mesh of `blocks` blocks and about `tets` tets
 /// (engine/synth, seed `seed`) under a random valid quantization with zero steps of probability `zeros`,
-/// collapsed with check_embedding + check_tmesh after every operator when `check_every`; writes
-/// `<prefix>_before.vtu` and `<prefix>_after.vtu` and prints the table row. Returns an exit code.
+/// collapsed with check_embedding + check_tmesh after every operator when `check_every`, then mapped and
+/// meshed (io::mesh_model); writes `<prefix>_before.vtu`, `<prefix>_after.vtu` and the hex mesh
+/// `<prefix>_hex.vtu` and prints the table row and the hex row. Returns exit_ok when every zero collapsed
+/// and the hex mesh is valid (no inverted hex, conforming, the quantization's hex count), else
+/// exit_violation.
 int run_collapse_demo(std::uint32_t blocks, std::uint32_t tets, std::uint64_t seed, double zeros, bool check_every,
                       const std::string& prefix, std::ostream& out);
 

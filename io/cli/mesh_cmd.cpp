@@ -6,6 +6,8 @@
 
 #include "cli/args.hpp"
 #include "cli/cli.hpp"
+#include "cli/collapse_cmd.hpp"
+#include "cli/quantize_cmd.hpp"
 #include "io/atomic_file.hpp"
 #include "io/hexmesh_out.hpp"
 #include "io/hexmesh_pipeline.hpp"
@@ -16,7 +18,10 @@ namespace hexc::cli {
 namespace {
 
 struct MeshOptions {
-    std::string input, quantization, output, stats;
+    std::string input, output, stats;
+    QuantizationSource quant;
+    collapse::CollapseOptions c;  ///< for quantizations with zero elements
+    bool block_structured = false;
     unsigned threads = 0;
     std::int32_t scale = 1;
     std::uint32_t smooth = 0;
@@ -37,8 +42,10 @@ std::optional<MeshOptions> parse_mesh(std::span<const std::string_view> args, st
             into = std::string(r.value(name));
             if (into.empty()) r.fail(str("option '", name, "' needs a file name"));
         };
-        if (name == "--quantization" || name == "-q") {
-            file(opt.quantization);
+        if (parse_quantization_option(r, name, opt.quant) || parse_collapse_option(r, name, opt.c)) {
+        } else if (name == "--block-structured") {
+            r.no_value(name);
+            opt.block_structured = true;
         } else if (name == "-o" || name == "--output") {
             file(opt.output);
             const std::string ext = std::filesystem::path(opt.output).extension().string();
@@ -62,36 +69,41 @@ std::optional<MeshOptions> parse_mesh(std::span<const std::string_view> args, st
             r.fail(str("unknown option '", name, "'"));
         }
     }
-    if (opt.input.empty()) r.fail("an input file is required: hexcollapse mesh MODEL.hexex --quantization Q.hexq");
-    if (opt.quantization.empty()) r.fail("a quantization is required: --quantization Q.hexq");
+    if (opt.input.empty()) r.fail("an input file is required: hexcollapse mesh MODEL.hexex --coarsest");
+    if (!opt.quant.given) r.fail("a quantization is required: --coarsest, --hexes N or --quantization Q.hexq");
+    if (opt.block_structured && (!opt.quant.hexq.empty() || opt.quant.q.mode != QuantizeOptions::Mode::hexes))
+        r.fail("--block-structured needs --hexes N (the resolution of the re-quantization)");
     return opt;
 }
 
-/// s as the body of a JSON string.
-std::string json_escape(std::string_view s) {
-    std::string out;
-    for (const char c : s) {
-        if (c == '"' || c == '\\') {
-            out += '\\';
-            out += c;
-        } else if (static_cast<unsigned char>(c) < 0x20) {
-            out += str("\\u00", "0123456789abcdef"[(c >> 4) & 15], "0123456789abcdef"[c & 15]);
-        } else {
-            out += c;
-        }
-    }
-    return out;
-}
+/// Seconds of the stages before the map (the map's own are in HexRun::seconds).
+struct PrepSeconds {
+    double quantize = 0, collapse = 0, requantize = 0;
+};
 
-std::string stats_json(const MeshOptions& opt, const io::HexRun& run) {
+std::string stats_json(const MeshOptions& opt, const io::HexRun& run, const PrepSeconds& prep,
+                       const CollapseReport* rep) {
     std::ostringstream os;
     io::TextOut j(os);
     const auto& s = run.seconds;
     const auto& q = run.quality;
-    j << "{\n  \"input\": \"" << json_escape(opt.input) << "\",\n  \"quantization\": \"" << json_escape(opt.quantization) << "\",\n  \"scale\": " << opt.scale << ",\n  \"smooth\": " << opt.smooth << ",\n"
-      << "  \"seconds\": {\"read\": " << s.read << ", \"build\": " << s.build << ", \"igm\": " << s.igm
-      << ", \"extract\": " << s.extract << ", \"total\": " << s.total << "},\n"
-      << "  \"igm\": {\"blocks\": " << run.map.blocks.size() << ", \"bijective_blocks_tutte\": "
+    const std::string quantization = !opt.quant.hexq.empty() ? opt.quant.hexq
+                                     : opt.quant.q.mode == QuantizeOptions::Mode::coarsest
+                                         ? std::string("coarsest")
+                                         : str("hexes ", opt.quant.q.hexes);
+    j << "{\n  \"input\": " << json_string(opt.input) << ",\n  \"quantization\": " << json_string(quantization)
+      << ",\n  \"block_structured\": " << (opt.block_structured ? "true" : "false") << ",\n  \"scale\": " << opt.scale
+      << ",\n  \"smooth\": " << opt.smooth << ",\n";
+    if (rep) j << collapse_json_members(*rep) << "  \"collapse_error\": " << json_string(rep->result.error) << ",\n";
+    j << "  \"seconds\": {\"read\": " << s.read << ", \"build\": " << s.build << ", \"quantize\": " << prep.quantize
+      << ", \"collapse\": " << prep.collapse << ", \"requantize\": " << prep.requantize << ", \"igm\": " << s.igm
+      << ", \"extract\": " << s.extract << ", \"total\": " << s.total << "}";
+    if (rep && !rep->result.ok) {  // no map: the collapse stopped
+        j << "\n}\n";
+        j.flush();
+        return os.str();
+    }
+    j << ",\n  \"igm\": {\"blocks\": " << run.map.blocks.size() << ", \"bijective_blocks_tutte\": "
       << run.map.bijective_blocks_after_tutte() << ", \"bijective_blocks\": " << run.map.bijective_blocks()
       << ", \"splits\": " << run.map.splits << "},\n"
       << "  \"hex\": {\"hexes\": " << q.hexes << ", \"min_scaled_jacobian\": " << q.min_scaled_jacobian
@@ -103,25 +115,84 @@ std::string stats_json(const MeshOptions& opt, const io::HexRun& run) {
     return os.str();
 }
 
+/// Reads and builds opt.input, quantizes it as asked, collapses its zero elements (when there are any)
+/// and, in block-structured mode, re-quantizes the collapsed complex with every arc >= 1 at opt's
+/// resolution; then scales. Returns the collapse's report when a collapse ran (check its result: when
+/// it stopped, the model still has zero elements and must not be mapped).
+std::optional<CollapseReport> prepare_model(const MeshOptions& opt, io::HexRun& run, PrepSeconds& prep) {
+    run.model = read_model(opt.input, &run.seconds.read, &run.seconds.build);
+    Model& m = *run.model;
+    QuantizationSource first = opt.quant;
+    if (opt.block_structured) first.q = QuantizeOptions{};  // collapse under the coarsest (Sec. 8.5)
+    prep.quantize = quantize_or_import(m, first);
+    std::optional<CollapseReport> rep;
+    if (zero_counts(m.cx).arcs > 0) {
+        rep = collapse_model(m, opt.input, opt.c, false, "");
+        prep.collapse = rep->seconds_collapse;
+        if (!rep->result.ok) return rep;
+    }
+    if (opt.block_structured) {
+        QuantizationSource fine;
+        fine.q = opt.quant.q;
+        fine.q.min_arc_length = 1;
+        prep.requantize = quantize_or_import(m, fine);
+    }
+    io::scale_lengths(m.cx, opt.scale, opt.input);
+    return rep;
+}
+
 }  // namespace
 
+void print_hex_report(const io::HexRun& run, std::ostream& out) {
+    const auto& q = run.quality;
+    const Complex& cx = run.model->cx;
+    out << "complex        |B| " << cx.n_blocks() << "  |P| " << cx.n_patches() << "  |A| " << cx.n_arcs()
+        << "  |N| " << cx.n_nodes() << "\n"
+        << "igm            bijective blocks after Tutte " << run.map.bijective_blocks_after_tutte() << "/"
+        << run.map.blocks.size() << ", after untangling " << run.map.bijective_blocks() << "/"
+        << run.map.blocks.size() << " (" << run.map.bijective_blocks_percent() << "%), splits "
+        << run.map.splits << "\n";
+    for (std::size_t b = 0; b < run.map.blocks.size(); ++b) {
+        const igm::BlockMap& bm = run.map.blocks[b];
+        if (!bm.bijective())
+            out << "  block " << b << " not bijective: " << bm.inverted_final << " of " << bm.tets.size()
+                << " tets inverted (after Tutte " << bm.inverted_tutte << "), " << bm.free_verts
+                << " free vertices, " << bm.untangle_rounds << " untangling rounds\n";
+    }
+    out
+        << "hexes          " << q.hexes << " (quantization: " << hex::expected_hexes(run.map) << "), vertices "
+        << run.hexes.n_verts() << "\n"
+        << "scaled Jacobian min " << q.min_scaled_jacobian << "  avg " << q.avg_scaled_jacobian << "  inverted "
+        << q.inverted << "\n"
+        << "conforming     " << (run.conformity.ok() ? "yes" : "NO") << " (interior quads "
+        << run.conformity.interior_quads << ", boundary quads " << run.conformity.boundary_quads << ")\n";
+}
+
 std::string mesh_usage() {
-    return "Usage: hexcollapse mesh MODEL.hexex --quantization Q.hexq [-o OUT.{mesh,vtu,ovm}] [--stats S.json]\n"
-           "                        [--scale K] [--smooth R] [--threads N] [--quiet]\n"
+    return "Usage: hexcollapse mesh MODEL.hexex (--coarsest | --hexes N | --quantization Q.hexq)\n"
+           "                        [--block-structured] [--order O] [--seed S] [--check C]\n"
+           "                        [-o OUT.{mesh,vtu,ovm}] [--stats S.json] [--scale K] [--smooth R]\n"
+           "                        [--threads N] [--quiet]\n"
            "\n"
-           "Build the complex from the model's walls, apply the quantization, map every block onto its integer\n"
-           "cuboid (arcs by length fraction, patches by 2D Tutte, blocks by 3D Tutte and foldover-free\n"
-           "untangling), extract one hex per unit cell and report the hex count, scaled Jacobian (min, average),\n"
-           "inverted hexes and the share of blocks whose map is bijective. The quantization must have no zero\n"
-           "elements (collapse is not available yet).\n"
+           "The whole pipeline: build the complex from the model's walls, quantize it (or import a quantization),\n"
+           "collapse its zero elements when it has any (as hexcollapse collapse, paper Sec. 6.2), map every block\n"
+           "onto its integer cuboid (arcs by length fraction, patches by 2D Tutte, blocks by 3D Tutte and\n"
+           "foldover-free untangling), extract one hex per unit cell and report the hex count, scaled Jacobian\n"
+           "(min, average), inverted hexes, conformity and the share of blocks whose map is bijective.\n"
            "\n"
            "Options:\n"
-           "  -q, --quantization Q    a .hexq file (one integer length per arc, arcs named by vertex paths)\n"
+           "  --coarsest              quantize as coarse as the constraints allow (zero elements are collapsed)\n"
+           "  --hexes N               quantize towards N hexes\n"
+           "  -q, --quantization Q    import a .hexq file (one integer length per arc, arcs named by vertex paths)\n"
+           "  --block-structured      with --hexes N (paper Sec. 8.5): collapse under the coarsest quantization,\n"
+           "                          then re-quantize the reduced complex with every arc >= 1 towards N hexes\n"
+           "  --order, --seed, --check  the collapse's options (hexcollapse collapse --help; default check: end)\n"
            "  -o, --output OUT        write the hex mesh: Medit .mesh, VTK .vtu (block id, feature and boundary\n"
            "                          tags) or OpenVolumeMesh ASCII .ovm (atomically)\n"
-           "  --stats S.json          write seconds per stage and the hex quality as JSON (atomically)\n"
-           "  --scale K               multiply every arc length by K (a uniformly finer quantization, K^3 times\n"
-           "                          the hexes; default 1)\n"
+           "  --stats S.json          write seconds per stage, the collapse's counts and the hex quality as JSON\n"
+           "                          (atomically)\n"
+           "  --scale K               multiply every arc length by K after the collapse (a uniformly finer\n"
+           "                          quantization, K^3 times the hexes; default 1)\n"
            "  --smooth R              R rounds of smoothing of the block-interior hex vertices (boundary and\n"
            "                          features stay; a move is kept only if its hexes' worst scaled Jacobian\n"
            "                          does not drop; default 0)\n"
@@ -129,46 +200,43 @@ std::string mesh_usage() {
            "  --quiet                 print nothing on success\n"
            "  -h, --help              print this help and exit\n"
            "\n"
-           "Exit status: 0 a valid hex mesh, 1 inverted hexes or a non-conforming mesh (files still written),\n"
-           "2 usage error, 3 invalid input (also: zero elements present) or an unwritable output.\n";
+           "Exit status: 0 a valid hex mesh, 1 inverted hexes or a non-conforming mesh (files still written), or\n"
+           "the collapse stopped (the element and the reason are printed; no mesh), 2 usage error, 3 invalid\n"
+           "input, a failed quantization or an unwritable output.\n";
 }
 
 int run_mesh_command(std::span<const std::string_view> args, std::ostream& out) {
     const auto opt = parse_mesh(args, out);
     if (!opt) return exit_ok;
+    const auto t_start = std::chrono::steady_clock::now();
+    auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count(); };
     igm::IgmOptions io_opt;
     io_opt.threads = opt->threads;
-    io::HexRun run = io::run_hex_pipeline(opt->input, opt->quantization, opt->scale, io_opt, opt->smooth);
+    io::HexRun run;
+    PrepSeconds prep;
+    const std::optional<CollapseReport> rep = prepare_model(*opt, run, prep);
+    const CollapseReport* rp = rep ? &*rep : nullptr;
+    if (rep && !rep->result.ok) {
+        run.seconds.total = elapsed();
+        if (!opt->stats.empty()) io::write_file_atomically(opt->stats, stats_json(*opt, run, prep, rp));
+        out << "file           " << opt->input << "\n";
+        print_collapse_report(*rep, out);
+        out << "no hex mesh: the collapse stopped: " << rep->result.error << "\n";
+        return exit_violation;
+    }
+    io::mesh_model(run, io_opt, opt->smooth);
+    run.seconds.total = elapsed();
     if (!opt->output.empty()) io::write_hex_mesh(opt->output, run.hexes);
-    if (!opt->stats.empty()) io::write_file_atomically(opt->stats, stats_json(*opt, run));
+    if (!opt->stats.empty()) io::write_file_atomically(opt->stats, stats_json(*opt, run, prep, rp));
     const bool ok = run.quality.inverted == 0 && run.conformity.ok();
     if (!opt->quiet || !ok) {
         const auto& s = run.seconds;
-        const auto& q = run.quality;
-        const Complex& cx = run.model->cx;
-        out << "file           " << opt->input << "\n"
-            << "complex        |B| " << cx.n_blocks() << "  |P| " << cx.n_patches() << "  |A| " << cx.n_arcs()
-            << "  |N| " << cx.n_nodes() << "\n"
-            << "igm            bijective blocks after Tutte " << run.map.bijective_blocks_after_tutte() << "/"
-            << run.map.blocks.size() << ", after untangling " << run.map.bijective_blocks() << "/"
-            << run.map.blocks.size() << " (" << run.map.bijective_blocks_percent() << "%), splits "
-            << run.map.splits << "\n";
-        for (std::size_t b = 0; b < run.map.blocks.size(); ++b) {
-            const igm::BlockMap& bm = run.map.blocks[b];
-            if (!bm.bijective())
-                out << "  block " << b << " not bijective: " << bm.inverted_final << " of " << bm.tets.size()
-                    << " tets inverted (after Tutte " << bm.inverted_tutte << "), " << bm.free_verts
-                    << " free vertices, " << bm.untangle_rounds << " untangling rounds\n";
-        }
-        out
-            << "hexes          " << q.hexes << " (quantization: " << hex::expected_hexes(run.map) << "), vertices "
-            << run.hexes.n_verts() << "\n"
-            << "scaled Jacobian min " << q.min_scaled_jacobian << "  avg " << q.avg_scaled_jacobian << "  inverted "
-            << q.inverted << "\n"
-            << "conforming     " << (run.conformity.ok() ? "yes" : "NO") << " (interior quads "
-            << run.conformity.interior_quads << ", boundary quads " << run.conformity.boundary_quads << ")\n"
-            << "seconds        read " << s.read << "  build " << s.build << "  igm " << s.igm << "  extract "
-            << s.extract << "  total " << s.total << "\n";
+        out << "file           " << opt->input << "\n";
+        if (rep) print_collapse_report(*rep, out);
+        print_hex_report(run, out);
+        out << "seconds        read " << s.read << "  build " << s.build << "  quantize " << prep.quantize
+            << "  collapse " << prep.collapse << (opt->block_structured ? str("  requantize ", prep.requantize) : "")
+            << "  igm " << s.igm << "  extract " << s.extract << "  total " << s.total << "\n";
         if (!opt->output.empty()) out << "wrote          " << opt->output << "\n";
         out << (ok ? "valid" : "invalid") << "\n";
     }
