@@ -35,6 +35,16 @@ synth::GeneratedTMesh conforming_grid(std::uint32_t blocks, std::uint64_t seed) 
     return synth::generate_tmesh(o);
 }
 
+/// The demo's untangling budget (collapse_cmd.cpp): around a collapse the untangler leaves blocks inverted
+/// whatever the budget, so the full one only costs time; the hex mesh must be valid with this one.
+igm::IgmOptions small_budget() {
+    igm::IgmOptions o;
+    o.max_refinements = 0;
+    o.max_rounds = 10;
+    o.max_lbfgs = 300;
+    return o;
+}
+
 /// Every face of every hex by its sorted vertex ids: interior faces must be in exactly two hexes, the
 /// others in one, and those must be exactly the boundary patches' unit squares.
 void check_hex_faces(const io::HexRun& run) {
@@ -95,7 +105,7 @@ TEST_CASE("pipeline/a generated grid with a zero slab: collapsed, mapped, the qu
     REQUIRE_MESSAGE(rep.result.ok, rep.result.error);
     CHECK(rep.zero_left == 0);
     CHECK(rep.st.block_collapses >= 9);
-    io::mesh_model(run);
+    io::mesh_model(run, small_budget());
     check_mesh(run, hexes);
 }
 
@@ -170,10 +180,6 @@ TEST_CASE("pipeline/s07c_notch coarsest end to end (shared data)") {
     const std::uint64_t hexes = hex_count(m.cx);
     const cli::CollapseReport rep = cli::collapse_model(m, file.string(), collapse::CollapseOptions{}, false, "");
     REQUIRE_MESSAGE(rep.result.ok, rep.result.error);
-    igm::IgmOptions io;  // the demo's small budget keeps the suite fast; the hex mesh must be valid with it
-    io.max_refinements = 0;
-    io.max_rounds = 10;
-    io.max_lbfgs = 300;
-    io::mesh_model(run, io);
+    io::mesh_model(run, small_budget());
     check_mesh(run, hexes);
 }
