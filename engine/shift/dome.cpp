@@ -2,6 +2,7 @@
 // through the tets of one block at v between its faces there and the rest of the star (see detail.hpp).
 #include <algorithm>
 
+#include "core/epoch_set.hpp"
 #include "mesh/ops.hpp"
 #include "shift/detail.hpp"
 
@@ -25,6 +26,10 @@ bool is_wall(const TetMesh& m, Tet t, int lv, int lf, const DomeLimits& lim) {
 }  // namespace
 
 void dome_of(const TetMesh& m, const Embedding& emb, Vert v, const DomeLimits& lim, Tet t0, std::vector<Tet>& dome) {
+    // the refinement loop of dome_shift floods again after every split: membership by hash, not by scan
+    thread_local EpochSet in_dome;
+    in_dome.begin();
+    in_dome.insert(t0.v);
     dome.assign(1, t0);
     for (std::size_t i = 0; i < dome.size(); ++i) {
         const Tet t = dome[i];
@@ -32,7 +37,7 @@ void dome_of(const TetMesh& m, const Embedding& emb, Vert v, const DomeLimits& l
         for (int lf = 0; lf < 4; ++lf) {
             if (lf == lv || emb.patch_of(hf(t, lf)).valid() || is_wall(m, t, lv, lf, lim)) continue;
             const HalfFace o = m.opp(hf(t, lf));
-            if (o.valid() && std::find(dome.begin(), dome.end(), tet_of(o)) == dome.end()) dome.push_back(tet_of(o));
+            if (o.valid() && in_dome.insert(tet_of(o).v)) dome.push_back(tet_of(o));
         }
     }
 }
@@ -40,6 +45,8 @@ void dome_of(const TetMesh& m, const Embedding& emb, Vert v, const DomeLimits& l
 int analyse_dome(const TetMesh& m, const Embedding& emb, Patch p, Vert v, const DomeLimits& lim, Tet t0,
                  std::vector<Tet>& dome, std::vector<Vert>& rim, DomeFix* first) {
     dome_of(m, emb, v, lim, t0, dome);
+    thread_local EpochSet rim_set;
+    rim_set.begin();
     rim.clear();
     for (const Tet t : dome) {
         const int lv = m.local_vert(t, v);
@@ -51,11 +58,11 @@ int analyse_dome(const TetMesh& m, const Embedding& emb, Patch p, Vert v, const 
             for (int i = 0; i < 4; ++i) {
                 if (i == lf || i == lv) continue;
                 if (emb.arc_of(m.edge(t, edge_of[lv][i])).valid()) return -1;
-                rim.push_back(m.vert(t, i));
+                if (rim_set.insert(m.vert(t, i).v)) rim.push_back(m.vert(t, i));
             }
         }
     }
-    auto on_rim = [&](Vert x) { return std::find(rim.begin(), rim.end(), x) != rim.end(); };
+    auto on_rim = [&](Vert x) { return rim_set.contains(x.v); };
     int bad = 0;
     auto note = [&](DomeFix::Kind k, Tet t, int local) {
         if (first && bad == 0) *first = DomeFix{k, t, local};
@@ -134,21 +141,26 @@ ShiftRefusal dome_shift(TetMesh& m, Embedding& emb, Patch p, Vert v, const DomeL
     const int s = side;
     const Block from = cx.patch_block[p.v][s], to = cx.patch_block[p.v][1 - s];
     // charts first, in flood order from the floor, each tet against a neighbour already in `to`'s chart
+    // (a dome is connected through its tets, so every pass that is not the last transports at least one)
+    thread_local EpochSet moved;
+    moved.begin();
     std::vector<char> done(dome.size(), 0);
-    for (std::size_t pass = 0; pass < dome.size(); ++pass)
+    for (std::size_t left = dome.size(), before = 0; left > 0 && left != before;) {
+        before = left;
         for (std::size_t i = 0; i < dome.size(); ++i) {
             if (done[i]) continue;
             const Tet t = dome[i];
             for (int lf = 0; lf < 4 && !done[i]; ++lf) {
                 const HalfFace o = m.opp(hf(t, lf));
                 if (!o.valid()) continue;
-                const auto it = std::find(dome.begin(), dome.end(), tet_of(o));
-                const bool ref = emb.patch_of(hf(t, lf)) == p || (it != dome.end() && done[it - dome.begin()]);
-                if (!ref) continue;
+                if (emb.patch_of(hf(t, lf)) != p && !moved.contains(tet_of(o).v)) continue;
                 shift_detail::transport_chart_from(m, emb, p, s, t, lf);
                 done[i] = 1;
+                moved.insert(t.v);
+                --left;
             }
         }
+    }
     HalfFace new_side0;
     Tet outside;
     for (const Tet t : dome) {

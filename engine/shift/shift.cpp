@@ -272,14 +272,35 @@ double tet_quality(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d) {
     return vol6 / (std::sqrt(2.0) * l * l * l);
 }
 
-/// Worst shape in star(v) after moving v onto x (the tets on edge (v, x) vanish), or before (x invalid).
-double star_quality(const TetMesh& m, const std::vector<Tet>& star, Vert v, Vert x) {
+/// The star of a vertex v with its tets' corners gathered once: every candidate collapse of v is scored
+/// against the same star, so the positions are read from the mesh once, not once per candidate.
+struct StarCorners {
+    std::vector<std::array<Vert, 4>> ids;
+    std::vector<std::array<Vec3, 4>> pos;
+    std::vector<int> lv;  ///< v's corner in each tet
+    void gather(const TetMesh& m, const std::vector<Tet>& star, Vert v) {
+        ids.resize(star.size()), pos.resize(star.size()), lv.resize(star.size());
+        for (std::size_t k = 0; k < star.size(); ++k)
+            for (int i = 0; i < 4; ++i) {
+                ids[k][i] = m.vert(star[k], i);
+                pos[k][i] = m.pos(ids[k][i]);
+                if (ids[k][i] == v) lv[k] = i;
+            }
+    }
+};
+
+/// Worst shape in the star after moving v onto x (the tets on edge (v, x) vanish), or before (x invalid);
+/// once it is below `stop` the scan ends early (the caller rejects such a move whatever the exact value).
+double star_quality(const TetMesh& m, const StarCorners& sc, Vert x, double stop = -1e300) {
     double worst = 1e300;
-    for (const Tet t : star) {
-        if (x.valid() && m.local_vert(t, x) >= 0) continue;
-        std::array<Vec3, 4> p;
-        for (int i = 0; i < 4; ++i) p[i] = m.vert(t, i) == v && x.valid() ? m.pos(x) : m.pos(m.vert(t, i));
+    const Vec3 px = x.valid() ? m.pos(x) : Vec3::Zero();
+    for (std::size_t k = 0; k < sc.ids.size(); ++k) {
+        const auto& id = sc.ids[k];
+        if (x.valid() && (id[0] == x || id[1] == x || id[2] == x || id[3] == x)) continue;
+        std::array<Vec3, 4> p = sc.pos[k];
+        if (x.valid()) p[sc.lv[k]] = px;
         worst = std::min(worst, tet_quality(p[0], p[1], p[2], p[3]));
+        if (worst < stop) break;
     }
     return worst;
 }
@@ -287,10 +308,11 @@ double star_quality(const TetMesh& m, const std::vector<Tet>& star, Vert v, Vert
 /// Removes refinement vertex v by the allowed edge collapse that leaves the best-shaped star, unless that
 /// star would be worse than both the current one and kMinQuality (slivers would make later splits fail
 /// in floating point). Returns whether v was removed.
-bool remove_refinement_vertex(TetMesh& m, Vert v, std::vector<Tet>& star, std::vector<Edge>& cand,
+bool remove_refinement_vertex(TetMesh& m, Vert v, std::vector<Tet>& star, StarCorners& sc, std::vector<Edge>& cand,
                                std::vector<std::pair<double, Edge>>& ranked) {
     constexpr double kMinQuality = 1e-2;
     m.vert_star(v, star);
+    sc.gather(m, star, v);
     cand.clear();
     for (const Tet t : star) {
         const int lv = m.local_vert(t, v);
@@ -299,11 +321,11 @@ bool remove_refinement_vertex(TetMesh& m, Vert v, std::vector<Tet>& star, std::v
                 cand.push_back(m.edge(t, edge_of[lv][c]));
     }
     // geometry first (cheap), then the full checks in decreasing shape order: the first allowed is the best
-    const double floor_q = std::min(star_quality(m, star, v, Vert{}), kMinQuality);
+    const double floor_q = std::min(star_quality(m, sc, Vert{}), kMinQuality);
     ranked.clear();
     for (const Edge e : cand) {
         const Vert x = m.edge_v(e, 0) == v ? m.edge_v(e, 1) : m.edge_v(e, 0);
-        const double q = star_quality(m, star, v, x);
+        const double q = star_quality(m, sc, x, floor_q);
         if (q >= floor_q) ranked.emplace_back(q, e);
     }
     // stable on ties: star order decides, so the result is deterministic
@@ -318,6 +340,7 @@ bool remove_refinement_vertex(TetMesh& m, Vert v, std::vector<Tet>& star, std::v
 void derefine(TetMesh& m, DirtyVerts& dirty, ShiftStats& st) {
     DirtyVerts left;
     std::vector<Tet> star;
+    StarCorners sc;
     std::vector<Edge> cand;
     std::vector<std::pair<double, Edge>> ranked;
     // a few passes: a removal can free a neighbour, but re-testing everything until nothing moves would
@@ -330,7 +353,7 @@ void derefine(TetMesh& m, DirtyVerts& dirty, ShiftStats& st) {
         for (std::size_t i = dirty.size(); i-- > 0;) {  // newest first: the inverse order
             const Vert v = dirty.verts[i];
             if (!m.alive(v)) continue;
-            if (remove_refinement_vertex(m, v, star, cand, ranked)) {
+            if (remove_refinement_vertex(m, v, star, sc, cand, ranked)) {
                 ++st.collapses;
                 progress = true;
             } else {
