@@ -7,8 +7,11 @@
 /// BM_collapse_dry/tets:T         the same run without the mesh (connectivity only, Sec. 4.1 + 6.2).
 /// Counters: ops_per_s (collapse operators per second of the run), ops (operators per run),
 /// zero_blocks (share of the input's blocks with zero volume), splits_per_op and collapses_per_op (refinement splits and de-refinement edge collapses
-/// per operator), tets_in, tets_out. One iteration per run at 10^5 and 10^6 tets.
+/// per operator), rule_I .. rule_IV (the splits by refinement rule of App. A.2, ShiftStats::by_rule, per
+/// operator; BM_collapse_real: per run), tets_in, tets_out. One iteration per run at 10^5 and 10^6 tets.
 #include <benchmark/benchmark.h>
+
+#include <array>
 
 #include "bench_clock.hpp"
 #include "bench_data.hpp"
@@ -42,10 +45,18 @@ synth::GeneratedTMesh make(std::uint32_t tets) {
     return g;
 }
 
+/// rule_I .. rule_IV: the splits by refinement rule, per `per` (operators, or 1 for one run).
+void set_rule_counters(benchmark::State& state, const std::array<std::uint64_t, 4>& by_rule, std::uint64_t per) {
+    static constexpr std::array<const char*, 4> names{"rule_I", "rule_II", "rule_III", "rule_IV"};
+    for (int k = 0; k < 4; ++k)
+        state.counters[names[k]] = static_cast<double>(by_rule[k]) / static_cast<double>(std::max<std::uint64_t>(1, per));
+}
+
 void run(benchmark::State& state, bool with_mesh) {
     const auto tets = static_cast<std::uint32_t>(state.range(0));
     double total_s = 0;
     std::uint64_t ops = 0, splits = 0, collapses = 0, runs = 0, tin = 0, tout = 0;
+    std::array<std::uint64_t, 4> by_rule{};
     double zero_share = 0;
     for (auto _ : state) {
         state.PauseTiming();
@@ -68,6 +79,7 @@ void run(benchmark::State& state, bool with_mesh) {
         ops += st.arc_collapses + st.patch_collapses + st.block_collapses;
         splits += st.shift.edge_splits + st.shift.face_splits + st.shift.tet_splits;
         collapses += st.shift.collapses;
+        for (int k = 0; k < 4; ++k) by_rule[k] += st.shift.by_rule[k];
         tout = md.mesh.n_tets();
         ++runs;
     }
@@ -76,6 +88,7 @@ void run(benchmark::State& state, bool with_mesh) {
     state.counters["zero_blocks"] = zero_share;
     state.counters["splits_per_op"] = static_cast<double>(splits) / static_cast<double>(std::max<std::uint64_t>(1, ops));
     state.counters["collapses_per_op"] = static_cast<double>(collapses) / static_cast<double>(std::max<std::uint64_t>(1, ops));
+    set_rule_counters(state, by_rule, ops);
     state.counters["tets_in"] = static_cast<double>(tin);
     state.counters["tets_out"] = static_cast<double>(tout);
 }
@@ -85,6 +98,7 @@ void BM_collapse_dry(benchmark::State& state) { run(state, false); }
 
 void BM_collapse_real(benchmark::State& state, const std::filesystem::path& file) {
     std::uint64_t ops = 0, splits = 0;
+    std::array<std::uint64_t, 4> by_rule{};
     std::uint32_t tin = 0, tout = 0;
     double total_s = 0;
     for (auto _ : state) {
@@ -105,10 +119,12 @@ void BM_collapse_real(benchmark::State& state, const std::filesystem::path& file
         }
         ops = st.arc_collapses + st.patch_collapses + st.block_collapses + st.patch_bisections;
         splits = st.shift.edge_splits + st.shift.face_splits + st.shift.tet_splits;
+        by_rule = st.shift.by_rule;
         tout = md->mesh.n_tets();
     }
     state.counters["ops"] = static_cast<double>(ops);
     state.counters["splits"] = static_cast<double>(splits);
+    set_rule_counters(state, by_rule, 1);
     state.counters["tets_in"] = tin;
     state.counters["tets_out"] = tout;
 }
