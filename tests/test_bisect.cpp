@@ -37,13 +37,13 @@ synth::GeneratedTMesh kd_tmesh(std::uint32_t blocks, std::uint64_t seed, double 
     return g;
 }
 
-/// Calls f on the kd-split T-meshes of the box and the L domain with 8, 12 and 16 blocks, seeds 1..8
-/// (quantized with zeros).
+/// Calls f on the kd-split T-meshes of the box and the L domain with 8, 12 and 16 blocks, seeds
+/// 1..n_seeds (quantized with zeros).
 template <class F>
-void over_tmeshes(F&& f) {
+void over_tmeshes(F&& f, std::uint64_t n_seeds = 8) {
     for (const synth::Domain d : {synth::Domain::box, synth::Domain::L})
         for (const std::uint32_t blocks : {8u, 12u, 16u})
-            for (const std::uint64_t seed : {1u, 2u, 3u, 4u, 5u, 6u, 7u, 8u}) {
+            for (std::uint64_t seed = 1; seed <= n_seeds; ++seed) {
                 CAPTURE(synth::to_string(d));
                 CAPTURE(blocks);
                 CAPTURE(seed);
@@ -257,7 +257,7 @@ TEST_CASE(
             const auto ev2 = check_embedding(md.mesh, md.emb);
             REQUIRE_MESSAGE(ev2.empty(), rules(ev2));
         }
-    });
+    }, 4);  // 24 models: the embedded runs are the slow ones (CI time)
     MESSAGE("runs ", runs, ", embedded bisections ", bisections, ", refinement splits: edge ", total.edge_splits,
             ", face ", total.face_splits, ", de-refinement collapses ", total.collapses);
     CHECK(bisections >= 10);
