@@ -1,6 +1,8 @@
 #include "collapse/block_bisect.hpp"
 
 #include <algorithm>
+#include <queue>
+#include <tuple>
 #include <unordered_map>
 #include <unordered_set>
 
@@ -194,6 +196,12 @@ public:
             collar = check_surface(tets);
         }
         if (collar.empty()) {
+            // the collar's frontier hugs the whole boundary half: shelling steps (each keeps it a disk)
+            // move it toward the cycle's plane, so the new patch, which the strategy collapses next, is small
+            a0_ = cycle_coordinate(tets);
+            const auto keep = std::make_tuple(left_, lcount_v_, lcount_e_);
+            sweep_toward_cycle(tets);
+            if (!check_surface(tets).empty()) std::tie(left_, lcount_v_, lcount_e_) = keep;
             left_tets.clear();
             for (const Tet t : tets)
                 if (in_left(t)) left_tets.push_back(t);
@@ -209,28 +217,13 @@ public:
         std::vector<Tet> pending;
         for (const Tet t : tets)
             if (candidate(t)) pending.push_back(t);
-        const std::size_t max_splits = std::min<std::size_t>(4 * pending.size() + 64, 64);
+        constexpr std::size_t kMaxSplits = 64;
         std::size_t splits = 0;
         while (true) {
-            std::sort(pending.begin(), pending.end(), [&](Tet x, Tet y) {
-                const double ax = centroid_a(x), ay = centroid_a(y);
-                return ax != ay ? ax < ay : x < y;
-            });
-            std::vector<Tet> next;
-            bool moved = false;
-            for (const Tet t : pending) {
-                if (in_left(t)) continue;
-                if (can_move(t)) {
-                    move(t);
-                    moved = true;
-                } else {
-                    next.push_back(t);
-                }
-            }
-            pending = std::move(next);
+            shell(pending);
+            std::erase_if(pending, [&](Tet t) { return in_left(t) || !m_.alive(t) || emb_.block_of(t) != b_; });
             if (std::none_of(pending.begin(), pending.end(), [&](Tet t) { return bad(t); })) break;
-            if (moved) continue;
-            if (++splits > max_splits)
+            if (++splits > kMaxSplits)
                 return str("the new patch could not be pulled off the boundary of block ", b_.v, " (", pending.size(),
                            " tets stuck after ", splits - 1, " refinements; the collar: ", collar, ")");
             // every pending tet blocks: refine one that must move, those touching the moving surface first
@@ -379,6 +372,41 @@ private:
             }
         }
         return "";
+    }
+
+    /// Moves tets of the right part on the left of the cycle's plane into the left part, by shelling steps
+    /// only, in order of their coordinate along a, until none can move. No refinement.
+    void sweep_toward_cycle(const std::vector<Tet>& tets) {
+        std::vector<Tet> cand;
+        for (const Tet t : tets)
+            if (!in_left(t) && centroid_a(t) < a0_) cand.push_back(t);
+        shell(cand);
+    }
+
+    /// Shelling steps over `cand` (tets of the right part), smallest coordinate along a first: a tet moves
+    /// when can_move holds; a move can only enable its face neighbours (their contact with the moving
+    /// surface grows; the vertex and edge conditions only tighten), so only those are looked at again.
+    /// O(candidates · log) plus the re-checks.
+    void shell(const std::vector<Tet>& cand) {
+        using QE = std::pair<double, std::uint32_t>;
+        std::priority_queue<QE, std::vector<QE>, std::greater<>> q;
+        std::unordered_set<std::uint32_t> is_cand;
+        for (const Tet t : cand) {
+            is_cand.insert(t.v);
+            q.push({centroid_a(t), t.v});
+        }
+        while (!q.empty()) {
+            const Tet t{q.top().second};
+            q.pop();
+            if (!m_.alive(t) || in_left(t) || !can_move(t)) continue;
+            move(t);
+            for (int lf = 0; lf < 4; ++lf) {
+                const HalfFace o = m_.opp(hf(t, lf));
+                if (!o.valid() || emb_.patch_of(hf(t, lf)).valid()) continue;
+                const Tet n = tet_of(o);
+                if (is_cand.contains(n.v) && !in_left(n)) q.push({centroid_a(n), n.v});
+            }
+        }
     }
 
     /// Tets of the right part that cannot reach the right half without crossing the left part (pockets the

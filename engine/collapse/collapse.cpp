@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <queue>
+#include <map>
 #include <random>
 
 #include "check/check_embedding.hpp"
@@ -339,9 +340,20 @@ private:
             const Block b{quasi_blocks_.top().second};
             quasi_blocks_.pop();
             if (!cx_.alive(b) || !can_bisect_block(cx_, b).empty()) continue;
+            // a block whose bisection could not be embedded is retried only once its patches changed
+            if (const auto it = failed_blocks_.find(b.v); it != failed_blocks_.end() && it->second == block_signature(b))
+                continue;
             if (const int did = do_block_bisect(b, err); did != 0) return did;
         }
         return 0;
+    }
+
+    /// What a retry of a failed block bisection waits for: a change of the block's halfpatches.
+    std::vector<std::uint32_t> block_signature(Block b) const {
+        std::vector<std::uint32_t> sig;
+        for (const HalfPatch hp : cx_.block_patches[b.v]) sig.push_back(hp.v);
+        std::sort(sig.begin(), sig.end());
+        return sig;
     }
 
     int do_block_bisect(Block b, std::string& err) {
@@ -355,6 +367,7 @@ private:
         }
         if (!why.empty()) {
             // every cut made is a complete operation: the complex and the embedding are valid
+            failed_blocks_[b.v] = block_signature(b);
             if (out.cuts == 0) return refused(why);
             last_refusal_ = str(last_op_, ": ", why);
             ++st_.refused;
@@ -497,7 +510,9 @@ private:
             if (cx_.block_patches[i].size() != 2)
                 return str("zero block ", i, " has ", cx_.block_patches[i].size(),
                            " halfpatches and cannot be bisected: ",
-                           opt_.bisect ? can_bisect_block(cx_, b) : std::string("bisection is off (CollapseOptions::bisect)"));
+                           !opt_.bisect                         ? std::string("bisection is off (CollapseOptions::bisect)")
+                           : can_bisect_block(cx_, b).empty() ? std::string("its bisection failed")
+                                                              : can_bisect_block(cx_, b));
             const Patch p1 = cx_.block_patches[i][0].patch(), p2 = cx_.block_patches[i][1].patch();
             std::string why = can_collapse_pillow_block(cx_, b, p1);
             if (why.empty()) why = block_lock(cx_, p1);
@@ -537,6 +552,7 @@ private:
     CollapseStats& st_;
     std::mt19937_64 rng_;
     MinQueue blocks_, patches_, arcs_, quasi_, quasi_blocks_;
+    std::map<std::uint32_t, std::vector<std::uint32_t>> failed_blocks_;  ///< block -> signature at its failure
     DirtyVerts dirty_;
     std::vector<Vert> refined_;  ///< every refinement vertex of the run (for final_derefine)
     std::string last_op_;
