@@ -241,15 +241,10 @@ std::string refine_patch_interior(TetMesh& m, Embedding& emb, Patch p, ShiftStat
         for (const Edge e : face_edges(m, h))
             if (!emb.arc_of(e).valid() && on_rim(emb, m.edge_v(e, 0)) && on_rim(emb, m.edge_v(e, 1)))
                 chords.push_back(e);
-    std::sort(chords.begin(), chords.end());
-    chords.erase(std::unique(chords.begin(), chords.end()), chords.end());
-    for (const Edge e : chords) {
-        const SplitEdgeResult r = split_edge(m, e, 0.5);
-        if (!r.ok()) return str("splitting a chord of patch ", p.v, " failed: ", to_string(r.why));
-        ++st.edge_splits;
-        dirty.push_back(r.v);
-        did = true;
-    }
+    did = !chords.empty();
+    if (std::string w = detail::split_edges_at_middle(m, std::move(chords), st, dirty, str("a chord of patch ", p.v));
+        !w.empty())
+        return w;
     emb.patch_halffaces(m, p, hfs);
     for (const HalfFace h : hfs) {
         const auto es = face_edges(m, h);
@@ -460,6 +455,23 @@ ArcSplit split_arc_connectivity(Complex& cx, Arc a, std::int32_t first_length, d
     }
     return {x, piece};
 }
+
+namespace detail {
+
+std::string split_edges_at_middle(TetMesh& m, std::vector<Edge> edges, ShiftStats& st, DirtyVerts& dirty,
+                                  const std::string& what) {
+    std::sort(edges.begin(), edges.end());
+    edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+    for (const Edge e : edges) {
+        const SplitEdgeResult r = split_edge(m, e, 0.5);
+        if (!r.ok()) return str("splitting ", what, " failed: ", to_string(r.why));
+        ++st.edge_splits;
+        dirty.push_back(r.v);
+    }
+    return "";
+}
+
+}  // namespace detail
 
 // ---- the operator ---------------------------------------------------------------------------------------
 

@@ -505,15 +505,7 @@ private:
                     if (cls_v(m_.edge_v(e, 0)) == kBoth && cls_v(m_.edge_v(e, 1)) == kBoth) chords.push_back(e);
                 }
             }
-        std::sort(chords.begin(), chords.end());
-        chords.erase(std::unique(chords.begin(), chords.end()), chords.end());
-        for (const Edge e : chords) {
-            const SplitEdgeResult r = split_edge(m_, e, 0.5);
-            if (!r.ok()) return str("splitting a boundary edge of block ", b_.v, " failed: ", to_string(r.why));
-            ++st_.edge_splits;
-            dirty_.push_back(r.v);
-        }
-        return "";
+        return detail::split_edges_at_middle(m_, std::move(chords), st_, dirty_, str("a boundary edge of block ", b_.v));
     }
 
     /// Marks every vertex and edge of b's boundary faces with the half(s) it lies on (both: the cycle).
@@ -542,15 +534,7 @@ private:
                 const std::uint8_t c0 = cls_v(m_.edge_v(e, 0)), c1 = cls_v(m_.edge_v(e, 1));
                 if (c0 != 0 && c1 != 0) crossing.push_back(e);
             }
-        std::sort(crossing.begin(), crossing.end());
-        crossing.erase(std::unique(crossing.begin(), crossing.end()), crossing.end());
-        for (const Edge e : crossing) {
-            const SplitEdgeResult r = split_edge(m_, e, 0.5);
-            if (!r.ok()) return str("splitting an edge across block ", b_.v, " failed: ", to_string(r.why));
-            ++st_.edge_splits;
-            dirty_.push_back(r.v);
-        }
-        return "";
+        return detail::split_edges_at_middle(m_, std::move(crossing), st_, dirty_, str("an edge across block ", b_.v));
     }
 
     /// A tet that must end in the left part: it touches the left half off the cycle.

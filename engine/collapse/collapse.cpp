@@ -343,7 +343,7 @@ private:
             // a block whose bisection could not be embedded is retried only once its patches changed
             if (const auto it = failed_blocks_.find(b.v); it != failed_blocks_.end() && it->second == block_signature(b))
                 continue;
-            if (const int did = do_block_bisect(b, err); did != 0) return did;
+            if (const int did = do_block_bisect(b); did != 0) return did;
         }
         return 0;
     }
@@ -356,7 +356,9 @@ private:
         return sig;
     }
 
-    int do_block_bisect(Block b, std::string& err) {
+    /// 1: bisected, or cuts made before the embedding failed; 0: refused untouched. Never an error: a
+    /// failure leaves the complex and the embedding valid.
+    int do_block_bisect(Block b) {
         last_op_ = str("the bisection of quasi-pillow block ", b.v);
         BlockBisectResult out;
         const std::string why = bisect_block(cx_, m_, emb_, b, st_.shift, dirty_, &out);
@@ -374,7 +376,6 @@ private:
             push_block(b);
             return 1;
         }
-        (void)err;
         ++st_.block_bisections;
         push_patch(out.new_patch);
         push_block(b);
