@@ -1,6 +1,7 @@
 # The engine: one library, one folder per concept (core, mesh, check, synth, ...).
 add_library(hexc_engine
   core/predicates.cpp
+  core/max_flow.cpp
   mesh/tet_mesh.cpp
   mesh/ops_split.cpp
   mesh/ops_collapse.cpp

@@ -3,6 +3,7 @@ add_executable(hexc_tests
   main.cpp
   test_local.cpp
   test_predicates.cpp
+  test_max_flow.cpp
   test_mesh_build.cpp
   test_mesh_ops.cpp
   test_check_topology.cpp

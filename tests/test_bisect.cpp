@@ -2,6 +2,7 @@
 // collapsed what it can; dry runs (complex only) and embedded runs.
 #include <doctest/doctest.h>
 
+#include <map>
 #include <tuple>
 
 #include "check/check_embedding.hpp"
@@ -297,7 +298,8 @@ void check_block_bisection_shape(const Complex& cx, Block b, const collapse::Blo
 /// whose embedding cannot be built (the new patch not pulled off the boundary: counted in `failed`)
 /// must leave the complex and the embedding valid, and ends that model's run.
 /// Models: the box and L domains with 12 and 16 blocks, seeds 1..n_seeds.
-int drive_block_bisections(bool embedded, std::uint64_t n_seeds, int& finished, int& runs, int& failed) {
+int drive_block_bisections(bool embedded, std::uint64_t n_seeds, int& finished, int& runs, int& failed,
+                           std::map<std::string, int>* surfaces = nullptr) {
     int block_bisections = 0;
     ShiftStats total;
     for (const synth::Domain d : {synth::Domain::box, synth::Domain::L})
@@ -335,6 +337,7 @@ int drive_block_bisections(bool embedded, std::uint64_t n_seeds, int& finished, 
                         }
                         REQUIRE_MESSAGE(why.empty(), why);
                         ++block_bisections;
+                        if (surfaces) ++(*surfaces)[br.surface];
                         check_block_bisection_shape(md.cx, b, br);
                     } else {
                         MESSAGE("stopped: ", r.error);
@@ -368,10 +371,15 @@ TEST_CASE("bisect/block: dry runs, every quasi-pillow block the strategy stops a
 
 TEST_CASE("bisect/block: embedded, the embedding valid after each block bisection") {
     int finished = 0, runs = 0, failed = 0;
-    const int n = drive_block_bisections(true, 1, finished, runs, failed);
-    MESSAGE("runs ", runs, ", finished ", finished, ", block bisections ", n, ", embeddings not found ", failed);
-    CHECK(n >= 3);
-    CHECK(finished >= 1);
+    std::map<std::string, int> surfaces;
+    const int n = drive_block_bisections(true, 1, finished, runs, failed, &surfaces);
+    MESSAGE("runs ", runs, ", finished ", finished, ", block bisections ", n, ", embeddings not found ", failed,
+            ", by minimal cut ", surfaces["minimal cut"], ", collar ", surfaces["collar"], ", sweep ", surfaces["sweep"]);
+    // measured 2026-12-17: 9 bisections, all by the minimal cut, 3 of 4 models finish (before the minimal
+    // cut: 8 bisections, 2 finish); a failure must leave everything valid (drive_block_bisections)
+    CHECK(n >= 8);
+    CHECK(finished >= 3);
+    CHECK(surfaces["minimal cut"] * 10 >= n * 8);
 }
 
 TEST_CASE("bisect/block: refusals name why (not quasi-pillow, zero arc, dead)") {

@@ -9,6 +9,7 @@
 #include "collapse/bisect.hpp"
 #include "collapse/frame_detail.hpp"
 #include "core/local.hpp"
+#include "core/max_flow.hpp"
 #include "core/str.hpp"
 #include "mesh/ops.hpp"
 #include "quantize/block_geometry.hpp"
@@ -168,33 +169,52 @@ public:
         if (const std::string w = split_boundary_chords(tets); !w.empty()) return w;
         emb_.block_tets(m_, b_, tets);
         classify(tets);
-        if (const std::string w = split_crossing_edges(tets); !w.empty()) return w;
+        // only the edges no cut can pass (a vertex of each half at its ends, or a chord between two cycle
+        // vertices): the cut needs no more, and every split here is refinement the collapses pay for
+        if (const std::string w = split_crossing_edges(tets, false); !w.empty()) return w;
         emb_.block_tets(m_, b_, tets);
-        // first the collar of the left half: every tet touching it off the cycle
+        // first the discrete minimal surface (the smallest-area cut between the tets that must stay and
+        // those that must go), checked; it is not always a disk, hence the collar and the sweep after it.
+        // Where it is not a disk at an edge or vertex, the tets there that nothing forces are tied to one
+        // side and the cut is made again; when ties cannot help, the edges from the element to the
+        // vertices that force its tets are split (the tets at it no longer reach them), a few rounds
+        std::string cut;
+        int refinements = 0;
+        for (int round = 0; round < 32; ++round) {
+            cut = minimal_cut(tets);
+            if (cut.empty()) cut = check_surface(tets);
+            if (cut.empty()) {
+                method_ = "minimal cut";
+                left_tets.clear();
+                for (const Tet t : tets)
+                    if (in_left(t)) left_tets.push_back(t);
+                return "";
+            }
+            if (!bad_edge_.valid() && !bad_vert_.valid()) break;
+            if (tie_around()) continue;
+            if (++refinements > 6) break;
+            reset();
+            ties_.clear();  // by tet id, and the splits renumber tets
+            vert_tries_.clear();
+            edge_tries_.clear();
+            if (!split_spokes().empty()) break;
+            // a split spoke on the boundary made a boundary vertex: classes and crossing edges anew
+            emb_.block_tets(m_, b_, tets);
+            classify(tets);
+            if (!split_crossing_edges(tets, false).empty()) break;
+            emb_.block_tets(m_, b_, tets);
+        }
+        reset();
+        // the collar and the sweep need every tet to have an interior vertex
+        emb_.block_tets(m_, b_, tets);
+        classify(tets);
+        if (const std::string w = split_crossing_edges(tets, true); !w.empty()) return w;
+        emb_.block_tets(m_, b_, tets);
+        // then the collar of the left half: every tet touching it off the cycle
         for (const Tet t : tets)
             if (bad(t)) move(t);
         fill_pockets(tets);
-        std::string collar = check_surface(tets);
-        // a non-manifold edge or vertex of the collar's surface: the tets of the right part around it that
-        // touch nothing of the right half join the left part (a few rounds)
-        for (int round = 0; round < 16 && !collar.empty() && (bad_edge_.valid() || bad_vert_.valid()); ++round) {
-            std::vector<Tet> around;
-            if (bad_edge_.valid()) {
-                std::vector<RingTet> ring;
-                m_.edge_ring(bad_edge_, ring);
-                for (const RingTet& r : ring) around.push_back(r.t);
-            } else {
-                m_.vert_star(bad_vert_, around);
-            }
-            bool moved = false;
-            for (const Tet t : around)
-                if (emb_.block_of(t) == b_ && !in_left(t) && !touches_right(t)) {
-                    move(t);
-                    moved = true;
-                }
-            if (!moved) break;
-            collar = check_surface(tets);
-        }
+        const std::string collar = repair(tets);
         if (collar.empty()) {
             // the collar's frontier hugs the whole boundary half: shelling steps (each keeps it a disk)
             // move it toward the cycle's plane, so the new patch, which the strategy collapses next, is small
@@ -202,15 +222,14 @@ public:
             const auto keep = std::make_tuple(left_, lcount_v_, lcount_e_);
             sweep_toward_cycle(tets);
             if (!check_surface(tets).empty()) std::tie(left_, lcount_v_, lcount_e_) = keep;
+            method_ = "collar";
             left_tets.clear();
             for (const Tet t : tets)
                 if (in_left(t)) left_tets.push_back(t);
             return "";
         }
         // else the sweep of PATCHSHIFTs from the boundary half
-        left_.clear();
-        lcount_v_.clear();
-        lcount_e_.clear();
+        reset();
         a0_ = cycle_coordinate(tets);
         // candidates: the tets that must move, and those on the left of the cycle's plane, swept in order
         // of their parametric coordinate along a (a plane sweep: its fronts are mostly shelling steps)
@@ -225,7 +244,8 @@ public:
             if (std::none_of(pending.begin(), pending.end(), [&](Tet t) { return bad(t); })) break;
             if (++splits > kMaxSplits)
                 return str("the new patch could not be pulled off the boundary of block ", b_.v, " (", pending.size(),
-                           " tets stuck after ", splits - 1, " refinements; the collar: ", collar, ")");
+                           " tets stuck after ", splits - 1, " refinements; the minimal cut: ", cut, "; the collar: ",
+                           collar, ")");
             // every pending tet blocks: refine one that must move, those touching the moving surface first
             std::vector<Tet> order;
             for (const Tet t : pending)
@@ -238,7 +258,7 @@ public:
                 if ((refined = refine(t, pending, why))) break;
             if (!refined)
                 return str("refining a stuck tet of block ", b_.v, " failed (after ", splits - 1, " refinements): ", why,
-                           "; the collar: ", collar);
+                           "; the minimal cut: ", cut, "; the collar: ", collar);
         }
         emb_.block_tets(m_, b_, tets);
         left_tets.clear();
@@ -246,8 +266,12 @@ public:
             if (in_left(t)) left_tets.push_back(t);
         if (left_tets.empty() || left_tets.size() == tets.size())
             return str("block ", b_.v, ": the new patch would leave one part empty");
+        method_ = "sweep";
         return "";
     }
+
+    /// After a successful run: how the new patch was found ("minimal cut", "collar" or "sweep").
+    [[nodiscard]] const char* method() const { return method_; }
 
 private:
     static constexpr std::uint8_t kLeft = 1, kRight = 2, kBoth = 3;
@@ -304,6 +328,128 @@ private:
             if (!in_left(t) && candidate(t)) pending.push_back(t);
     }
 
+    /// The tets of b at the element check_surface found not manifold (bad_edge_'s ring in cyclic order, or
+    /// bad_vert_'s star).
+    [[nodiscard]] std::vector<Tet> tets_at_bad() const {
+        std::vector<Tet> around;
+        if (bad_edge_.valid()) {
+            std::vector<RingTet> ring;
+            m_.edge_ring(bad_edge_, ring);
+            for (const RingTet& r : ring) around.push_back(r.t);
+        } else {
+            m_.vert_star(bad_vert_, around);
+        }
+        std::erase_if(around, [&](Tet t) { return emb_.block_of(t) != b_; });
+        return around;
+    }
+
+    /// Checks the surface; at a non-manifold edge or vertex, the tets of the right part around it that
+    /// touch nothing of the right half join the left part, else (none can) those of the left part that
+    /// touch nothing of the left half leave it; a few rounds. Returns check_surface's last verdict.
+    std::string repair(const std::vector<Tet>& tets) {
+        std::string why = check_surface(tets);
+        for (int round = 0; round < 16 && !why.empty() && (bad_edge_.valid() || bad_vert_.valid()); ++round) {
+            const std::vector<Tet> around = tets_at_bad();
+            bool moved = false;
+            for (const Tet t : around)
+                if (!in_left(t) && !touches_right(t)) {
+                    move(t);
+                    moved = true;
+                }
+            if (!moved)
+                for (const Tet t : around)
+                    if (in_left(t) && !bad(t)) {
+                        unmove(t);
+                        moved = true;
+                    }
+            if (!moved) break;
+            why = check_surface(tets);
+        }
+        return why;
+    }
+
+    /// The side a tet is forced to (kLeft: it touches the left half off the cycle, kRight: the right
+    /// half), else its tie, else 0.
+    [[nodiscard]] std::uint8_t forced(Tet t) const {
+        if (bad(t)) return kLeft;
+        if (touches_right(t)) return kRight;
+        const auto it = ties_.find(t.v);
+        return it == ties_.end() ? 0 : it->second;
+    }
+
+    /// Ties the free tets at the non-manifold element check_surface found (bad_edge_ or bad_vert_) to one
+    /// side, so that the next cut passes it once: at an edge, when the tets forced to one side form one
+    /// run around it, every other tet goes to the other side; at a vertex, the free tets go to the side
+    /// most of the forced ones are on (the left one if none is forced). Returns whether a tie was added.
+    bool tie_around() {
+        const std::vector<Tet> around = tets_at_bad();
+        std::uint8_t side = 0;
+        if (bad_edge_.valid()) {
+            // runs of forced tets around the edge, free ones skipped (a ring is cyclic)
+            const auto runs_of = [&](std::uint8_t c) {
+                std::vector<std::uint8_t> seq;
+                for (const Tet t : around)
+                    if (const std::uint8_t f = forced(t); f != 0) seq.push_back(f);
+                int runs = 0;
+                for (std::size_t k = 0; k < seq.size(); ++k)
+                    runs += seq[k] == c && seq[(k + seq.size() - 1) % seq.size()] != c;
+                if (runs == 0 && !seq.empty() && seq.front() == c) runs = 1;  // all of one class
+                return runs;
+            };
+            const int rl = runs_of(kLeft), rr = runs_of(kRight);
+            if (rr <= 1 && rl <= 1) side = rr == 0 ? kLeft : (rl == 0 ? kRight : 0);
+            if (side == 0) side = rr <= 1 ? kLeft : (rl <= 1 ? kRight : 0);
+            if (side == 0) return false;
+        } else {
+            // first the side most forced tets are on, then the other one, then give up (refine)
+            const int tries = ++vert_tries_[bad_vert_.v];
+            if (tries > 2) return false;
+            int nl = 0, nr = 0;
+            for (const Tet t : around) {
+                nl += bad(t);
+                nr += touches_right(t);
+            }
+            side = (nr > nl) == (tries == 1) ? kRight : kLeft;
+            bool added = false;
+            for (const Tet t : around)
+                if (!bad(t) && !touches_right(t)) {
+                    ties_[t.v] = side;
+                    added = true;
+                }
+            return added;
+        }
+        if (++edge_tries_[bad_edge_.v] > 2) return false;
+        bool added = false;
+        for (const Tet t : around)
+            if (forced(t) == 0) {
+                ties_[t.v] = side;
+                added = true;
+            }
+        return added;
+    }
+
+    /// Splits the interior edges from the non-manifold element check_surface found (bad_edge_ or
+    /// bad_vert_) to the boundary vertices off the cycle that its tets touch: afterwards the tets at the
+    /// element no longer reach those vertices, so the cut may pass it once. Returns "" or why not.
+    std::string split_spokes() {
+        const std::vector<Vert> at = bad_edge_.valid() ? std::vector<Vert>{m_.edge_v(bad_edge_, 0), m_.edge_v(bad_edge_, 1)}
+                                                       : std::vector<Vert>{bad_vert_};
+        std::vector<Edge> spokes;
+        for (const Tet t : tets_at_bad()) {
+            for (int k = 0; k < 6; ++k) {
+                const Edge e = m_.edge(t, k);
+                const Vert v0 = m_.edge_v(e, 0), v1 = m_.edge_v(e, 1);
+                const bool from0 = contains(at, v0), from1 = contains(at, v1);
+                // a spoke on the boundary would only move the vertex that forces the tets closer
+                if (from0 == from1 || emb_.on_patch(e)) continue;
+                const std::uint8_t c = cls_v(from0 ? v1 : v0);
+                if (c == kLeft || c == kRight) spokes.push_back(e);
+            }
+        }
+        if (spokes.empty()) return "nothing to split";
+        return detail::split_edges_at_middle(m_, std::move(spokes), st_, dirty_, str("a spoke in block ", b_.v));
+    }
+
     /// Returns "" when the faces between the left part and the rest form a disk bounded by the cycle that
     /// meets b's boundary nowhere else, and both parts are connected; else what is wrong.
     [[nodiscard]] std::string check_surface(const std::vector<Tet>& tets) {
@@ -347,10 +493,7 @@ private:
         std::size_t cycle_edges = 0;
         for (const auto& [e, c] : ecls_) cycle_edges += c == kBoth;
         if (rim != cycle_edges) return "the surface does not span the whole cycle";
-        // Euler characteristic of a disk, and one fan of faces at every vertex
-        const long chi = static_cast<long>(vert_faces.size()) - static_cast<long>(edge_faces.size()) +
-                         static_cast<long>(faces.size());
-        if (chi != 1) return str("the surface has Euler characteristic ", chi);
+        // one fan of faces at every vertex, and the Euler characteristic of a disk
         for (const auto& [v, fs] : vert_faces) {
             if (emb_.on_patch(Vert{v}) && cls_v(Vert{v}) != kBoth) return str("the surface meets the boundary at vertex ", v);
             // faces at v connected through their edges at v
@@ -371,6 +514,109 @@ private:
                 return str("the surface is pinched at vertex ", v);
             }
         }
+        const long chi = static_cast<long>(vert_faces.size()) - static_cast<long>(edge_faces.size()) +
+                         static_cast<long>(faces.size());
+        if (chi != 1) return str("the surface has Euler characteristic ", chi);
+        // χ = 1 also holds for a disk with a handle plus a sphere: the faces must be one piece
+        std::vector<std::uint32_t> root(faces.size());
+        for (std::uint32_t i = 0; i < root.size(); ++i) root[i] = i;
+        const auto find = [&](std::uint32_t i) {
+            while (root[i] != i) i = root[i] = root[root[i]];
+            return i;
+        };
+        std::unordered_map<std::uint32_t, std::uint32_t> first_face;
+        for (std::uint32_t i = 0; i < faces.size(); ++i)
+            for (const std::uint8_t le : local::face_edge[lf_of(faces[i])]) {
+                const auto [it, fresh] = first_face.emplace(m_.edge(tet_of(faces[i]), le).v, i);
+                if (!fresh) root[find(i)] = find(it->second);
+            }
+        for (std::uint32_t i = 1; i < root.size(); ++i)
+            if (find(i) != find(0)) return "the surface is not connected";
+        for (const bool left : {true, false})
+            if (!part_connected(tets, left)) return str("the ", left ? "left" : "right", " part is not connected");
+        return "";
+    }
+
+    /// Whether the tets of one part (left or right) are connected through faces inside it.
+    [[nodiscard]] bool part_connected(const std::vector<Tet>& tets, bool left) const {
+        std::vector<Tet> seed;
+        std::size_t n = 0;
+        for (const Tet t : tets)
+            if (in_left(t) == left) {
+                ++n;
+                if (seed.empty()) seed.push_back(t);
+            }
+        return flood(seed, [&](Tet o) { return in_left(o) == left; }).size() == n;
+    }
+
+    /// The tets reached from `seeds` through faces of b that are on no patch, entering only tets where
+    /// enter(t) holds (the seeds included, whatever enter says).
+    template <class Enter>
+    [[nodiscard]] std::unordered_set<std::uint32_t> flood(std::vector<Tet> todo, Enter enter) const {
+        std::unordered_set<std::uint32_t> seen;
+        for (const Tet t : todo) seen.insert(t.v);
+        while (!todo.empty()) {
+            const Tet t = todo.back();
+            todo.pop_back();
+            for (int lf = 0; lf < 4; ++lf) {
+                const HalfFace h = hf(t, lf);
+                if (emb_.patch_of(h).valid()) continue;
+                const Tet o = tet_of(m_.opp(h));
+                if (enter(o) && seen.insert(o.v).second) todo.push_back(o);
+            }
+        }
+        return seen;
+    }
+
+    /// The left part as the source side of a minimum cut over b's tets: nodes are tets, each interior
+    /// face an arc both ways weighted by its parametric area (b's chart), the tets that touch the left
+    /// half off the cycle tied to the source and those touching the right half to the sink. After the
+    /// refinement no tet is both, so a finite cut exists; its faces span the cycle (every boundary
+    /// element off it has all its tets on one side) but need not form a disk: the caller checks.
+    /// Returns "" and sets left_, or says why no cut was made.
+    std::string minimal_cut(const std::vector<Tet>& tets) {
+        std::unordered_map<std::uint32_t, std::uint32_t> node;
+        for (std::uint32_t i = 0; i < tets.size(); ++i) node.emplace(tets[i].v, i);
+        const auto n = static_cast<std::uint32_t>(tets.size());
+        const std::uint32_t s = n, t = n + 1;
+        // face areas, scaled to integers: the largest face is 2^30, none below 1
+        std::vector<std::tuple<std::uint32_t, std::uint32_t, double>> faces;
+        double max_area = 0;
+        for (std::uint32_t i = 0; i < n; ++i)
+            for (int lf = 0; lf < 4; ++lf) {
+                const HalfFace h = hf(tets[i], lf);
+                if (emb_.patch_of(h).valid()) continue;
+                const auto it = node.find(tet_of(m_.opp(h)).v);
+                if (it == node.end() || it->second < i) continue;  // each interior face once
+                const Vec3* uvw = &m_.tet_uvw[4 * tets[i].v];
+                const auto& fv = local::face_vert[lf];
+                const double area = 0.5 * (uvw[fv[1]] - uvw[fv[0]]).cross(uvw[fv[2]] - uvw[fv[0]]).norm();
+                faces.emplace_back(i, it->second, area);
+                max_area = std::max(max_area, area);
+            }
+        if (max_area <= 0) return "every face of the block has zero parametric area";
+        MaxFlow flow(n + 2);
+        std::int64_t finite = 0;
+        for (const auto& [a, b, area] : faces) {
+            const auto c = 1 + static_cast<std::int64_t>(area / max_area * 1073741824.0);
+            flow.add_edge(a, b, c, c);
+            finite += c;
+        }
+        const std::int64_t inf = finite + 1;
+        for (std::uint32_t i = 0; i < n; ++i) {
+            const bool src = bad(tets[i]), snk = touches_right(tets[i]);
+            if (src && snk) return str("tet ", tets[i].v, " touches both halves of the boundary");
+            if (!src && !snk) {
+                if (const auto it = ties_.find(tets[i].v); it != ties_.end())
+                    flow.add_edge(it->second == kLeft ? s : i, it->second == kLeft ? i : t, inf, 0);
+            }
+            if (src) flow.add_edge(s, i, inf, 0);
+            if (snk) flow.add_edge(i, t, inf, 0);
+        }
+        flow.run(s, t);
+        reset();
+        for (std::uint32_t i = 0; i < n; ++i)
+            if (flow.source_side(i)) move(tets[i]);
         return "";
     }
 
@@ -412,24 +658,10 @@ private:
     /// Tets of the right part that cannot reach the right half without crossing the left part (pockets the
     /// collar enclosed) join the left part.
     void fill_pockets(const std::vector<Tet>& tets) {
-        std::unordered_set<std::uint32_t> reached;
-        std::vector<Tet> todo;
+        std::vector<Tet> seeds;
         for (const Tet t : tets)
-            if (!in_left(t) && touches_right(t)) {
-                reached.insert(t.v);
-                todo.push_back(t);
-            }
-        while (!todo.empty()) {
-            const Tet t = todo.back();
-            todo.pop_back();
-            for (int lf = 0; lf < 4; ++lf) {
-                const HalfFace h = hf(t, lf);
-                if (emb_.patch_of(h).valid()) continue;
-                const Tet n = tet_of(m_.opp(h));
-                if (in_left(n) || !reached.insert(n.v).second) continue;
-                todo.push_back(n);
-            }
-        }
+            if (!in_left(t) && touches_right(t)) seeds.push_back(t);
+        const auto reached = flood(std::move(seeds), [&](Tet o) { return !in_left(o); });
         for (const Tet t : tets)
             if (!in_left(t) && !reached.contains(t.v)) move(t);
     }
@@ -524,15 +756,19 @@ private:
 
     /// Splits the interior edges of b joining a vertex of the left half only to one of the right half
     /// only (every tet at such an edge would have to be in both parts) and those joining two vertices of
-    /// the cycle (the surface would have a chord there, or pinch at the cycle).
-    std::string split_crossing_edges(const std::vector<Tet>& tets) {
+    /// the cycle (the surface would have a chord there, or pinch at the cycle); with `all`, every interior
+    /// edge between two boundary vertices (then every tet has an interior vertex: the collar's need).
+    std::string split_crossing_edges(const std::vector<Tet>& tets, bool all) {
         std::vector<Edge> crossing;
         for (const Tet t : tets)
             for (int k = 0; k < 6; ++k) {
                 const Edge e = m_.edge(t, k);
                 if (emb_.on_patch(e)) continue;
                 const std::uint8_t c0 = cls_v(m_.edge_v(e, 0)), c1 = cls_v(m_.edge_v(e, 1));
-                if (c0 != 0 && c1 != 0) crossing.push_back(e);
+                if (c0 == 0 || c1 == 0) continue;
+                // (an edge from a vertex of the cycle to one of either half puts a tet forced to that half
+                // into the ring of a cycle edge: the cut would cross that edge three times)
+                if (all || c0 != c1 || c0 == kBoth) crossing.push_back(e);
             }
         return detail::split_edges_at_middle(m_, std::move(crossing), st_, dirty_, str("an edge across block ", b_.v));
     }
@@ -603,6 +839,18 @@ private:
         for (int k = 0; k < 6; ++k) ++lcount_e_[m_.edge(t, k).v];
         ++st_.patch_shifts;
     }
+    /// Empties the left part.
+    void reset() {
+        left_.clear();
+        lcount_v_.clear();
+        lcount_e_.clear();
+    }
+    void unmove(Tet t) {
+        left_.erase(t.v);
+        for (int i = 0; i < 4; ++i) --lcount_v_[m_.vert(t, i).v];
+        for (int k = 0; k < 6; ++k) --lcount_e_[m_.edge(t, k).v];
+        ++st_.patch_shifts;
+    }
 
     TetMesh& m_;
     Embedding& emb_;
@@ -611,6 +859,7 @@ private:
     const std::vector<std::uint8_t>& cycle_arc_;
     int axis_;
     double a0_ = 0;
+    const char* method_ = "";
     Edge bad_edge_;  ///< check_surface: the edge or vertex where the surface is not a disk
     Vert bad_vert_;
     ShiftStats& st_;
@@ -618,6 +867,8 @@ private:
     std::unordered_map<std::uint32_t, std::uint8_t> vcls_, ecls_;
     std::unordered_map<std::uint32_t, int> lcount_v_, lcount_e_;
     std::unordered_set<std::uint32_t> left_;
+    std::unordered_map<std::uint32_t, std::uint8_t> ties_;  ///< minimal_cut: free tets tied to a side
+    std::unordered_map<std::uint32_t, int> vert_tries_, edge_tries_;  ///< tie_around's attempts per element
 };
 
 // ---- the connectivity -----------------------------------------------------------------------------------
@@ -816,6 +1067,7 @@ std::string bisect_block(Complex& cx, TetMesh* m, Embedding* emb, Block b, Shift
         Carver carver(*m, *emb, b, left_patch, cycle_arc, v.a, st, dirty);
         why = carver.run(left_tets);
         if (!why.empty()) return str("block bisection of ", b.v, " failed: ", why);
+        res.surface = carver.method();
     }
     split_block_connectivity(cx, v, line_lo, line_hi, x, y, left_patch, res);
     if (m) {

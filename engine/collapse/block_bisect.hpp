@@ -23,18 +23,25 @@
 ///
 /// Embedding (when a mesh is given): the new patch is the frontier between the tets b keeps (L) and the
 /// rest, and must be a disk bounded by A° that meets the block's boundary nowhere else (Alg. 4 pulls the
-/// boundary half a <= a0 off into the interior by PATCHSHIFTs). First the block is refined so that such a
-/// frontier can exist: boundary edges joining two vertices of A° off it, interior edges joining two
-/// boundary vertices (every tet gets an interior vertex; a zero block is often one tet thick). Then L is
-/// the collar of the open boundary half (every tet touching it), pockets of the rest enclosed by it
-/// added, and the frontier is checked (every edge in two faces, A°'s in one, Euler characteristic 1, one
-/// fan per vertex, no contact with the boundary off A°). When the collar fails, the PATCHSHIFT sweep:
-/// tets join L one at a time in order of their parametric coordinate along a, each only when its contact
-/// with the rest's boundary is a disk of 1-3 faces (a shelling step), a stuck tet refined (1:4, else an
-/// edge or face split; at most 64). When both fail the operator fails with the reason: nothing of the
-/// complex changed after the cuts, the embedding is valid (only refined). Measured on generated kd
-/// T-meshes (tests/test_bisect.cpp): 44 of 52 embedded block bisections succeed; the 8 others are
-/// collars with handles (thin blocks whose two sides' collars meet) where the sweep also gets stuck.
+/// boundary half a <= a0 off into the interior by PATCHSHIFTs). First the edges no such frontier can pass
+/// are split: boundary edges joining two vertices of A° off it, interior edges joining a vertex of one
+/// half to one of the other or to A°, and chords between two vertices of A°. Then, as the reference does
+/// first, a discrete minimal surface: L is the source side of a minimum cut over b's tets (faces weighted
+/// by parametric area; tets touching the left half tied to L, those touching the right half to the
+/// rest; core/max_flow.hpp). The frontier is checked (every edge in two faces, A°'s in one, one fan per
+/// vertex, Euler characteristic 1, one piece, both parts connected); where it is pinched at an edge or a
+/// vertex, the free tets there are tied to one side and the cut is made again, and when ties cannot help
+/// the interior edges from that element to the vertices that force its tets are split (≤ 6 rounds).
+/// If no cut passes, the older methods follow after refining every interior edge between two boundary
+/// vertices: the collar of the open boundary half (every tet touching it, enclosed pockets added,
+/// checked the same way, then swept toward the cycle's plane by shelling steps), else the PATCHSHIFT
+/// sweep: tets join L one at a time in order of their parametric coordinate along a, each only when its
+/// contact with the rest's boundary is a disk of 1-3 faces (a shelling step), a stuck tet refined (1:4,
+/// else an edge or face split; at most 64). When all fail the operator fails with the reasons: nothing of
+/// the complex changed after the cuts, the embedding is valid (only refined). Measured on generated kd
+/// T-meshes (tests/test_bisect.cpp, embedded, 4 models): 9 of 10 block bisections by the minimal cut,
+/// 3 models finish; the one failure is a minimal surface with a handle (Euler characteristic -1) that
+/// neither ties nor the collar or sweep repair.
 #include <string>
 #include <vector>
 
@@ -54,6 +61,7 @@ struct BlockBisectResult {
     Block new_block;                ///< the part a >= a0
     std::vector<Patch> cut_patches;  ///< both halves of every patch the extension cut (for the work lists)
     std::uint32_t cuts = 0;          ///< patch cuts (Alg. 3 splits) made to close the cycle
+    std::string surface;             ///< embedded: how the new patch was found (minimal cut, collar, sweep)
 };
 
 /// Bisects b: returns "" on success, or why not (then `out->cuts` tells whether patch cuts were already
