@@ -38,10 +38,10 @@
 /// sweep: tets join L one at a time in order of their parametric coordinate along a, each only when its
 /// contact with the rest's boundary is a disk of 1-3 faces (a shelling step), a stuck tet refined (1:4,
 /// else an edge or face split; at most 64). When all fail the operator fails with the reasons: nothing of
-/// the complex changed after the cuts, the embedding is valid (only refined). Measured on generated kd
-/// T-meshes (tests/test_bisect.cpp, embedded, 4 models): 9 of 10 block bisections by the minimal cut,
-/// 3 models finish; the one failure is a minimal surface with a handle (Euler characteristic -1) that
-/// neither ties nor the collar or sweep repair.
+/// the complex changed after the cuts, the embedding is valid (only refined). Measured on 24 generated kd
+/// T-meshes (tests/test_bisect.cpp's embedded driver with 6 seeds): 53 block bisections, all by the
+/// minimal cut, 4 failures, 20 models finish; the failures are minimal surfaces with handles (Euler
+/// characteristic -1 or -5) that neither ties nor the collar or sweep repair.
 #include <string>
 #include <vector>
 
