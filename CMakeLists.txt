@@ -24,11 +24,29 @@ set_target_properties(TetGen::tet PROPERTIES IMPORTED_LOCATION "${TETGEN_LIBRARY
                       INTERFACE_INCLUDE_DIRECTORIES "${TETGEN_INCLUDE_DIR}"
                       INTERFACE_COMPILE_DEFINITIONS TETLIBRARY)
 
+include(GNUInstallDirs)
 add_library(hexc_warnings INTERFACE)
 target_compile_options(hexc_warnings INTERFACE -Wall -Wextra -pedantic)
 
 add_subdirectory(engine)
 add_subdirectory(io)
+
+# `cmake --install`: the headers, hexcollapse::engine / hexcollapse::io and a package config, so another
+# project can find_package(hexcollapse CONFIG REQUIRED) (tests/consumer builds one), and the program.
+include(CMakePackageConfigHelpers)
+install(TARGETS hexc_engine hexc_io EXPORT hexcollapseTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY engine/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/hexcollapse FILES_MATCHING PATTERN "*.hpp")
+install(DIRECTORY io/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/hexcollapse/io FILES_MATCHING PATTERN "*.hpp"
+        PATTERN cli EXCLUDE)
+set(HEXC_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/hexcollapse)
+install(EXPORT hexcollapseTargets NAMESPACE hexcollapse:: DESTINATION ${HEXC_CMAKE_DIR})
+configure_package_config_file(io/api/hexcollapseConfig.cmake.in ${PROJECT_BINARY_DIR}/hexcollapseConfig.cmake
+                              INSTALL_DESTINATION ${HEXC_CMAKE_DIR})
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/hexcollapseConfigVersion.cmake
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/hexcollapseConfig.cmake ${PROJECT_BINARY_DIR}/hexcollapseConfigVersion.cmake
+        DESTINATION ${HEXC_CMAKE_DIR})
 if(HEXC_BUILD_TESTS)
   find_package(doctest REQUIRED)                   # doctest-dev
   enable_testing()

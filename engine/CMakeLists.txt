@@ -33,8 +33,13 @@ add_library(hexc_engine
   hex/hex_mesh.cpp
 )
 add_library(hexcollapse::engine ALIAS hexc_engine)
-target_include_directories(hexc_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(hexc_engine PUBLIC Eigen3::Eigen PkgConfig::GMPXX PRIVATE TetGen::tet hexc_warnings)
+# Installed as hexcollapse::engine (cmake/hexcollapseConfig.cmake.in); headers under include/hexcollapse,
+# so "mesh/tet_mesh.hpp" resolves the same way in the build tree and in an installed prefix.
+set_target_properties(hexc_engine PROPERTIES EXPORT_NAME engine)
+target_include_directories(hexc_engine PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
+                                              $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/hexcollapse>)
+target_link_libraries(hexc_engine PUBLIC Eigen3::Eigen PkgConfig::GMPXX
+                                  PRIVATE TetGen::tet $<BUILD_INTERFACE:hexc_warnings>)
 if(HEXC_EXPENSIVE_CHECKS)
   target_compile_definitions(hexc_engine PUBLIC HEXC_EXPENSIVE_CHECKS=1)
 endif()
@@ -58,9 +63,13 @@ if(HEXC_ILP_SOLVER STREQUAL "cbc")
 elseif(HEXC_ILP_SOLVER STREQUAL "glpk")
   find_path(GLPK_INCLUDE_DIR glpk.h REQUIRED)
   find_library(GLPK_LIBRARY glpk REQUIRED)
+  # an imported target rather than the library's path, so the installed package finds it again on the
+  # consumer's machine (cmake/hexcollapseConfig.cmake.in): Debian's libglpk-dev has no CMake config
+  add_library(GLPK::glpk UNKNOWN IMPORTED)
+  set_target_properties(GLPK::glpk PROPERTIES IMPORTED_LOCATION "${GLPK_LIBRARY}"
+                        INTERFACE_INCLUDE_DIRECTORIES "${GLPK_INCLUDE_DIR}")
   target_sources(hexc_engine PRIVATE quantize/ilp_glpk.cpp)
-  target_include_directories(hexc_engine PRIVATE ${GLPK_INCLUDE_DIR})
-  target_link_libraries(hexc_engine PRIVATE ${GLPK_LIBRARY})
+  target_link_libraries(hexc_engine PRIVATE GLPK::glpk)
 else()
   message(FATAL_ERROR "HEXC_ILP_SOLVER must be glpk or cbc, not '${HEXC_ILP_SOLVER}'")
 endif()

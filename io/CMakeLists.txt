@@ -10,8 +10,10 @@ add_library(hexc_io
   vtu_complex.cpp
 )
 add_library(hexcollapse::io ALIAS hexc_io)
-target_include_directories(hexc_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
-target_link_libraries(hexc_io PUBLIC hexc_engine PRIVATE hexc_warnings)
+set_target_properties(hexc_io PROPERTIES EXPORT_NAME io)
+target_include_directories(hexc_io PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/..>
+                                          $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/hexcollapse>)
+target_link_libraries(hexc_io PUBLIC hexc_engine PRIVATE $<BUILD_INTERFACE:hexc_warnings>)
 
 # The program's logic is a library so tests run it in-process (run_cli, run_demo); main.cpp only
 # forwards argv.
@@ -31,3 +33,5 @@ target_compile_definitions(hexc_cli PRIVATE HEXC_VERSION="${PROJECT_VERSION}")
 add_executable(hexcollapse cli/main.cpp)
 target_link_libraries(hexcollapse PRIVATE hexc_cli hexc_warnings)
 set_target_properties(hexcollapse PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+
+install(TARGETS hexcollapse RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
