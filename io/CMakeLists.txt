@@ -10,10 +10,13 @@ add_library(hexc_io
   vtu_complex.cpp
 )
 add_library(hexcollapse::io ALIAS hexc_io)
+# api/: the public API (api/hexcollapse.hpp), on top of the pipeline steps of hexmesh_pipeline.hpp.
+target_sources(hexc_io PRIVATE api/hexcollapse.cpp)
 set_target_properties(hexc_io PROPERTIES EXPORT_NAME io)
 target_include_directories(hexc_io PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/..>
                                           $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/hexcollapse>)
 target_link_libraries(hexc_io PUBLIC hexc_engine PRIVATE $<BUILD_INTERFACE:hexc_warnings>)
+target_compile_definitions(hexc_io PRIVATE HEXC_VERSION="${PROJECT_VERSION}")
 
 # The program's logic is a library so tests run it in-process (run_cli, run_demo); main.cpp only
 # forwards argv.

@@ -1,17 +1,90 @@
 #pragma once
-/// The hex meshing pipeline for quantizations without zero elements (or a complex whose zero elements
-/// were collapsed: `hexcollapse mesh` collapses first and then calls mesh_model), timed by stage: read the .hexex,
-/// build the complex from its walls, apply the .hexq, map blockwise (engine/igm), extract the hex mesh
-/// (engine/hex). Shared by `hexcollapse mesh`, bench_igm and the tests.
+/// The pipeline's steps, each timed: read the .hexex and build the complex from its walls (read_model),
+/// quantize or import a quantization (quantize_or_import), collapse the zero elements (collapse_model),
+/// or all three plus the block-structured re-quantization (prepare_model); then map blockwise
+/// (engine/igm) and extract the hex mesh (engine/hex: mesh_model). The one implementation of the
+/// pipeline: `hexcollapse collapse` / `mesh`, the public API (io/api/hexcollapse.hpp), bench and tests
+/// call these.
+#include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 
+#include "collapse/collapse.hpp"
 #include "complex/model.hpp"
 #include "hex/hex_mesh.hpp"
 #include "igm/igm.hpp"
+#include "quantize/check_quantization.hpp"
+#include "quantize/quantize.hpp"
 
 namespace hexc::io {
+
+/// read_hexex + build_complex (exact charts moved in); seconds spent in each go to *read_s / *build_s.
+/// Throws io::ParseError / BuildError.
+[[nodiscard]] std::unique_ptr<Model> read_model(const std::string& path, double* read_s = nullptr,
+                                                double* build_s = nullptr);
+
+/// Where a quantization comes from: an imported .hexq, or quantize() with q.
+struct QuantizationSource {
+    std::string hexq;   ///< empty: quantize with q
+    QuantizeOptions q;  ///< coarsest unless --hexes N
+    bool given = false;  ///< the command line named one (usage checks)
+};
+
+/// Imports src.hexq into m (when given) or quantizes m.cx with src.q, then validates (check_quantization).
+/// Returns the seconds spent importing or quantizing. Throws std::runtime_error for an invalid
+/// quantization, io::ParseError / QuantizeError from the import or the quantizer.
+double quantize_or_import(Model& m, const QuantizationSource& src);
+
+/// Live cells of a complex (dead tombstones not counted).
+struct Counts {
+    std::uint32_t blocks = 0, patches = 0, arcs = 0, nodes = 0;
+};
+[[nodiscard]] Counts live_counts(const Complex& cx);
+
+/// One row of the paper's Tables 1-3 for one collapse run.
+struct CollapseReport {
+    std::string input;
+    std::uint64_t walls = 0;
+    std::uint32_t verts = 0, tets = 0, tets_after = 0;
+    Counts before, after;
+    ZeroCounts zero;               ///< zero elements of the input quantization
+    std::uint64_t zero_left = 0;   ///< zero elements remaining after the run
+    collapse::CollapseStats st;
+    collapse::CollapseResult result;
+    collapse::CheckMode check = collapse::CheckMode::end;
+    bool dry_run = false;
+    double seconds_collapse = 0;
+};
+
+/// The report's counts of m before a collapse (input, complex, zero elements); nothing runs.
+[[nodiscard]] CollapseReport model_report(const Model& m, const std::string& input);
+
+/// Collapses the zero elements of m (quantized, valid) and reports; writes the complex before the run to
+/// `before_vtu` when not empty (atomically). A stopped collapse is reported in result (not thrown).
+[[nodiscard]] CollapseReport collapse_model(Model& m, const std::string& input, const collapse::CollapseOptions& opt,
+                                            bool dry_run, const std::string& before_vtu);
+
+/// What prepare_model does after reading.
+struct PrepareOptions {
+    QuantizationSource quant;
+    collapse::CollapseOptions collapse;  ///< for quantizations with zero elements
+    /// Sec. 8.5: collapse under the coarsest quantization, then re-quantize the collapsed complex with
+    /// every arc >= 1 by quant.q (pre: quant.q is hexes mode and quant.hexq empty).
+    bool block_structured = false;
+    std::int32_t scale = 1;  ///< multiplies every arc length at the end (pre: >= 1)
+};
+/// Seconds of the stages before the map.
+struct PrepSeconds {
+    double quantize = 0, collapse = 0, requantize = 0;
+};
+/// Quantizes m as asked, collapses its zero elements (when there are any) and, in block-structured mode,
+/// re-quantizes; then scales. Returns the collapse's report when a collapse ran: when it stopped
+/// (result.ok false) m still has zero elements and must not be mapped. Throws as quantize_or_import.
+std::optional<CollapseReport> prepare_model(Model& m, const std::string& input, const PrepareOptions& opt,
+                                            PrepSeconds& prep);
 
 struct HexRun {
     std::unique_ptr<Model> model;
@@ -45,7 +118,9 @@ void scale_lengths(Complex& cx, std::int32_t scale, const std::string& source);
                                       std::uint32_t smooth = 0);
 
 /// The map, extraction (then `smooth` rounds of hex::smooth_interior) and measurements on a model already
-/// quantized (generated inputs).
-void mesh_model(HexRun& run, const igm::IgmOptions& opt = {}, std::uint32_t smooth = 0);
+/// quantized (generated inputs). `after_map`, when set, is called between the map and the extraction
+/// (progress reports).
+void mesh_model(HexRun& run, const igm::IgmOptions& opt = {}, std::uint32_t smooth = 0,
+                const std::function<void(const igm::IntegerGridMap&)>& after_map = {});
 
 }  // namespace hexc::io

@@ -142,6 +142,7 @@ public:
                     st_.derefine_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
                 }
                 if (opt_.check == CheckMode::every && !check(last_op_, res)) return res;
+                if (opt_.on_operator) opt_.on_operator(st_);
                 continue;
             }
             if (rescanned || !zeros_left()) break;

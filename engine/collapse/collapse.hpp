@@ -33,6 +33,7 @@
 /// Without a mesh (mesh == nullptr) only the connectivity changes run: a dry run that tells which
 /// collapses a quantization needs and whether the strategy can finish (tests, `--dry-run`).
 #include <cstdint>
+#include <functional>
 #include <string>
 
 #include "collapse/connectivity.hpp"
@@ -45,6 +46,8 @@ enum class CheckMode : std::uint8_t { off, end, every };
 [[nodiscard]] const char* to_string(Order o);
 [[nodiscard]] const char* to_string(CheckMode c);
 
+struct CollapseStats;
+
 struct CollapseOptions {
     Order order = Order::smallest;
     std::uint64_t seed = 1;
@@ -56,6 +59,10 @@ struct CollapseOptions {
     bool bisect = true;
     /// Upper bound on operations (a guard against a bug cycling forever; never reached on valid input).
     std::uint64_t max_ops = 10'000'000;
+    /// Progress: called after every completed operator (and its de-refinement) with the running counts.
+    /// It runs on the collapsing thread between operators, so it must be cheap and must not touch the
+    /// complex or the mesh; empty: not called (the default, no cost).
+    std::function<void(const CollapseStats&)> on_operator;
 };
 
 struct CollapseStats {

@@ -342,6 +342,10 @@ Quality hex_quality(const HexMesh& h) {
         sum += sj;
         mn = std::min(mn, sj);
         q.inverted += sj > 0 ? 0 : 1;
+        // clamped before the cast (a NaN from a collapsed hex goes to the lowest bin, like a flat one)
+        const double at = std::isfinite(sj) ? std::clamp((sj + 1.0) * (Quality::kSjBins / 2.0), 0.0, 1e6) : 0.0;
+        const int bin = static_cast<int>(std::floor(at));
+        q.sj_histogram[static_cast<std::size_t>(std::clamp(bin, 0, Quality::kSjBins - 1))] += 1;
     }
     q.min_scaled_jacobian = mn;
     q.avg_scaled_jacobian = sum / double(h.hexes.size());

@@ -56,6 +56,10 @@ struct HexMesh {
 struct Quality {
     std::uint32_t hexes = 0, inverted = 0;  ///< inverted: scaled Jacobian <= 0
     double min_scaled_jacobian = 0, avg_scaled_jacobian = 0;
+    /// Scaled Jacobian distribution: bin i counts hexes with SJ in [-1 + i/10, -1 + (i+1)/10), the last bin
+    /// includes 1 (the dataset report's histogram; 20 counters instead of one value per hex).
+    static constexpr int kSjBins = 20;
+    std::array<std::uint32_t, kSjBins> sj_histogram{};
 };
 [[nodiscard]] Quality hex_quality(const HexMesh& h);
 

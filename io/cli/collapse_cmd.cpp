@@ -67,15 +67,6 @@ std::optional<CollapseCmdOptions> parse_collapse(std::span<const std::string_vie
     return opt;
 }
 
-Counts live_counts(const Complex& cx) {
-    Counts c;
-    for (std::uint32_t i = 0; i < cx.n_blocks(); ++i) c.blocks += cx.alive(Block{i});
-    for (std::uint32_t i = 0; i < cx.n_patches(); ++i) c.patches += cx.alive(Patch{i});
-    for (std::uint32_t i = 0; i < cx.n_arcs(); ++i) c.arcs += cx.alive(Arc{i});
-    for (std::uint32_t i = 0; i < cx.n_nodes(); ++i) c.nodes += cx.alive(Node{i});
-    return c;
-}
-
 std::string counts_json(const Counts& c) {
     return str("{\"blocks\": ", c.blocks, ", \"patches\": ", c.patches, ", \"arcs\": ", c.arcs, ", \"nodes\": ", c.nodes, "}");
 }
@@ -126,16 +117,6 @@ bool parse_collapse_option(ArgReader& r, std::string_view name, collapse::Collap
     return true;
 }
 
-double quantize_or_import(Model& m, const QuantizationSource& src) {
-    const double t0 = now();
-    if (!src.hexq.empty()) io::read_hexq(src.hexq, m.mesh, m.emb, m.cx);
-    else (void)quantize(m.cx, src.q);
-    const double seconds = now() - t0;
-    const auto qv = check_quantization(m.cx);
-    if (!qv.empty()) throw std::runtime_error(str("the quantization is invalid: ", qv.front().rule, ": ", qv.front().detail));
-    return seconds;
-}
-
 std::string collapse_json_members(const CollapseReport& r) {
     const collapse::CollapseStats& st = r.st;
     return str("  \"zero\": ", zero_json(r.zero), ",\n",
@@ -182,33 +163,6 @@ std::string collapse_usage() {
            "\n"
            "Exit status: 0 every zero element collapsed and valid, 1 the collapse stopped (the element and the\n"
            "reason are printed) or a check failed, 2 usage error, 3 invalid input or unreadable file.\n";
-}
-
-CollapseReport collapse_model(Model& m, const std::string& input, const collapse::CollapseOptions& copt, bool dry_run,
-                              const std::string& before_vtu) {
-    CollapseReport rep;
-    rep.input = input;
-    rep.dry_run = dry_run;
-    rep.check = copt.check;
-    for (std::uint32_t ti = 0; ti < m.mesh.tet_capacity(); ++ti)
-        if (m.mesh.alive(Tet{ti}))
-            for (int lf = 0; lf < 4; ++lf) {
-                const HalfPatch hp = m.emb.halfpatch_of(hf(Tet{ti}, lf));
-                rep.walls += hp.valid() && hp.side() == 0;
-            }
-    rep.verts = m.mesh.n_verts();
-    rep.tets = m.mesh.n_tets();
-    rep.before = live_counts(m.cx);
-    rep.zero = zero_counts(m.cx);
-    if (!before_vtu.empty()) io::write_complex_vtu(before_vtu, m.mesh, m.cx, m.emb);
-    const double t0 = now();
-    rep.result = collapse::collapse_zeros(m.cx, dry_run ? nullptr : &m.mesh, dry_run ? nullptr : &m.emb, copt, rep.st);
-    rep.seconds_collapse = now() - t0;
-    rep.after = live_counts(m.cx);
-    const ZeroCounts z1 = zero_counts(m.cx);
-    rep.zero_left = std::uint64_t{z1.blocks} + z1.patches + z1.arcs;
-    rep.tets_after = m.mesh.n_tets();
-    return rep;
 }
 
 void print_collapse_report(const CollapseReport& r, std::ostream& out) {

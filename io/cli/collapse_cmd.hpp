@@ -11,22 +11,19 @@
 #include "cli/args.hpp"
 #include "collapse/collapse.hpp"
 #include "complex/model.hpp"
+#include "io/hexmesh_pipeline.hpp"
 #include "quantize/check_quantization.hpp"
 #include "quantize/quantize.hpp"
 
 namespace hexc::cli {
 
-/// Live cells of a complex (dead tombstones not counted).
-struct Counts {
-    std::uint32_t blocks = 0, patches = 0, arcs = 0, nodes = 0;
-};
-
-/// Where a command's quantization comes from: an imported .hexq, or quantize() with q.
-struct QuantizationSource {
-    std::string hexq;   ///< empty: quantize with q
-    QuantizeOptions q;  ///< coarsest unless --hexes N
-    bool given = false;  ///< one of the options below was given
-};
+// The pipeline's steps live in io/hexmesh_pipeline.hpp (shared with the public API); the commands'
+// names for them:
+using io::collapse_model;
+using io::CollapseReport;
+using io::Counts;
+using io::QuantizationSource;
+using io::quantize_or_import;
 
 /// Parses --quantization/-q Q.hexq, --coarsest or --hexes N into src (a second one is a usage error);
 /// returns false, consuming nothing, for any other option. Shared by `collapse` and `mesh`.
@@ -34,30 +31,7 @@ bool parse_quantization_option(ArgReader& r, std::string_view name, Quantization
 /// Parses the collapse's --order, --seed and --check into c; returns false, consuming nothing, for any
 /// other option. Shared by `collapse` and `mesh`.
 bool parse_collapse_option(ArgReader& r, std::string_view name, collapse::CollapseOptions& c);
-/// Imports src.hexq into m (when given) or quantizes m.cx with src.q, then validates (check_quantization).
-/// Returns the seconds spent importing or quantizing. Throws std::runtime_error for an invalid
-/// quantization, io::ParseError / QuantizeError from the import or the quantizer.
-double quantize_or_import(Model& m, const QuantizationSource& src);
 
-/// One row of the paper's Tables 1-3 for one collapse run.
-struct CollapseReport {
-    std::string input;
-    std::uint64_t walls = 0;
-    std::uint32_t verts = 0, tets = 0, tets_after = 0;
-    Counts before, after;
-    ZeroCounts zero;               ///< zero elements of the input quantization
-    std::uint64_t zero_left = 0;   ///< zero elements remaining after the run
-    collapse::CollapseStats st;
-    collapse::CollapseResult result;
-    collapse::CheckMode check = collapse::CheckMode::end;
-    bool dry_run = false;
-    double seconds_collapse = 0;
-};
-
-/// Collapses the zero elements of m (quantized, valid) and reports; writes the complex before the run to
-/// `before_vtu` when not empty (atomically).
-[[nodiscard]] CollapseReport collapse_model(Model& m, const std::string& input, const collapse::CollapseOptions& opt,
-                                            bool dry_run, const std::string& before_vtu);
 /// The report's lines (input, complex before, zero, operations, complex after, refinement, tets, checks).
 void print_collapse_report(const CollapseReport& r, std::ostream& out);
 /// The collapse's members of a stats JSON object, one per line, each indented by two spaces and followed

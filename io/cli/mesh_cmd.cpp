@@ -1,6 +1,7 @@
 #include "cli/mesh_cmd.hpp"
 
 #include <chrono>
+#include <iostream>
 #include <optional>
 #include <sstream>
 
@@ -26,6 +27,7 @@ struct MeshOptions {
     std::int32_t scale = 1;
     std::uint32_t smooth = 0;
     bool quiet = false;
+    bool progress = false;
 };
 
 std::optional<MeshOptions> parse_mesh(std::span<const std::string_view> args, std::ostream& out) {
@@ -62,6 +64,9 @@ std::optional<MeshOptions> parse_mesh(std::span<const std::string_view> args, st
         } else if (name == "--quiet") {
             r.no_value(name);
             opt.quiet = true;
+        } else if (name == "--progress") {
+            r.no_value(name);
+            opt.progress = true;
         } else if (!name.starts_with("-")) {
             if (!opt.input.empty()) r.fail(str("unexpected argument '", name, "' (one input file)"));
             opt.input = std::string(name);
@@ -76,10 +81,7 @@ std::optional<MeshOptions> parse_mesh(std::span<const std::string_view> args, st
     return opt;
 }
 
-/// Seconds of the stages before the map (the map's own are in HexRun::seconds).
-struct PrepSeconds {
-    double quantize = 0, collapse = 0, requantize = 0;
-};
+using io::PrepSeconds;
 
 std::string stats_json(const MeshOptions& opt, const io::HexRun& run, const PrepSeconds& prep,
                        const CollapseReport* rep) {
@@ -110,35 +112,11 @@ std::string stats_json(const MeshOptions& opt, const io::HexRun& run, const Prep
       << ", \"avg_scaled_jacobian\": " << q.avg_scaled_jacobian << ", \"inverted\": " << q.inverted
       << ", \"bijective_blocks_percent\": " << run.map.bijective_blocks_percent()
       << ", \"conforming\": " << (run.conformity.ok() ? "true" : "false") << ", \"unlocated_points\": "
-      << run.hexes.unlocated << "}\n}\n";
+      << run.hexes.unlocated << ", \"sj_histogram\": [";
+    for (int i = 0; i < hex::Quality::kSjBins; ++i) j << (i ? ", " : "") << q.sj_histogram[std::size_t(i)];
+    j << "]}\n}\n";
     j.flush();
     return os.str();
-}
-
-/// Reads and builds opt.input, quantizes it as asked, collapses its zero elements (when there are any)
-/// and, in block-structured mode, re-quantizes the collapsed complex with every arc >= 1 at opt's
-/// resolution; then scales. Returns the collapse's report when a collapse ran (check its result: when
-/// it stopped, the model still has zero elements and must not be mapped).
-std::optional<CollapseReport> prepare_model(const MeshOptions& opt, io::HexRun& run, PrepSeconds& prep) {
-    run.model = read_model(opt.input, &run.seconds.read, &run.seconds.build);
-    Model& m = *run.model;
-    QuantizationSource first = opt.quant;
-    if (opt.block_structured) first.q = QuantizeOptions{};  // collapse under the coarsest (Sec. 8.5)
-    prep.quantize = quantize_or_import(m, first);
-    std::optional<CollapseReport> rep;
-    if (zero_counts(m.cx).arcs > 0) {
-        rep = collapse_model(m, opt.input, opt.c, false, "");
-        prep.collapse = rep->seconds_collapse;
-        if (!rep->result.ok) return rep;
-    }
-    if (opt.block_structured) {
-        QuantizationSource fine;
-        fine.q = opt.quant.q;
-        fine.q.min_arc_length = 1;
-        prep.requantize = quantize_or_import(m, fine);
-    }
-    io::scale_lengths(m.cx, opt.scale, opt.input);
-    return rep;
 }
 
 }  // namespace
@@ -172,7 +150,7 @@ std::string mesh_usage() {
     return "Usage: hexcollapse mesh MODEL.hexex (--coarsest | --hexes N | --quantization Q.hexq)\n"
            "                        [--block-structured] [--order O] [--seed S] [--check C]\n"
            "                        [-o OUT.{mesh,vtu,ovm}] [--stats S.json] [--scale K] [--smooth R]\n"
-           "                        [--threads N] [--quiet]\n"
+           "                        [--threads N] [--quiet] [--progress]\n"
            "\n"
            "The whole pipeline: build the complex from the model's walls, quantize it (or import a quantization),\n"
            "collapse its zero elements when it has any (as hexcollapse collapse, paper Sec. 6.2), map every block\n"
@@ -198,6 +176,8 @@ std::string mesh_usage() {
            "                          does not drop; default 0)\n"
            "  --threads N             threads mapping blocks (default: all cores; results do not depend on it)\n"
            "  --quiet                 print nothing on success\n"
+           "  --progress              print each stage, and the operator counts after every collapse operator,\n"
+           "                          to stderr\n"
            "  -h, --help              print this help and exit\n"
            "\n"
            "Exit status: 0 a valid hex mesh, 1 inverted hexes or a non-conforming mesh (files still written), or\n"
@@ -214,7 +194,24 @@ int run_mesh_command(std::span<const std::string_view> args, std::ostream& out) 
     io_opt.threads = opt->threads;
     io::HexRun run;
     PrepSeconds prep;
-    const std::optional<CollapseReport> rep = prepare_model(*opt, run, prep);
+    auto stage = [&](const char* what) {
+        if (opt->progress) std::cerr << "progress " << what << " (" << elapsed() << " s)" << std::endl;
+    };
+    stage("read and build");
+    run.model = read_model(opt->input, &run.seconds.read, &run.seconds.build);
+    io::PrepareOptions popt;
+    popt.quant = opt->quant;
+    popt.collapse = opt->c;
+    popt.block_structured = opt->block_structured;
+    popt.scale = opt->scale;
+    if (opt->progress)
+        popt.collapse.on_operator = [&m = run.model->mesh](const collapse::CollapseStats& st) {
+            std::cerr << "progress collapse: " << st.arc_collapses << " arc, " << st.patch_collapses << " patch, "
+                      << st.block_collapses << " block collapses, " << st.patch_bisections + st.block_bisections
+                      << " bisections; " << m.n_tets() << " tets\n";
+        };
+    stage("quantize and collapse");
+    const std::optional<CollapseReport> rep = io::prepare_model(*run.model, opt->input, popt, prep);
     const CollapseReport* rp = rep ? &*rep : nullptr;
     if (rep && !rep->result.ok) {
         run.seconds.total = elapsed();
@@ -224,7 +221,9 @@ int run_mesh_command(std::span<const std::string_view> args, std::ostream& out) 
         out << "no hex mesh: the collapse stopped: " << rep->result.error << "\n";
         return exit_violation;
     }
+    stage("map and extract");
     io::mesh_model(run, io_opt, opt->smooth);
+    stage("done");
     run.seconds.total = elapsed();
     if (!opt->output.empty()) io::write_hex_mesh(opt->output, run.hexes);
     if (!opt->stats.empty()) io::write_file_atomically(opt->stats, stats_json(*opt, run, prep, rp));

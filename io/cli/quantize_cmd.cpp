@@ -153,16 +153,6 @@ std::string json_string(const std::string& s) {
     return o + "\"";
 }
 
-std::unique_ptr<Model> read_model(const std::string& path, double* read_s, double* build_s) {
-    double t = now();
-    io::HexexModel hm = io::read_hexex(path);
-    if (read_s) *read_s = now() - t;
-    t = now();
-    auto md = io::build_model(hm);
-    if (build_s) *build_s = now() - t;
-    return md;
-}
-
 std::string quantize_usage() {
     const QuantizeOptions d;
     return str(

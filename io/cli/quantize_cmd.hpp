@@ -9,12 +9,12 @@
 #include <string_view>
 
 #include "complex/model.hpp"
+#include "io/hexmesh_pipeline.hpp"
 
 namespace hexc::cli {
 
-/// read_hexex + build_complex (exact charts moved in); seconds spent in each go to *read_s / *build_s.
-/// Throws io::ParseError / BuildError (exit 3 in run_cli).
-[[nodiscard]] std::unique_ptr<Model> read_model(const std::string& path, double* read_s = nullptr, double* build_s = nullptr);
+/// read_hexex + build_complex (io/hexmesh_pipeline.hpp); its errors exit 3 in run_cli.
+using io::read_model;
 
 /// A JSON string literal of s (quotes, backslashes and control characters escaped): the stats files.
 [[nodiscard]] std::string json_string(const std::string& s);
