@@ -66,3 +66,15 @@ target_sources(hexc_tests PRIVATE test_quantize.cpp test_quantize_samples.cpp te
 # engine/igm and engine/hex: the blockwise integer-grid map, hex extraction, the hex writers, `hexcollapse
 # mesh`, and the zero-free shared samples under their reference quantizations.
 target_sources(hexc_tests PRIVATE test_igm.cpp test_hex.cpp test_pipeline.cpp)
+
+# The installed package, from outside: tests/consumer is a separate CMake project configured against
+# `cmake --install` of this build into a scratch prefix (find_package(hexcollapse CONFIG REQUIRED), link
+# hexcollapse::io) and built with this build's compiler and flags (sanitizers included); it runs the public
+# API (io/api/hexcollapse.hpp) on a model built from arrays. Nothing of the main project is rebuilt.
+string(TOUPPER "${CMAKE_BUILD_TYPE}" hexc_bt)
+add_test(NAME consumer.find_package
+         COMMAND ${CMAKE_COMMAND} -DBIN=${PROJECT_BINARY_DIR} -DSRC=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+                 -DWORK=${CMAKE_CURRENT_BINARY_DIR}/consumer_work -DGENERATOR=${CMAKE_GENERATOR}
+                 -DCXX=${CMAKE_CXX_COMPILER} "-DCXX_FLAGS=${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${hexc_bt}}"
+                 "-DLINK_FLAGS=${CMAKE_EXE_LINKER_FLAGS}" -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake)
+set_tests_properties(consumer.find_package PROPERTIES LABELS consumer TIMEOUT 300)
