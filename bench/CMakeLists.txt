@@ -1,6 +1,8 @@
 # Google Benchmark programs (libbenchmark-dev). Build with -DCMAKE_BUILD_TYPE=Release, then e.g.
 #   hexcollapse_bench --benchmark_min_time=0.5 --benchmark_format=json > bench/results/mesh_ops.json
 #   /usr/bin/python3 bench/plot_bench.py bench/results/mesh_ops.json bench/results/mesh_ops.png
+# Dataset runs over the MC3D samples (hexcollapse collapse/mesh per model, scale ladder): bench/run_dataset,
+# then bench/report_dataset.py for the table and plots (README, "Dataset runs").
 add_executable(hexcollapse_bench
   bench_main.cpp
   bench_mesh.cpp
