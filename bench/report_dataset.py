@@ -95,6 +95,14 @@ def table(runs):
         tets = num(r, "tets", int)
         cells = " ".join(fmt(num(r, k, int)) for k in ("blocks", "patches", "arcs", "nodes"))
         zero = "/".join(fmt(num(r, k, int)) for k in ("zero_blocks", "zero_patches", "zero_arcs"))
+        if c is None and m is not None and m["status"] in ("ok", "invalid", "stopped"):
+            c = dict(m)  # a mesh-only run: its stats carry the collapse's members when a collapse ran
+            c["status"] = "stopped" if m["status"] == "stopped" else "ok"
+            if num(m, "zero_arcs", int) is None:  # no collapse ran: the quantization had no zero arc
+                zero = "0/0/0"
+                for k in ("arc_collapses", "patch_collapses", "block_collapses", "patch_bisections",
+                          "block_bisections", "edge_splits", "face_splits", "tet_splits", "s_collapse"):
+                    c[k] = 0
         if c is None or c["status"] not in ("ok", "stopped"):
             ops = splits = after = cs = status_text(c)
             if c is not None and c["status"] == "timeout":
@@ -124,12 +132,25 @@ def table(runs):
     return "\n".join(lines)
 
 
+def growth_exponent(runs, model, level):
+    """k in collapse seconds ~ tets^k between `level - 1` and `level` of one model (both collapsed, with
+    zero elements), else None."""
+    lo, hi = runs.get((model, level - 1), {}).get("collapse"), runs.get((model, level), {}).get("collapse")
+    if not lo or not hi or lo["status"] != "ok" or hi["status"] != "ok" or not num(lo, "zero_arcs", int):
+        return None
+    t0, t1, n0, n1 = num(lo, "s_collapse"), num(hi, "s_collapse"), num(lo, "tets", int), num(hi, "tets", int)
+    if not (t0 and t1 and n0 and n1) or n1 <= n0:
+        return None
+    return math.log(t1 / t0) / math.log(n1 / n0)
+
+
 def level_table(runs):
     by_level = defaultdict(list)
     for (model, level), cmds in runs.items():
         by_level[level].append(cmds)
     lines = ["| level | models | tets (min – max) | collapse ok / stopped / timeout | collapse s (sum) | "
-             "mesh ok / invalid / timeout / other | peak MiB (max) | refine s (sum) |", "|" + "---|" * 8]
+             "collapse time ~ tets^k from the level below: k (median, range; models with zeros) | "
+             "mesh ok / invalid / timeout / other | peak MiB (max) | refine s (sum) |", "|" + "---|" * 9]
     for level in sorted(by_level):
         rows = by_level[level]
         tets = [num(c.get("collapse", {}), "tets", int) for c in rows]
@@ -150,8 +171,11 @@ def level_table(runs):
             for x in (c, m):
                 if x and x["status"] != "timeout":
                     peak = max(peak, num(x, "peak_mib") or 0)
+        ks = sorted(k for k in (growth_exponent(runs, model, level) for model, l in runs if l == level)
+                    if k is not None)
+        kcell = f"{ks[len(ks) // 2]:.2f} ({ks[0]:.2f} – {ks[-1]:.2f}, {len(ks)} models)" if ks else ""
         lines.append(f"| {level} | {len(rows)} | {fmt(min(tets)) if tets else ''} – {fmt(max(tets)) if tets else ''} | "
-                     f"{cst['ok']} / {cst['stopped']} / {cst['timeout']} | {csum:.2f} | "
+                     f"{cst['ok']} / {cst['stopped']} / {cst['timeout']} | {csum:.2f} | {kcell} | "
                      f"{mst['ok']} / {mst['invalid']} / {mst['timeout']} / {mst['other']} | {peak:.0f} | {refine:.1f} |")
     return "\n".join(lines)
 
@@ -197,7 +221,12 @@ def plots(runs, outdir: Path, prefix: str = "dataset"):
         ax.set_ylabel("seconds (wall)")
         ax.set_title(title)
         ax.grid(True, which="both", alpha=0.3)
-    axes[1].legend(fontsize=7, loc="best")
+    for ax in axes:
+        lo, hi = ax.get_xlim()
+        if lo > 0 and hi > lo:  # a slope-1 guide: linear growth of time with tets
+            y0 = ax.get_ylim()[0] * 2
+            ax.plot([lo * 1.2, lo * 12], [y0, y0 * 10], "k--", lw=0.8, label="slope 1 (linear)")
+        ax.legend(fontsize=7, loc="best")
     fig.suptitle("time vs tets across the scale ladder (hollow: timed out)")
     fig.tight_layout()
     fig.savefig(outdir / f"{prefix}_time_vs_tets.png", dpi=110)
