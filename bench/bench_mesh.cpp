@@ -61,63 +61,18 @@ void fail(benchmark::State& state, std::string msg) {
     state.SkipWithError(keep.back()->c_str());
 }
 
-/// 63-bit Morton key of p in the unit box (21 bits per axis).
-std::uint64_t morton(const Vec3& p) {
-    auto spread = [](double x) {
-        auto v = static_cast<std::uint64_t>(std::clamp(x, 0.0, 1.0) * 2097151.0);
-        v = (v | v << 32) & 0x1f00000000ffffULL;
-        v = (v | v << 16) & 0x1f0000ff0000ffULL;
-        v = (v | v << 8) & 0x100f00f00f00f00fULL;
-        v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
-        v = (v | v << 2) & 0x1249249249249249ULL;
-        return v;
-    };
-    return spread(p[0]) | spread(p[1]) << 1 | spread(p[2]) << 2;
-}
-
-/// The same mesh rebuilt with vertices and tets in Morton order (tets by centroid), so that a star's
-/// tets are near each other in the store. Corner order, hence orientation, is kept.
-TetMesh spatially_sorted(const TetMesh& m) {
-    const std::uint32_t nv = m.vert_capacity(), nt = m.tet_capacity();
-    std::vector<std::uint32_t> vo(nv), to(nt), vnew(nv);
-    for (std::uint32_t i = 0; i < nv; ++i) vo[i] = i;
-    for (std::uint32_t i = 0; i < nt; ++i) to[i] = i;
-    std::vector<std::uint64_t> vkey(nv), tkey(nt);
-    for (std::uint32_t i = 0; i < nv; ++i) vkey[i] = morton(m.vert_pos[i]);
-    for (std::uint32_t t = 0; t < nt; ++t) {
-        Vec3 c = Vec3::Zero();
-        for (int i = 0; i < 4; ++i) c += 0.25 * m.pos(m.vert(Tet{t}, i));
-        tkey[t] = morton(c);
-    }
-    std::sort(vo.begin(), vo.end(), [&](std::uint32_t x, std::uint32_t y) { return vkey[x] < vkey[y]; });
-    std::sort(to.begin(), to.end(), [&](std::uint32_t x, std::uint32_t y) { return tkey[x] < tkey[y]; });
-    std::vector<Vec3> pos(nv);
-    for (std::uint32_t i = 0; i < nv; ++i) {
-        vnew[vo[i]] = i;
-        pos[i] = m.vert_pos[vo[i]];
-    }
-    std::vector<std::array<std::uint32_t, 4>> tets(nt);
-    for (std::uint32_t i = 0; i < nt; ++i)
-        for (int k = 0; k < 4; ++k) tets[i][static_cast<std::size_t>(k)] = vnew[m.vert(Tet{to[i]}, k).v];
-    return TetMesh::from_arrays(pos, tets);
-}
-
-/// The TetGen unit box with about `target` tets (optionally spatially sorted), built and checked once
-/// per process (10^6 takes a while). nullptr (and the case skipped) if the mesh is invalid.
-const TetMesh* cached_box(benchmark::State& state, std::uint32_t target, bool sorted = false) {
+/// The TetGen unit box with about `target` tets, in Hilbert order as synth::tetgen_shape returns it by
+/// default (`sorted`), or in TetGen's output order; built and checked once per process (10^6 takes a
+/// while). nullptr (and the case skipped) if the mesh is invalid.
+const TetMesh* cached_box(benchmark::State& state, std::uint32_t target, bool sorted = true) {
     static std::map<std::pair<std::uint32_t, bool>, std::unique_ptr<TetMesh>> cache;
     auto& slot = cache[{target, sorted}];
     if (!slot) {
-        if (sorted) {
-            const TetMesh* raw = cached_box(state, target, false);
-            if (!raw) return nullptr;
-            slot = std::make_unique<TetMesh>(spatially_sorted(*raw));
-        } else {
-            synth::ShapeOptions opt;
-            opt.shape = synth::Shape::box;
-            opt.target_tets = target;
-            slot = std::make_unique<TetMesh>(synth::tetgen_shape(opt));
-        }
+        synth::ShapeOptions opt;
+        opt.shape = synth::Shape::box;
+        opt.target_tets = target;
+        opt.spatial_sort = sorted;
+        slot = std::make_unique<TetMesh>(synth::tetgen_shape(opt));
         if (const auto v = check_topology(*slot); !v.empty()) {
             fail(state, "TetGen box: " + first_violation(v));
             slot.reset();
@@ -481,7 +436,7 @@ double rusage_peak_mib() {
 
 /// Split every tet 1:4 at its barycentre, then remove every inserted vertex again. range(0): TetGen
 /// target; range(1) = 1: reserve() the peak sizes first (untimed), so the arrays never grow;
-/// range(2) = 1: the mesh spatially sorted first (Morton order), as a compact-with-reorder would leave it.
+/// range(2) = 1: the mesh in Hilbert order as tetgen_shape returns it (mesh/spatial_sort.hpp); 0: TetGen's order.
 void BM_refine_derefine_cycle(benchmark::State& state) {
     const TetMesh* base = cached_box(state, static_cast<std::uint32_t>(state.range(0)), state.range(2) != 0);
     if (!base) return;

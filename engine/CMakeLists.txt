@@ -6,6 +6,7 @@ add_library(hexc_engine
   mesh/ops_collapse.cpp
   mesh/tags.cpp
   mesh/subdivide.cpp
+  mesh/spatial_sort.cpp
   check/check_topology.cpp
   check/check_tmesh.cpp
   check/checking_listener.cpp

@@ -1,10 +1,14 @@
 #include <doctest/doctest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <numbers>
 #include <string>
 
 #include "check/check_topology.hpp"
 #include "fixtures.hpp"
+#include "mesh/ops.hpp"
+#include "mesh/spatial_sort.hpp"
 
 using namespace hexc;
 
@@ -106,4 +110,105 @@ TEST_CASE("build/non-manifold face is rejected") {
     const std::vector<Vec3> p = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0.2, 0.2, 1}, {0.2, 0.2, -1}, {0.3, 0.3, 2}};
     const std::vector<std::array<std::uint32_t, 4>> t = {{0, 1, 2, 3}, {0, 2, 1, 4}, {0, 1, 2, 5}};
     CHECK_THROWS_WITH_AS((void)TetMesh::from_arrays(p, t), doctest::Contains("non-manifold"), MeshError);
+}
+
+TEST_CASE("build/hilbert_key orders a grid as a path of face neighbours") {
+    // The Hilbert curve's defining property (Morton order jumps): cells of a 2^3 x 2^3 x 2^3 grid sorted
+    // by the key of their centres are consecutive face neighbours.
+    constexpr int n = 8;
+    std::vector<std::pair<std::uint64_t, std::array<int, 3>>> cells;
+    const Vec3 lo(0, 0, 0), hi(n, n, n);
+    for (int x = 0; x < n; ++x)
+        for (int y = 0; y < n; ++y)
+            for (int z = 0; z < n; ++z) cells.push_back({hilbert_key(Vec3(x + 0.5, y + 0.5, z + 0.5), lo, hi), {x, y, z}});
+    std::sort(cells.begin(), cells.end());
+    for (std::size_t i = 1; i < cells.size(); ++i) {
+        CHECK(cells[i].first != cells[i - 1].first);
+        const auto& p = cells[i - 1].second;
+        const auto& q = cells[i].second;
+        CHECK(std::abs(p[0] - q[0]) + std::abs(p[1] - q[1]) + std::abs(p[2] - q[2]) == 1);
+    }
+}
+
+namespace {
+
+struct CompactSpy : MeshListener {
+    int compacts = 0;
+    void on_change(const TetMesh&, const MeshDelta&) override {}
+    void on_compact(const TetMesh&, const Compaction&) override { ++compacts; }
+};
+
+/// Mean |t - t'| over the interior faces (t, t'): how far apart face neighbours lie in the store.
+double mean_neighbour_gap(const TetMesh& m) {
+    double sum = 0;
+    std::size_t n = 0;
+    for (std::uint32_t h = 0; h < m.tet_adj.size(); ++h)
+        if (m.alive(tet_of(HalfFace{h})) && m.tet_adj[h].valid()) {
+            sum += std::abs(double(h / 4) - double(tet_of(m.tet_adj[h]).v));
+            ++n;
+        }
+    return sum / double(n);
+}
+
+}  // namespace
+
+TEST_CASE("build/spatial_sort renumbers without changing the mesh") {
+    synth::ShapeOptions opt{synth::Shape::ball, 2000};
+    opt.spatial_sort = false;
+    const TetMesh raw = synth::tetgen_shape(opt);
+    TetMesh m = raw;
+    // dead elements on the free lists: split 20 tets, collapse the centres back
+    for (std::uint32_t t = 0; t < 20; ++t) {
+        const SplitTetResult s = split_tet(m, Tet{7 * t}, Eigen::Vector4d::Constant(0.25));
+        REQUIRE(s.ok());
+        REQUIRE(collapse_edge(m, m.edge(s.tets[1], 0), s.v).ok());
+    }
+    REQUIRE(m.tet_free.valid());
+    const TetMesh before = m;
+    CompactSpy spy;
+    m.listener = &spy;
+    const Compaction c = spatial_sort(m);
+    CHECK(spy.compacts == 1);
+    CHECK(m.listener == &spy);
+    CHECK(first_violation(check_topology(m)) == "");
+    CHECK(m.n_tets() == before.n_tets());
+    CHECK(m.n_edges() == before.n_edges());
+    CHECK(m.n_verts() == before.n_verts());
+    CHECK(m.tet_capacity() == m.n_tets());
+    CHECK_FALSE(m.tet_free.valid());
+    // every live element has an image, corners keep their order and charts, edges their ends
+    for (std::uint32_t t = 0; t < before.tet_capacity(); ++t) {
+        CAPTURE(t);
+        if (!before.alive(Tet{t})) {
+            CHECK_FALSE(c.tet[t].valid());
+            continue;
+        }
+        const Tet n = c.tet[t];
+        REQUIRE(m.alive(n));
+        for (int i = 0; i < 4; ++i) {
+            CHECK(m.vert(n, i) == c.vert[before.vert(Tet{t}, i).v]);
+            CHECK(m.tet_uvw[4 * n.v + i] == before.tet_uvw[4 * t + i]);
+        }
+        for (int k = 0; k < 6; ++k) {
+            const Edge oe = before.edge(Tet{t}, k), ne = m.edge(n, k);
+            CHECK(ne == c.edge[oe.v]);
+            CHECK(m.edge_v(ne, 0) == c.vert[before.edge_v(oe, 0).v]);
+        }
+        for (int lf = 0; lf < 4; ++lf) {
+            const HalfFace o = before.opp(hf(Tet{t}, lf));
+            CHECK(m.opp(hf(n, lf)) == (o.valid() ? c.half_face(o) : HalfFace{}));
+        }
+    }
+    for (std::uint32_t v = 0; v < before.vert_capacity(); ++v)
+        if (before.alive(Vert{v})) CHECK(m.pos(c.vert[v]) == before.pos(Vert{v}));
+    // the point of it: face neighbours end up near each other in the store
+    const double gap_raw = mean_neighbour_gap(raw), gap_sorted = mean_neighbour_gap(m);
+    MESSAGE("mean face-neighbour id gap: TetGen order " << gap_raw << ", Hilbert order " << gap_sorted);
+    CHECK(gap_sorted < 0.5 * gap_raw);
+    // tetgen_shape's default is this sort applied to TetGen's output (deterministic)
+    TetMesh raw2 = raw;
+    (void)spatial_sort(raw2);
+    const TetMesh dflt = synth::tetgen_shape({synth::Shape::ball, 2000});
+    CHECK(dflt.tet_vert == raw2.tet_vert);
+    CHECK(dflt.tet_adj == raw2.tet_adj);
 }

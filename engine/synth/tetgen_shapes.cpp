@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "core/str.hpp"
+#include "mesh/spatial_sort.hpp"
 
 namespace hexc::synth {
 
@@ -110,7 +111,9 @@ TetMesh tetgen_shape(const ShapeOptions& opt) {
     for (int i = 0; i < out.numberoftetrahedra; ++i)
         for (int k = 0; k < 4; ++k) tets[i][k] = static_cast<std::uint32_t>(out.tetrahedronlist[4 * i + k]);
     // TetGen's orientation convention is the opposite of ours for some versions: let the builder fix it.
-    return TetMesh::from_arrays(pos, tets, {}, OrientationPolicy::fix);
+    TetMesh m = TetMesh::from_arrays(pos, tets, {}, OrientationPolicy::fix);
+    if (opt.spatial_sort) (void)spatial_sort(m);
+    return m;
 }
 
 }  // namespace hexc::synth
