@@ -75,10 +75,23 @@ void copy_corners_edges(TetMesh& m, Tet dst, Tet src) {
 
 namespace {
 
+/// Asks for the rows a commit on t will read (adjacency, edges, charts) and for the recycled row it
+/// writes first, so their misses overlap the corner-position misses of the decide phase instead of
+/// following them: on a store in DRAM the operation is a few rounds of dependent misses, and this
+/// removes one (measured: bench/, BM_split_tet at 99k tets).
+void prefetch_rows(const TetMesh& m, Tet t) {
+    __builtin_prefetch(&m.tet_adj[4 * t.v]);
+    __builtin_prefetch(&m.tet_edge[6 * t.v]);
+    __builtin_prefetch(&m.tet_uvw[4 * t.v]);
+    __builtin_prefetch(&m.tet_uvw[4 * t.v + 3]);  // a 96-byte row spans two lines
+    if (m.tet_free.valid()) __builtin_prefetch(&m.tet_adj[4 * m.tet_free.v]);  // the free-list link
+}
+
 /// Decide phase of split_tet; on success p is the new vertex's position.
 Refusal decide_split_tet(const TetMesh& m, Tet t, const Eigen::Vector4d& bary, Vec3& p) {
     if (!m.alive(t)) return Refusal::dead_element;
     if (!bary_inside<4>(bary)) return Refusal::bad_parameter;
+    prefetch_rows(m, t);
     const Vert* q = &m.tet_vert[4 * t.v];
     const Vec3 &p0 = m.pos(q[0]), &p1 = m.pos(q[1]), &p2 = m.pos(q[2]), &p3 = m.pos(q[3]);
     p = bary[0] * p0 + bary[1] * p1 + bary[2] * p2 + bary[3] * p3;
@@ -165,6 +178,10 @@ SplitTetResult split_tet(TetMesh& m, Tet t, const Eigen::Vector4d& bary) {
     std::copy_n(&m.tet_adj[4 * t.v], 4, r.adj.begin());
     std::copy_n(&m.tet_uvw[4 * t.v], 4, r.uvw.begin());
     std::copy_n(&m.tet_edge[6 * t.v], 6, r.ed.begin());
+    for (int i = 1; i < 4; ++i)  // the relinked neighbours and the re-anchored elements, written below
+        if (r.adj[i].valid()) __builtin_prefetch(&m.tet_adj[r.adj[i].v], 1);
+    __builtin_prefetch(&m.vert_hf[r.q[0].v], 1);
+    for (int k = 0; k < 3; ++k) __builtin_prefetch(&m.edge_hf[r.ed[k].v], 1);
     r.w = bary[0] * r.uvw[0] + bary[1] * r.uvw[1] + bary[2] * r.uvw[2] + bary[3] * r.uvw[3];
     // commit (allocation order fixes the ids: v, children 1..3, edges (q_i, v))
     r.v = m.alloc_vert(p);
@@ -229,6 +246,8 @@ Refusal decide_split_face(const TetMesh& m, HalfFace h, const Eigen::Vector3d& b
                           std::array<FaceSide, 2>& side, int& n, Vec3& p) {
     if (!h.valid() || !m.alive(tet_of(h))) return Refusal::dead_element;
     if (!bary_inside<3>(bary)) return Refusal::bad_parameter;
+    prefetch_rows(m, tet_of(h));
+    if (const HalfFace o = m.opp(h); o.valid()) prefetch_rows(m, tet_of(o));
     fv = m.hf_verts(h);
     p = bary[0] * m.pos(fv[0]) + bary[1] * m.pos(fv[1]) + bary[2] * m.pos(fv[2]);
     n = face_sides(m, h, side);
@@ -357,6 +376,12 @@ Refusal can_split_edge(const TetMesh& m, Edge e, double s) {
     const Vec3 p = (1.0 - s) * m.pos(m.edge_v(e, 0)) + s * m.pos(m.edge_v(e, 1));
     auto& ring = m.scratch().ring;
     m.edge_ring(e, ring);
+    // the rows the commit reads besides those the walk read (see prefetch_rows)
+    for (const RingTet& r : ring) {
+        __builtin_prefetch(&m.tet_edge[6 * r.t.v]);
+        __builtin_prefetch(&m.tet_uvw[4 * r.t.v]);
+        __builtin_prefetch(&m.tet_uvw[4 * r.t.v + 3]);
+    }
     for (const RingTet& r : ring)
         if (!child_positive(m, r.t, r.lb, p) || !child_positive(m, r.t, r.la, p)) return Refusal::degenerate_result;
     return Refusal::none;
