@@ -78,8 +78,9 @@ namespace {
 /// Asks for the rows a commit on t will read (adjacency, edges, charts) and for the recycled row it
 /// writes first, so their misses overlap the corner-position misses of the decide phase instead of
 /// following them: on a store in DRAM the operation is a few rounds of dependent misses, and this
-/// removes one (measured: bench/, BM_split_tet at 99k tets).
-void prefetch_rows(const TetMesh& m, Tet t) {
+/// removes one. Always inlined: out of line, GCC finds the function pure (prefetches count as no side
+/// effect) and deletes the calls, as its result is unused.
+[[gnu::always_inline]] inline void prefetch_rows(const TetMesh& m, Tet t) {
     __builtin_prefetch(&m.tet_adj[4 * t.v]);
     __builtin_prefetch(&m.tet_edge[6 * t.v]);
     __builtin_prefetch(&m.tet_uvw[4 * t.v]);
