@@ -23,12 +23,18 @@ std::string rule_after(const std::function<void(TetMesh&)>& mutate) {
     return v.empty() ? std::string("valid") : v.front().rule;
 }
 
+/// An interior tet whose four neighbours all have larger ids. check_topology reports in id order, so a
+/// mutation of this tet's own row is reported by the rule of that row, not first as an adjacency mismatch
+/// seen from a neighbour (which id order alone decided; the ball is spatially sorted).
 Tet interior_tet(const TetMesh& m) {
     for (std::uint32_t t = 0; t < m.tet_capacity(); ++t) {
         if (!m.alive(Tet{t})) continue;
-        bool inner = true;
-        for (int lf = 0; lf < 4; ++lf) inner = inner && !m.is_boundary(hf(Tet{t}, lf));
-        if (inner) return Tet{t};
+        bool first = true;
+        for (int lf = 0; lf < 4; ++lf) {
+            const HalfFace o = m.opp(hf(Tet{t}, lf));
+            first = first && o.valid() && tet_of(o).v > t;
+        }
+        if (first) return Tet{t};
     }
     return Tet{};
 }

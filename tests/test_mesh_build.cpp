@@ -192,7 +192,8 @@ TEST_CASE("build/spatial_sort renumbers without changing the mesh") {
         for (int k = 0; k < 6; ++k) {
             const Edge oe = before.edge(Tet{t}, k), ne = m.edge(n, k);
             CHECK(ne == c.edge[oe.v]);
-            CHECK(m.edge_v(ne, 0) == c.vert[before.edge_v(oe, 0).v]);
+            const Vert a = c.vert[before.edge_v(oe, 0).v], b = c.vert[before.edge_v(oe, 1).v];
+            CHECK(((m.edge_v(ne, 0) == a && m.edge_v(ne, 1) == b) || (m.edge_v(ne, 0) == b && m.edge_v(ne, 1) == a)));
         }
         for (int lf = 0; lf < 4; ++lf) {
             const HalfFace o = before.opp(hf(Tet{t}, lf));
