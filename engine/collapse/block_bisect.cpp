@@ -198,10 +198,7 @@ public:
             vert_tries_.clear();
             edge_tries_.clear();
             if (!split_spokes().empty()) break;
-            // a split spoke on the boundary made a boundary vertex: classes and crossing edges anew
-            emb_.block_tets(m_, b_, tets);
-            classify(tets);
-            if (!split_crossing_edges(tets, false).empty()) break;
+            // spokes are interior: their midpoints are interior, the classes and crossing edges stand
             emb_.block_tets(m_, b_, tets);
         }
         reset();
@@ -396,10 +393,13 @@ private:
                 if (runs == 0 && !seq.empty() && seq.front() == c) runs = 1;  // all of one class
                 return runs;
             };
+            // the free tets join a side no tet is forced to, else the side opposite a single run
             const int rl = runs_of(kLeft), rr = runs_of(kRight);
-            if (rr <= 1 && rl <= 1) side = rr == 0 ? kLeft : (rl == 0 ? kRight : 0);
-            if (side == 0) side = rr <= 1 ? kLeft : (rl <= 1 ? kRight : 0);
-            if (side == 0) return false;
+            if (rr == 0) side = kLeft;
+            else if (rl == 0) side = kRight;
+            else if (rr == 1) side = kLeft;
+            else if (rl == 1) side = kRight;
+            else return false;
         } else {
             // first the side most forced tets are on, then the other one, then give up (refine)
             const int tries = ++vert_tries_[bad_vert_.v];
