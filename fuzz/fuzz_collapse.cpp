@@ -1,7 +1,10 @@
 /// fuzz_collapse: the libFuzzer entry for the collapsing strategy and, without HEXC_LIBFUZZER, its seeded
 /// driver:
 ///
-///   fuzz_collapse --seed S --cases N [--max-blocks B] [--max-tets T] [--dry-run]
+///   fuzz_collapse --seed S --cases N [--max-blocks B] [--max-tets T] [--only K] [--trace] [--dry-run]
+///
+/// --only K decodes cases 0..N-1 as usual but runs only case K (to replay one failure quickly);
+/// --trace prints the operator counts, the live tets and the splits after every operator (stderr).
 ///
 /// One case decodes generator parameters — domain, block count, target tets, conforming (3 in 4) or
 /// kd-split T-mesh, features (1 in 8), the zero probability of the random valid quantization (0.2..0.6),
@@ -37,7 +40,8 @@ using hexc::fuzz::ByteSource;
 
 struct Options {
     std::uint32_t max_blocks = 40, max_tets = 3000;
-    bool dry_run = false;
+    std::uint64_t only = ~std::uint64_t{0};  ///< run only this case (all: ~0)
+    bool dry_run = false, trace = false;
 };
 
 struct Case {
@@ -104,8 +108,20 @@ Outcome run_case(const Case& c, const Options& opt, Stats& st, const std::string
     const std::uint64_t hexes = hex_count(md.cx);
     const std::uint32_t t0 = md.mesh.n_tets();
     collapse::CollapseStats cs;
+    collapse::CollapseOptions col = c.col;
+    if (opt.trace)
+        col.on_operator = [&md](const collapse::CollapseStats& s) {
+            std::fprintf(stderr, "  after %llu arc, %llu patch, %llu block collapses, %llu+%llu bisections: %u tets, splits %llu edge %llu face %llu tet (rules %llu %llu %llu %llu), %llu collapses\n",
+                         (unsigned long long)s.arc_collapses, (unsigned long long)s.patch_collapses,
+                         (unsigned long long)s.block_collapses, (unsigned long long)s.patch_bisections,
+                         (unsigned long long)s.block_bisections, md.mesh.n_tets(), (unsigned long long)s.shift.edge_splits,
+                         (unsigned long long)s.shift.face_splits, (unsigned long long)s.shift.tet_splits,
+                         (unsigned long long)s.shift.by_rule[0], (unsigned long long)s.shift.by_rule[1],
+                         (unsigned long long)s.shift.by_rule[2], (unsigned long long)s.shift.by_rule[3],
+                         (unsigned long long)s.shift.collapses);
+        };
     const collapse::CollapseResult r = collapse::collapse_zeros(md.cx, opt.dry_run ? nullptr : &md.mesh,
-                                                                opt.dry_run ? nullptr : &md.emb, c.col, cs);
+                                                                opt.dry_run ? nullptr : &md.emb, col, cs);
     st.arc += cs.arc_collapses, st.patch += cs.patch_collapses, st.block += cs.block_collapses, st.checks += cs.checks_run;
     st.pbis += cs.patch_bisections, st.bbis += cs.block_bisections;
     st.shift.edge_splits += cs.shift.edge_splits, st.shift.face_splits += cs.shift.face_splits;
@@ -152,8 +168,8 @@ int main(int argc, char** argv) {
     Options opt;
     for (int i = 1; i < argc; ++i) {
         const std::string_view k = argv[i];
-        if (k == "--dry-run") {
-            opt.dry_run = true;
+        if (k == "--dry-run" || k == "--trace") {
+            (k == "--dry-run" ? opt.dry_run : opt.trace) = true;
             continue;
         }
         if (i + 1 >= argc) {
@@ -166,9 +182,10 @@ int main(int argc, char** argv) {
             else if (k == "--cases") cases = v;
             else if (k == "--max-blocks") opt.max_blocks = static_cast<std::uint32_t>(std::max(8ull, v));
             else if (k == "--max-tets") opt.max_tets = static_cast<std::uint32_t>(std::max(800ull, v));
+            else if (k == "--only") opt.only = v;
             else throw std::invalid_argument("unknown option");
         } catch (const std::logic_error&) {
-            std::cerr << "usage: fuzz_collapse --seed S --cases N [--max-blocks B] [--max-tets T] [--dry-run]\n";
+            std::cerr << "usage: fuzz_collapse --seed S --cases N [--max-blocks B] [--max-tets T] [--only K] [--trace] [--dry-run]\n";
             return 2;
         }
     }
@@ -180,6 +197,7 @@ int main(int argc, char** argv) {
     std::uint64_t longest_ops = 0;
     for (std::uint64_t ci = 0; ci < cases; ++ci) {
         const Case c = decode(in, opt);
+        if (opt.only != ~std::uint64_t{0} && ci != opt.only) continue;
         Outcome o = Outcome::failed;
         const std::uint64_t ops_before = st.arc + st.patch + st.block;
         try {

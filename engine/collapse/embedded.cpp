@@ -80,6 +80,27 @@ std::string embed_cigar_block_collapse(TetMesh& m, Embedding& emb, Block b, Shif
     return "";
 }
 
+namespace {
+
+/// De-refines this arc collapse's refinement vertices so far (dirty[from..]) before the next
+/// NODEARCPATCHSHIFT runs.
+/// Why: each step's fans run through the previous step's refinement around the node, and rule I splits
+/// every spoke to an arc vertex there, so kept refinement compounds from edge to edge (one 4-edge arc
+/// of a fuzz case went 348 -> 3088 -> 10681 -> 9694 splits per step, 1.3e5 tets from 2.2e3). The
+/// survivors stay on the list with a fresh try count: the operator's own derefine() call retries them.
+void derefine_step(TetMesh& m, DirtyVerts& dirty, std::size_t from, ShiftStats& st) {
+    if (dirty.size() <= from) return;
+    DirtyVerts step;
+    step.verts.assign(dirty.verts.begin() + static_cast<std::ptrdiff_t>(from), dirty.verts.end());
+    step.fails.assign(step.verts.size(), 0);
+    derefine(m, step, st);
+    dirty.verts.resize(from);
+    dirty.fails.resize(from);
+    for (const Vert v : step.verts) dirty.push_back(v);
+}
+
+}  // namespace
+
 std::string embed_arc_collapse(TetMesh& m, Embedding& emb, HalfArc h, Arc last, ShiftStats& st, DirtyVerts& dirty,
                                bool* untouched) {
     if (untouched) *untouched = false;
@@ -91,6 +112,7 @@ std::string embed_arc_collapse(TetMesh& m, Embedding& emb, HalfArc h, Arc last, 
     if (!target.valid() || !emb.node_vert(from).valid()) return str("arc ", a.v, ": an end node has no vertex");
     // one NODEARCPATCHSHIFT per edge; each shortens the arc by one edge at `from`'s end (bounded by the
     // arc's length, which refinement inside the operator never grows)
+    const std::size_t dirty_before = dirty.size();
     for (std::uint32_t guard = 0; guard < (1u << 24); ++guard) {
         const Edge e = end == 0 ? emb.arc_first(a) : emb.arc_last(a);
         if (!e.valid() || !m.alive(e)) return str("arc ", a.v, " has no edge at node ", from.v);
@@ -118,6 +140,7 @@ std::string embed_arc_collapse(TetMesh& m, Embedding& emb, HalfArc h, Arc last, 
             emb.set_node_vert(from, Vert{});
             return "";
         }
+        derefine_step(m, dirty, dirty_before, st);
     }
     return str("arc ", a.v, ": the collapse does not end");
 }
