@@ -14,6 +14,7 @@ add_library(hexc_engine
   check/check_embedding.cpp
   synth/tetgen_shapes.cpp
   synth/tmesh_gen.cpp
+  synth/ring.cpp
   complex/complex.cpp
   complex/embedding.cpp
   complex/critical.cpp
@@ -31,6 +32,7 @@ add_library(hexc_engine
   param/charts.cpp
   param/singular.cpp
   build/build_complex.cpp
+  build/split_blocks.cpp
   igm/igm.cpp
   hex/hex_mesh.cpp
 )

@@ -311,7 +311,7 @@ TEST_CASE("build/feature marks: flags, and feature vertices become nodes") {
     CHECK(c.n_nodes() == 9);  // the midpoint splits its arc
     CHECK(c.n_arcs() == 13);
     check_model(*md);
-    CHECK(count_flag(c.node_flags, flag_feature) == 2);
+    CHECK(count_flag(c.node_flags, flag_feature) == 9);  // the midpoint, and the 8 corners: 3 feature edges each (derived)
     CHECK(count_flag(c.arc_flags, flag_feature) == 13);
     CHECK(count_flag(c.patch_flags, flag_feature) == 6);
     CHECK(md->feature_edges.size() == 24);
@@ -324,11 +324,16 @@ TEST_CASE("build/feature marks: flags, and feature vertices become nodes") {
         in2.feature_edges = bad;
         CHECK_THROWS_WITH_AS(build(g, {}, in2), doctest::Contains("is not on an arc"), BuildError);
     }
-    SUBCASE("an arc with feature and non-feature edges") {
+    SUBCASE("half a box edge marked: its inner end has one feature edge, so it becomes a feature node") {
         const std::vector<Edge> half{edges.front()};
         BuildInput in2;
         in2.feature_edges = half;
-        CHECK_THROWS_WITH_AS(build(g, {}, in2), doctest::Contains("is a feature edge but"), BuildError);
+        const auto md2 = build(g, {}, in2);
+        check_model(*md2);
+        CHECK(md2->cx.n_nodes() == 9);  // the arc is cut where the feature curve ends
+        CHECK(md2->cx.n_arcs() == 13);
+        CHECK(count_flag(md2->cx.arc_flags, flag_feature) == 1);
+        CHECK(count_flag(md2->cx.node_flags, flag_feature) == 2);  // both ends of the curve
     }
 }
 
@@ -354,7 +359,7 @@ TEST_CASE("build/errors name the element and the rule") {
         const Grid g = kuhn_grid(3, 3, 1, [](int i, int j, int) { return !(i == 1 && j == 1); });
         const auto walls = plane_faces(g.mesh, 0, 1.0, [](const Vec3& c) { return c.y() < 1; });
         CHECK_THROWS_WITH_AS(build(g, walls), doctest::Contains("block 0 on both sides"), BuildError);
-        CHECK_THROWS_WITH_AS(build(g, walls), doctest::Contains("self-adjacent blocks are not supported yet"), BuildError);
+        CHECK_THROWS_WITH_AS(build(g, walls), doctest::Contains("with the same block chart on both"), BuildError);
     }
     SUBCASE("charts that no cube transition relates") {
         Grid g = kuhn_grid(2, 2, 2);
@@ -636,7 +641,7 @@ TEST_CASE("build/transitions: refused configurations say why") {
     SUBCASE("a toroidal block: the chart turns by 90° around the hole") {
         const fixtures::SectorRing r = fixtures::sector_ring(3, 2, 1, true);
         CHECK_THROWS_WITH_AS(build_complex(r.mesh, {}), doctest::Contains("toroidal block 0: its chart does not close up"), BuildError);
-        CHECK_THROWS_WITH_AS(build_complex(r.mesh, {}), doctest::Contains("toroidal blocks are not supported yet"), BuildError);
+        CHECK_THROWS_WITH_AS(build_complex(r.mesh, {}), doctest::Contains("cannot be split by iso-surfaces"), BuildError);
     }
     SUBCASE("the doubles of rational charts: no exact transition") {
         Grid g = kuhn_grid(4, 2, 1);

@@ -176,3 +176,34 @@ TEST_CASE("cli/collapse: a generated conforming model collapses (dry run and emb
     CHECK(err.find("invalid value 'sideways' for --order") != std::string::npos);
     CHECK(run({"collapse"}, out, err) == 2);
 }
+
+TEST_CASE("cli/generate --shape ring then info: the toroidal block is cut, the complex is valid") {
+    TempDir d;
+    const std::string model = (d.path / "ring.hexex").string();
+    std::string out, err;
+    REQUIRE(run({"generate", "--shape", "ring", "--sectors", "8", "-o", model}, out, err) == 0);
+    CHECK(d.entries() == std::vector<std::string>{"ring.hexex"});
+    CHECK(out.find("tets           192") != std::string::npos);
+    REQUIRE(run({"info", model}, out, err) == 0);
+    CHECK(out.find("split          1 toroidal, 1 self-adjacent (0 edges split, 16 wall faces added)") != std::string::npos);
+    CHECK(out.find("|B| 2  |P| 10  |A| 16  |N| 8") != std::string::npos);
+    CHECK(out.find("check_tmesh     valid") != std::string::npos);
+    CHECK(run({"generate", "--shape", "donut", "-o", model}, out, err) == 2);
+    CHECK(err.find("invalid value 'donut' for --shape") != std::string::npos);
+}
+
+TEST_CASE("cli/mesh on the ring: split, quantized, mapped and extracted, and the coarsest quantization stops named") {
+    TempDir d;
+    const std::string model = (d.path / "ring.hexex").string(), hexes = (d.path / "ring.mesh").string();
+    std::string out, err;
+    REQUIRE(run({"generate", "--shape", "ring", "-o", model}, out, err) == 0);
+    REQUIRE(run({"mesh", model, "--hexes", "200", "--threads", "1", "-o", hexes}, out, err) == 0);
+    CHECK(out.find("|B| 2  |P| 10  |A| 16  |N| 8") != std::string::npos);
+    CHECK(out.find("hexes          180 ") != std::string::npos);
+    CHECK(out.find("inverted 0") != std::string::npos);
+    CHECK(out.find("conforming     yes") != std::string::npos);
+    // the coarsest quantization gives one of the two blocks zero length round the ring: collapsing it
+    // would leave one block touching itself, so the collapse refuses (a loop arc) and names the arc
+    CHECK(run({"mesh", model, "--coarsest", "--threads", "1"}, out, err) == 1);
+    CHECK(out.find("it would become a loop") != std::string::npos);
+}

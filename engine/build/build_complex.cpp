@@ -1,5 +1,6 @@
 #include "build/build_complex.hpp"
 
+#include "build/split_blocks.hpp"
 #include "complex/critical.hpp"
 
 #include <algorithm>
@@ -79,11 +80,20 @@ int orient_exact(const Vec3Q* q, const Vec3* d) {
     return sgn(x);
 }
 
+/// A toroidal or self-adjacent block found by the builder, with where to cut it (split_blocks.hpp).
+struct SplitRequest : BuildError {
+    using BuildError::BuildError;
+    bool toroidal = false;
+    Block block;
+    std::vector<Tet> tets;
+    SplitPlan plan;
+};
+
 class Builder {
 public:
     /// `owned`: exact charts moved in (then in.exact_uvw is ignored), or empty.
-    Builder(Model& md, const BuildInput& in, std::vector<Vec3Q> owned)
-        : md_(md), m_(md.mesh), cx_(md.cx), emb_(md.emb), in_(in), uvw_(std::move(owned)) {}
+    Builder(Model& md, const BuildInput& in, std::vector<Vec3Q> owned, bool split)
+        : md_(md), m_(md.mesh), cx_(md.cx), emb_(md.emb), in_(in), uvw_(std::move(owned)), split_(split) {}
 
     void run() {
         mark_walls();
@@ -91,6 +101,7 @@ public:
         load_charts();
         check_tet_charts();
         find_transitions_and_singularities();
+        make_features_consistent();
         count_edge_walls();
         check_singular_edges_on_walls();
         flood_blocks();
@@ -111,8 +122,13 @@ public:
         write_block_charts();
     }
 
-    /// The exact block charts (4 per tet slot), moved out after run().
+    /// The exact block charts (4 per tet slot), moved out after run() (after a SplitRequest: the charts,
+    /// each tet flooded so far in its block's chart).
     std::vector<Vec3Q> take_block_uvw() { return std::move(uvw_); }
+    [[nodiscard]] const std::vector<Edge>& feature_edges() const { return feature_edges_; }
+    [[nodiscard]] const std::vector<Vert>& feature_verts() const { return feature_verts_; }
+    [[nodiscard]] std::uint32_t n_derived_edges() const { return n_derived_edges_; }
+    [[nodiscard]] std::uint32_t n_derived_verts() const { return n_derived_verts_; }
 
 private:
     // ---------------------------------------------------------------- charts
@@ -206,6 +222,158 @@ private:
         }
     }
 
+    // ---------------------------------------------------------------- step 2b: feature consistency
+    /// Post: the derived feature marks of REFERENCE-NOTES §1.1 are added (the reference's
+    /// makeFeaturesConsistent; the rules are written out at make_features_consistent in the header), and
+    /// feature_edges_/feature_verts_ list every feature edge and vertex, given or derived, by increasing id.
+    void make_features_consistent() {
+        derive_feature_edges();
+        derive_feature_verts();
+        feature_edges_.clear();
+        feature_verts_.clear();
+        for (std::uint32_t e = 0; e < m_.edge_capacity(); ++e)
+            if (edge_feature_[e] && m_.alive(Edge{e})) feature_edges_.push_back(Edge{e});
+        for (std::uint32_t v = 0; v < m_.vert_capacity(); ++v)
+            if (vert_feature_[v] && m_.alive(Vert{v})) feature_verts_.push_back(Vert{v});
+    }
+
+    /// The axis along which the three corners of half-face h agree in its tet's own chart, or -1 when
+    /// there is not exactly one (the face is not axis-aligned; the block classification reports that).
+    [[nodiscard]] int face_normal_axis(HalfFace h) const {
+        const Tet t = tet_of(h);
+        const auto& f = local::face_vert[lf_of(h)];
+        const Vec3Q &p0 = uvw_[4 * t.v + f[0]], &p1 = uvw_[4 * t.v + f[1]], &p2 = uvw_[4 * t.v + f[2]];
+        int n = 0, a = -1;
+        for (int k = 0; k < 3; ++k)
+            if (p0[k] == p1[k] && p1[k] == p2[k]) ++n, a = k;
+        return n == 1 ? a : -1;
+    }
+
+    /// Axis of rotation r applied to axis a (-1 stays -1).
+    [[nodiscard]] static int rotated_axis(RotId r, int a) {
+        if (a < 0) return -1;
+        int out = -1;
+        (void)rot_axis(r, a, false, out);
+        return out;
+    }
+
+    /// Post: an edge on a number of feature faces other than 0 and 2 is a feature edge, and so is one whose
+    /// two feature faces have different normal axes. The axes are compared in the chart of the first tet of
+    /// the edge's ring: each face's axis is carried there by the rotations of the face transitions passed
+    /// on the way round (in ring order, so around a singular edge the comparison is that walk's).
+    void derive_feature_edges() {
+        std::vector<std::uint32_t> n_ff(m_.edge_capacity(), 0);
+        for (std::uint32_t h = 0; h < 4 * m_.tet_capacity(); ++h) {
+            const HalfFace x{h};
+            if (!m_.alive(tet_of(x)) || !hf_feature_[h] || (m_.opp(x).valid() && m_.opp(x).v < h)) continue;
+            for (const std::uint8_t k : local::face_edge[lf_of(x)]) ++n_ff[m_.edge(tet_of(x), k).v];
+        }
+        for (std::uint32_t e = 0; e < m_.edge_capacity(); ++e) {
+            if (!m_.alive(Edge{e}) || edge_feature_[e] || n_ff[e] == 0) continue;
+            if (n_ff[e] != 2 || feature_face_axes_differ(Edge{e})) {
+                edge_feature_[e] = 1;
+                ++n_derived_edges_;
+            }
+        }
+    }
+
+    /// Whether the two feature faces at e have different normal axes (see derive_feature_edges).
+    /// Pre: e is on exactly two feature faces.
+    [[nodiscard]] bool feature_face_axes_differ(Edge e) {
+        m_.edge_ring(e, ring_);
+        std::array<int, 2> ax{-1, -1};
+        int found = 0;
+        RotId to_first = kRotIdentity;  // rotation from the current ring tet's chart to the first one's
+        auto visit = [&](HalfFace h) {
+            if (hf_feature_[h.v] && found < 2) ax[found++] = rotated_axis(to_first, face_normal_axis(h));
+        };
+        visit(hf(ring_.front().t, ring_.front().ld));  // the face before the ring (open ring: boundary)
+        for (std::size_t i = 0; i < ring_.size(); ++i) {
+            const HalfFace h = hf(ring_[i].t, ring_[i].lc);  // shared with the next ring tet
+            if (i + 1 < ring_.size() || m_.is_boundary(h)) visit(h);
+            if (m_.is_boundary(h)) break;
+            to_first = rot_chain(rot_inverse(tr_.at(h).rot), to_first);
+        }
+        return found == 2 && ax[0] != ax[1];
+    }
+
+    /// Post: a vertex on a number of feature edges other than 0 and 2 is a feature vertex; one on exactly 2
+    /// is one when (i) it also has exactly 2 singular edges that are no feature edges (a singular curve
+    /// crossing the feature curve), (ii) the two feature edges do not continue each other (directions
+    /// other than d and -d, compared in one chart), or (iii) it has feature faces and their normal axes
+    /// together with the curve's axis span only one axis (the curve pierces a feature surface). (iii)
+    /// without feature faces, which the reference also marks, is not applied: see the header.
+    void derive_feature_verts() {
+        std::vector<std::uint32_t> n_fe(m_.vert_capacity(), 0);
+        for (std::uint32_t e = 0; e < m_.edge_capacity(); ++e)
+            if (edge_feature_[e] && m_.alive(Edge{e}))
+                for (int i = 0; i < 2; ++i) ++n_fe[m_.edge_v(Edge{e}, i).v];
+        for (std::uint32_t v = 0; v < m_.vert_capacity(); ++v) {
+            if (!m_.alive(Vert{v}) || vert_feature_[v] || n_fe[v] == 0) continue;
+            if (n_fe[v] != 2 || feature_curve_breaks_at(Vert{v})) {
+                vert_feature_[v] = 1;
+                ++n_derived_verts_;
+            }
+        }
+    }
+
+    /// Singular in the reference's sense (IS_SINGULAR): an interior edge with non-trivial holonomy, or a
+    /// concave (270°) boundary edge. Convex 90° boundary edges are domain creases, not singularities.
+    [[nodiscard]] bool reference_singular(Edge e) const {
+        return sing_.interior_singular(e) || (sing_.edge_boundary[e.v] && sing_.index(e) > 0);
+    }
+
+    /// Rules (i)-(iii) of derive_feature_verts at v. Pre: v is on exactly two feature edges.
+    /// Directions and normals are carried into the chart of v's first star tet by a breadth-first walk
+    /// across the star's interior faces (increasing tet ids), composing the transitions' rotations.
+    [[nodiscard]] bool feature_curve_breaks_at(Vert v) {
+        std::vector<Tet> star;
+        m_.vert_star(v, star);
+        std::sort(star.begin(), star.end());
+        std::vector<RotId> to_seed(star.size(), 255);
+        std::vector<std::size_t> queue{0};
+        to_seed[0] = kRotIdentity;
+        for (std::size_t q = 0; q < queue.size(); ++q) {
+            const Tet t = star[queue[q]];
+            const int lv = m_.local_vert(t, v);
+            for (int lf = 0; lf < 4; ++lf) {
+                const HalfFace h = hf(t, lf);
+                if (lf == lv || m_.is_boundary(h)) continue;
+                const auto j = static_cast<std::size_t>(std::lower_bound(star.begin(), star.end(), tet_of(m_.opp(h))) - star.begin());
+                if (to_seed[j] != 255) continue;
+                to_seed[j] = rot_chain(rot_inverse(tr_.at(h).rot), to_seed[queue[q]]);
+                queue.push_back(j);
+            }
+        }
+        for (RotId& r : to_seed)
+            if (r == 255) r = kRotIdentity;  // a star not connected through its faces (non-manifold): own chart
+        std::vector<Edge> feature_edges, singular_edges;
+        std::vector<Dir> dirs;
+        std::uint8_t face_axes = 0;
+        for (std::size_t i = 0; i < star.size(); ++i) {
+            const Tet t = star[i];
+            const int lv = m_.local_vert(t, v);
+            for (int lo = 0; lo < 4; ++lo) {
+                if (lo == lv) continue;
+                const Edge e = m_.edge(t, local::edge_of[lv][lo]);
+                if (edge_feature_[e.v] && std::find(feature_edges.begin(), feature_edges.end(), e) == feature_edges.end()) {
+                    feature_edges.push_back(e);
+                    const Dir d = axis_dir(minus(uvw_[4 * t.v + lo], uvw_[4 * t.v + lv]));
+                    dirs.push_back(d == Dir::none ? d : rotate(to_seed[i], d));
+                }
+                if (!edge_feature_[e.v] && reference_singular(e) &&
+                    std::find(singular_edges.begin(), singular_edges.end(), e) == singular_edges.end())
+                    singular_edges.push_back(e);
+            }
+            for (int lf = 0; lf < 4; ++lf)
+                if (lf != lv && hf_feature_[hf(t, lf).v])
+                    if (const int a = rotated_axis(to_seed[i], face_normal_axis(hf(t, lf))); a >= 0) face_axes |= 1 << a;
+        }
+        if (singular_edges.size() == 2) return true;                                                // (i)
+        if (dirs.size() != 2 || dirs[0] == Dir::none || dirs[1] != flip(dirs[0])) return true;       // (ii)
+        return face_axes != 0 && (face_axes | 1 << axis(dirs[0])) == (1 << axis(dirs[0]));           // (iii)
+    }
+
     // ---------------------------------------------------------------- step 3: wall faces per edge
     /// Post: edge_walls_[e] = number of wall faces containing e; an interior edge on exactly one wall face is
     /// refused, because there the wall ends inside a block.
@@ -239,6 +407,7 @@ private:
         for (std::uint32_t s = 0; s < m_.tet_capacity(); ++s) {
             if (!m_.alive(Tet{s}) || tet_block_[s].valid()) continue;
             const Block b = cx_.add_block();
+            HalfFace seam;  // the first non-wall face of the block whose two sides disagree
             queue.assign(1, Tet{s});
             tet_block_[s] = b;
             for (std::size_t i = 0; i < queue.size(); ++i)
@@ -247,7 +416,7 @@ private:
                     if (hf_wall_[h.v]) continue;
                     const Tet u = tet_of(m_.opp(h));
                     if (tet_block_[u.v].valid()) {
-                        check_block_chart_closes(b, h);
+                        if (!seam.valid() && !same_face_uvw(m_, uvw_, h, tet_of(h), u)) seam = h;
                         continue;
                     }
                     tet_block_[u.v] = b;
@@ -255,6 +424,7 @@ private:
                     queue.push_back(u);
                 }
             std::sort(queue.begin(), queue.end());
+            if (seam.valid()) report_toroidal(b, seam, queue);
             std::vector<HalfFace> walls;
             for (const Tet t : queue)
                 for (int lf = 0; lf < 4; ++lf)
@@ -280,17 +450,39 @@ private:
         tet_moved_[u.v] = 1;
     }
 
-    /// Post: the block charts on both sides of the non-wall face h (both tets in block b) agree. If they do
-    /// not, the chart continued through the block does not close up: a non-trivial holonomy inside the
-    /// block, which makes it toroidal (REFERENCE-NOTES §2.4 step 3). O(1).
-    void check_block_chart_closes(Block b, HalfFace h) const {
+    /// The block charts on both sides of the non-wall face h (both tets in block b, flooded) disagree: the
+    /// chart continued through the block does not close up, a non-trivial holonomy inside the block, which
+    /// makes it toroidal (REFERENCE-NOTES §2.4 step 3). Throws the split request when the holonomy is a
+    /// translation along one axis that its rotation fixes (then iso-surfaces of that axis cut the block),
+    /// else BuildError.
+    [[noreturn]] void report_toroidal(Block b, HalfFace h, const std::vector<Tet>& tets) const {
         const Tet t = tet_of(h), u = tet_of(m_.opp(h));
-        if (same_face_uvw(m_, uvw_, h, t, u)) return;
         const auto x = face_uvw(m_, uvw_, h, t), y = face_uvw(m_, uvw_, h, u);
         const auto tr = fit_transition(x, y);
-        fail(str("toroidal block ", b.v, ": its chart does not close up across ", face_str(m_, h), " (tets ", t.v, " and ",
-                 u.v, " of the block are related by ", tr ? to_string(*tr) : std::string("no cube transition"),
-                 ", not the identity): toroidal blocks are not supported yet"));
+        const std::string what = str("toroidal block ", b.v, ": its chart does not close up across ", face_str(m_, h), " (tets ",
+                                     t.v, " and ", u.v, " of the block are related by ",
+                                     tr ? to_string(*tr) : std::string("no cube transition"), ", not the identity)");
+        int ax = -1;
+        if (tr) {
+            for (int k = 0; k < 3; ++k) {
+                int img = -1;
+                const bool neg = rot_axis(tr->rot, k, false, img);
+                const bool fixed = img == k && !neg;
+                const bool moved = tr->shift[k] != 0;
+                if (fixed && moved) ax = ax < 0 ? k : 3;  // 3: more than one candidate
+            }
+        }
+        if (ax < 0 || ax > 2)
+            fail(str(what, ": it cannot be split by iso-surfaces (the holonomy is no translation along one axis that its "
+                           "rotation fixes)"));
+        if (!split_) fail(str(what, ": toroidal blocks are split only with BuildOptions::split_blocks"));
+        SplitRequest r(what);
+        r.toroidal = true;
+        r.block = b;
+        r.tets = tets;
+        r.plan.axis = ax;
+        r.plan.period = abs(tr->shift[ax]);
+        throw r;
     }
 
     /// Post: within each block, a vertex has one uvw in the block chart. With the chart closing across
@@ -308,10 +500,14 @@ private:
                         continue;
                     }
                     const Vec3Q &x = block_uvw(f, m_.local_vert(f, v)), &y = block_uvw(t, i);
-                    if (x != y)
-                        fail(str("block ", b, ": vertex ", v.v, " has uvw ", uvw_str(x), " in tet ", f.v, " but ", uvw_str(y),
-                                 " in tet ", t.v, " of the block chart (the block touches itself at the vertex: "
-                                 "self-adjacent blocks are not supported yet)"));
+                    if (x == y) continue;
+                    int ax = 0;
+                    for (int k = 1; k < 3; ++k)
+                        if (abs(x[k] - y[k]) > abs(x[ax] - y[ax])) ax = k;
+                    report_self_adjacent(Block{b},
+                                         str("block ", b, ": vertex ", v.v, " has uvw ", uvw_str(x), " in tet ", f.v, " but ",
+                                             uvw_str(y), " in tet ", t.v, " of the block chart (the block touches itself at the vertex)"),
+                                         ax, x[ax], y[ax]);
                 }
     }
 
@@ -321,11 +517,31 @@ private:
         for (std::uint32_t b = 0; b < cx_.n_blocks(); ++b)
             for (const HalfFace h : block_walls_[b]) {
                 const HalfFace o = m_.opp(h);
-                if (o.valid() && tet_block_[tet_of(o).v] == Block{b})
-                    fail(str("wall ", face_str(m_, h), ": block ", b,
-                             " on both sides (a dangling wall, or a block touching itself through a patch: self-adjacent "
-                             "blocks are not supported yet)"));
+                if (!o.valid() || tet_block_[tet_of(o).v] != Block{b}) continue;
+                const std::string what = str("wall ", face_str(m_, h), ": block ", b, " on both sides");
+                const int ax = face_normal_axis(h);
+                const Tet t = tet_of(h), u = tet_of(o);
+                const mpq_class* x = ax < 0 ? nullptr : &uvw_[4 * t.v + local::face_vert[lf_of(h)][0]][ax];
+                const mpq_class* y = ax < 0 ? nullptr : &uvw_at(u, m_.vert(t, local::face_vert[lf_of(h)][0]))[ax];
+                if (!x || *x == *y)
+                    fail(str(what, ", with the same block chart on both (the block wraps round without its chart shifting: "
+                             "it is no cuboid, and no iso-surface separates the two sides)"));
+                report_self_adjacent(Block{b}, what, ax, *x, *y);
             }
+    }
+
+    /// A self-adjacent block b, whose chart puts the same place at x and at y along axis ax: throws the
+    /// split request (cut at an iso-value strictly between them), or BuildError when splitting is off.
+    [[noreturn]] void report_self_adjacent(Block b, const std::string& what, int ax, const mpq_class& x, const mpq_class& y) const {
+        if (!split_) fail(str(what, ": a self-adjacent block, split only with BuildOptions::split_blocks"));
+        SplitRequest r(what);
+        r.toroidal = false;
+        r.block = b;
+        r.tets = block_tets_[b.v];
+        r.plan.axis = ax;
+        r.plan.lo = std::min(x, y);
+        r.plan.hi = std::max(x, y);
+        throw r;
     }
 
     // ---------------------------------------------------------------- step 5: block classification
@@ -453,11 +669,9 @@ private:
             if (m_.alive(Edge{e}) && sing_.singular(Edge{e}) && !edge_arc_mark_[e])
                 fail(str("singular ", edge_str(m_, Edge{e}), " (index ", sing_.index(Edge{e}), ") is not on an arc (on ",
                          edge_walls_[e], " walls, and no block edge)"));
-        for (std::size_t i = 0; i < in_.feature_edges.size(); ++i) {
-            const Edge e = in_.feature_edges[i];
+        for (const Edge e : feature_edges_)
             if (!edge_arc_mark_[e.v])
-                fail(str("feature edge ", i, ", ", edge_str(m_, e), ", is not on an arc (neither a block edge nor on more than two walls)"));
-        }
+                fail(str("feature ", edge_str(m_, e), " is not on an arc (neither a block edge nor on more than two walls)"));
     }
 
     /// Post: vert_arc_begin_/vert_arc_edge_ list the arc edges at each vertex (CSR, increasing edge ids).
@@ -632,7 +846,8 @@ private:
         return (u[m_.local_vert(t, m_.edge_v(e, 1))] - u[m_.local_vert(t, m_.edge_v(e, 0))]).norm();
     }
 
-    /// boundary: the arc lies on the mesh boundary; feature: its edges are feature edges (all or none);
+    /// boundary: the arc lies on the mesh boundary; feature: its edges are feature edges (all or none;
+    /// since the consistency rules make every end of a feature curve a node, a mixed arc means a bug);
     /// singular: its edges are interior singular edges (all or none).
     [[nodiscard]] std::uint8_t arc_flags(Arc a, const std::vector<Edge>& chain) const {
         const Edge e0 = chain.front();
@@ -965,6 +1180,9 @@ private:
     const BuildInput& in_;
 
     std::vector<std::uint8_t> hf_wall_, hf_feature_, edge_feature_, vert_feature_;  // per element marks
+    std::vector<Edge> feature_edges_;  // given and derived, increasing
+    std::vector<Vert> feature_verts_;
+    std::uint32_t n_derived_edges_ = 0, n_derived_verts_ = 0;
     std::vector<std::uint32_t> edge_walls_;                                        // wall faces per edge
     std::vector<Block> tet_block_;
     std::vector<std::vector<Tet>> block_tets_;
@@ -986,6 +1204,7 @@ private:
     std::vector<Vec3Q> uvw_;              // 4 per tet: the exact chart; the block chart after flood_blocks
     std::vector<std::uint8_t> tet_moved_;  // the tet's block chart is not its own chart
     bool exact_given_ = false;
+    bool split_ = false;  // report toroidal / self-adjacent blocks as SplitRequest
     FaceTransitions tr_;
     SingularEdges sing_;
 };
@@ -1006,20 +1225,121 @@ HalfFace find_face(const TetMesh& m, Vert a, Vert b, Vert c) {
     return HalfFace{};
 }
 
+namespace {
+
+/// The model's mesh, charts, walls and features as arrays (live elements only, vertices renumbered in
+/// order; the identity when nothing is dead). Walls: the input's plus the split walls so far.
+SeamlessArrays to_arrays(const TetMesh& m, std::vector<Vec3Q> uvw, const BuildInput& in, const std::vector<Tet>& block) {
+    SeamlessArrays a;
+    std::vector<std::uint32_t> vid(m.vert_capacity(), NONE);
+    for (std::uint32_t v = 0; v < m.vert_capacity(); ++v)
+        if (m.alive(Vert{v})) vid[v] = static_cast<std::uint32_t>(a.pos.size()), a.pos.push_back(m.pos(Vert{v}));
+    std::vector<std::uint8_t> in_block(m.tet_capacity(), 0);
+    for (const Tet t : block) in_block[t.v] = 1;
+    for (std::uint32_t t = 0; t < m.tet_capacity(); ++t) {
+        if (!m.alive(Tet{t})) continue;
+        std::array<std::uint32_t, 4> q{};
+        for (int i = 0; i < 4; ++i) q[i] = vid[m.vert(Tet{t}, i).v], a.uvw.push_back(std::move(uvw[4 * t + i]));
+        a.tets.push_back(q);
+        a.in_block.push_back(in_block[t]);
+    }
+    auto tri = [&](HalfFace h) {
+        const auto v = m.hf_verts(h);
+        return std::array<std::uint32_t, 3>{vid[v[0].v], vid[v[1].v], vid[v[2].v]};
+    };
+    for (const HalfFace h : in.walls) a.walls.push_back(tri(h));
+    for (const auto& q : in.wall_triangles) a.walls.push_back({vid[q[0].v], vid[q[1].v], vid[q[2].v]});
+    for (const Vert v : in.feature_verts) a.feature_verts.push_back(vid[v.v]);
+    for (const Edge e : in.feature_edges) a.feature_edges.push_back({vid[m.edge_v(e, 0).v], vid[m.edge_v(e, 1).v]});
+    for (const HalfFace h : in.feature_faces) a.feature_faces.push_back(tri(h));
+    return a;
+}
+
+/// The input of the next build round: the mesh rebuilt from the arrays (tet_uvw = the exact charts
+/// rounded), walls as triangles, features looked up in the new mesh.
+struct Round {
+    TetMesh mesh;
+    std::vector<Vec3Q> uvw;
+    std::vector<std::array<Vert, 3>> walls;
+    std::vector<Vert> fv;
+    std::vector<Edge> fe;
+    std::vector<HalfFace> ff;
+    BuildInput in;
+};
+
+void from_arrays(SeamlessArrays& a, Round& r) {
+    std::vector<Vec3> d(a.uvw.size());
+    for (std::size_t i = 0; i < a.uvw.size(); ++i) d[i] = round_to_double(a.uvw[i]);
+    try {
+        r.mesh = TetMesh::from_arrays(a.pos, a.tets, d);
+    } catch (const MeshError& e) {
+        throw BuildError(str("splitting a block made an invalid tet mesh: ", e.what()));
+    }
+    r.uvw = std::move(a.uvw);
+    r.walls.clear();
+    for (const auto& w : a.walls) r.walls.push_back({Vert{w[0]}, Vert{w[1]}, Vert{w[2]}});
+    r.fv.clear();
+    for (const auto v : a.feature_verts) r.fv.push_back(Vert{v});
+    r.fe.clear();
+    for (const auto& e : a.feature_edges) r.fe.push_back(r.mesh.find_edge(Vert{e[0]}, Vert{e[1]}));
+    r.ff.clear();
+    for (const auto& f : a.feature_faces) r.ff.push_back(find_face(r.mesh, Vert{f[0]}, Vert{f[1]}, Vert{f[2]}));
+    r.in = BuildInput{};
+    r.in.wall_triangles = r.walls;
+    r.in.feature_verts = r.fv;
+    r.in.feature_edges = r.fe;
+    r.in.feature_faces = r.ff;
+}
+
+}  // namespace
+
 std::unique_ptr<Model> build_complex(TetMesh mesh, const BuildInput& in, const BuildOptions& opt) {
     return build_complex(std::move(mesh), {}, in, opt);
 }
 
 std::unique_ptr<Model> build_complex(TetMesh mesh, std::vector<Vec3Q> exact_uvw, const BuildInput& in, const BuildOptions& opt) {
-    auto md = make_model(std::move(mesh));
-    Builder builder(*md, in, std::move(exact_uvw));
-    builder.run();
-    if (opt.block_uvw) *opt.block_uvw = builder.take_block_uvw();
-    md->feature_verts.assign(in.feature_verts.begin(), in.feature_verts.end());
-    md->feature_edges.assign(in.feature_edges.begin(), in.feature_edges.end());
-    md->feature_faces.assign(in.feature_faces.begin(), in.feature_faces.end());
-    md->mesh.listener = opt.attach_embedding ? &md->emb : nullptr;  // NB: never a listener of another model
-    return md;
+    BuildStats stats;
+    Round round;  // after the first split: the rebuilt input
+    const BuildInput* cur = &in;
+    for (;;) {
+        auto md = make_model(std::move(mesh));
+        Builder builder(*md, *cur, std::move(exact_uvw), opt.split_blocks);
+        try {
+            builder.run();
+        } catch (const SplitRequest& r) {
+            if (stats.toroidal_splits + stats.self_adjacent_splits >= opt.max_splits)
+                throw BuildError(str(r.what(), ": still there after ", opt.max_splits, " splits (BuildOptions::max_splits)"));
+            std::vector<Vec3Q> charts = builder.take_block_uvw();
+            if (charts.empty()) charts = exact_charts(md->mesh, cur->exact_uvw);
+            SeamlessArrays a = to_arrays(md->mesh, std::move(charts), *cur, r.tets);
+            SplitResult res;
+            try {
+                res = split_at_iso_value(a, r.plan, choose_iso_value(a, r.plan));
+            } catch (const std::runtime_error& e) {
+                throw BuildError(str(r.what(), ": splitting it failed: ", e.what()));
+            }
+            ++(r.toroidal ? stats.toroidal_splits : stats.self_adjacent_splits);
+            stats.edges_split += res.edges_split;
+            stats.walls_added += res.walls_added;
+            stats.splits.push_back(str(r.toroidal ? "toroidal" : "self-adjacent", " block ", r.block.v, ": ",
+                                       "uvw"[r.plan.axis], " = ", res.iso, r.toroidal ? str(" mod ", r.plan.period) : std::string(),
+                                       ", ", res.edges_split, " edges split, ", res.walls_added, " wall faces added"));
+            from_arrays(a, round);
+            mesh = std::move(round.mesh);
+            exact_uvw = std::move(round.uvw);
+            cur = &round.in;
+            continue;
+        }
+        stats.derived_feature_edges = builder.n_derived_edges();
+        stats.derived_feature_verts = builder.n_derived_verts();
+        if (opt.stats) *opt.stats = stats;
+        if (opt.block_uvw) *opt.block_uvw = builder.take_block_uvw();
+        md->feature_verts = builder.feature_verts();
+        md->feature_edges = builder.feature_edges();
+        md->feature_faces.assign(cur->feature_faces.begin(), cur->feature_faces.end());
+        md->mesh.listener = opt.attach_embedding ? &md->emb : nullptr;  // NB: never a listener of another model
+        return md;
+    }
 }
 
 }  // namespace hexc

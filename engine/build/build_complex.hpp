@@ -11,14 +11,32 @@
 ///      every interior face's transition fitted exactly (one of the 24 cube rotations + a translation);
 ///      singular edges from the holonomy and the parametric angle sum (param/singular.hpp)
 ///                                                                        "tet 17 face 2 (...): the charts ..."
+///  2b. feature consistency (REFERENCE-NOTES §1.1, the reference's makeFeaturesConsistent): an edge on a
+///      number of feature faces other than 0 and 2, or on 2 whose normal axes differ (compared in one
+///      chart, carried round the edge's ring by the transitions' rotations), becomes a feature edge; a
+///      vertex on a number of feature edges other than 0 and 2 becomes a feature vertex, and so does one
+///      on exactly 2 that (i) also has 2 singular edges that are no feature edges (singular as in the
+///      reference: interior holonomy or a concave 270° boundary edge), (ii) where the 2 do not continue
+///      each other (directions other than d and -d, carried into one chart across the vertex star), or
+///      (iii) where the feature faces at the vertex and the curve's direction span only one axis (the
+///      curve pierces a feature surface). Decision: (iii) needs at least one feature face. The reference
+///      also applies it with none, which makes every vertex of an isolated feature curve (one inside a
+///      block's side or volume, with no feature surface at it) a feature vertex, hence a node: a straight
+///      curve of regular vertices would become a chain of one-edge arcs, which no reduction removes (the
+///      reducer keeps feature nodes) and which the generator's complexes (isolated feature arcs) do not
+///      have. Model::feature_edges/feature_verts hold the given and the derived marks (BuildStats counts
+///      the derived ones).
 ///   3. wall set = given walls + boundary faces; an interior edge on exactly one wall face is a wall
 ///      ending inside a block; a singular edge on no wall lies inside a block
 ///                                                                        "edge 5 (vertices 3 8): ... dangling"
 ///   4. blocks: flood tets across non-wall faces, seeds by increasing tet id (block ids ordered by their
 ///      smallest tet); each tet reached is re-expressed in the chart of the tet it was reached from, so the
 ///      block lives in its seed's chart; a non-wall face whose two sides then disagree means the chart does
-///      not close up inside the block: a toroidal block, refused ("toroidal block 3: ..."). A wall with one
-///      block on both sides, or a vertex with two uvw in one block chart, is a self-adjacent block: refused
+///      not close up inside the block: a toroidal block ("toroidal block 3: ..."). A wall with one block on
+///      both sides, or a vertex with two uvw in one block chart, is a self-adjacent block. Both are cut
+///      (BuildOptions::split_blocks, split_blocks.hpp) and the build starts again on the cut model; a
+///      toroidal block whose holonomy is no translation along an axis its rotation fixes, and a block on
+///      both sides of a wall with the same chart on both, cannot be cut by iso-surfaces: refused
 ///   5. per block: wall half-faces axis-aligned (normal of dimension 1), filed under ±U/±V/±W; every one on
 ///      its side of the block's UVW bounding box (the block is a cuboid); block edges where the
 ///      neighbouring wall half-face around an edge (rotating through the block) has another normal;
@@ -27,8 +45,8 @@
 ///      every feature edge and every singular edge must be one. Nodes = vertices with more than two arc
 ///      edges, plus feature vertices and singular vertices (not 0 or 2 interior singular edges); exactly
 ///      one arc edge is refused                                           "vertex 12: one arc edge ..."
-///   7. self-adjacency through arcs and nodes (a block in two sectors around an arc edge or a node) is
-///      refused: not supported yet
+///   7. self-adjacency through arcs and nodes only (a block in two sectors around an arc edge or a node,
+///      with one chart there) is refused: not supported (REFERENCE-NOTES §2.4 tests (b), (c))
 ///   8. arcs = maximal chains of arc edges between nodes, numbered by their smallest edge; halfarc 0 runs
 ///      along that edge's edge_vert[0] -> edge_vert[1]
 ///   9. patches = floods of wall half-faces across non-arc edges on one side, numbered block by block
@@ -46,14 +64,19 @@
 /// Determinism: every loop runs over ids in increasing order or over flood queues seeded that way; no
 /// unordered container's order reaches the output.
 ///
-/// Not yet (each refused with a BuildError saying so): toroidal blocks (non-trivial holonomy inside a
-/// block; closed node-less arcs, annular patches) and self-adjacent blocks/patches. The reference splits
-/// both by tracing iso-surfaces (REFERENCE-NOTES §2.6).
+/// Splitting (REFERENCE-NOTES §2.6): the reference traces one iso-surface per toroidal or self-adjacent
+/// block, tet by tet, through the transitions; here the block's developed chart from the flood gives the
+/// iso-surface directly (every tet of the block is in one chart, the seam shifted by the period), so the
+/// cut is a plain edge-splitting pass on exact rationals followed by a rebuild. Each cut is one rebuild;
+/// blocks are cut one at a time, the first found (by the flood order) first. Not supported (refused with a
+/// BuildError): self-adjacency through arcs or nodes only, closed node-less arcs and annular patches that
+/// survive the cuts.
 #include <array>
 #include <vector>
 #include <memory>
 #include <span>
 #include <stdexcept>
+#include <string>
 
 #include "complex/model.hpp"
 #include "core/exact.hpp"
@@ -80,12 +103,28 @@ struct BuildInput {
     std::span<const Vec3Q> exact_uvw;
 };
 
+/// What build_complex did beyond building: derived feature marks and block splits.
+struct BuildStats {
+    std::uint32_t derived_feature_edges = 0;  ///< edges made feature edges by the consistency rules
+    std::uint32_t derived_feature_verts = 0;  ///< vertices made feature vertices by them
+    std::uint32_t toroidal_splits = 0;        ///< iso-surface cuts of toroidal blocks
+    std::uint32_t self_adjacent_splits = 0;   ///< cuts of self-adjacent blocks
+    std::uint32_t edges_split = 0;            ///< mesh edges split by the cuts (new vertices)
+    std::uint32_t walls_added = 0;            ///< wall faces the cuts added
+    std::vector<std::string> splits;          ///< one line per cut, in order
+};
+
 struct BuildOptions {
     /// Attach the embedding as the mesh's listener, so later mesh operations keep it in sync. Otherwise the
     /// model's mesh has no listener (a listener the input mesh carried is dropped either way).
     bool attach_embedding = true;
     /// When set, receives the exact block charts: 4 per tet slot, each tet in its block's chart.
     std::vector<Vec3Q>* block_uvw = nullptr;
+    /// Cut toroidal and self-adjacent blocks by iso-surfaces (split_blocks.hpp) and rebuild, until none is
+    /// left. Off: they are refused with a BuildError naming the block.
+    bool split_blocks = true;
+    std::uint32_t max_splits = 64;  ///< cuts before giving up (each is a rebuild)
+    BuildStats* stats = nullptr;    ///< when set, receives the stats
 };
 
 /// Builds the complex and its embedding. The model owns `mesh` (moved in), with tet_uvw in block charts;

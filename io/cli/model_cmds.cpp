@@ -17,6 +17,7 @@
 #include "io/vtu_complex.hpp"
 #include "param/charts.hpp"
 #include "param/singular.hpp"
+#include "synth/ring.hpp"
 #include "synth/tmesh_gen.hpp"
 
 namespace hexc::cli {
@@ -25,6 +26,8 @@ namespace {
 
 struct GenerateOptions {
     synth::TMeshOptions gen;
+    bool ring = false;  ///< --shape ring: synth::ring_model instead of the T-mesh generator
+    synth::RingOptions ring_opt;
     double zeros = 0.3;  ///< probability of a zero increment in the quantization
     std::string output;
 };
@@ -70,6 +73,15 @@ std::optional<GenerateOptions> parse_generate(std::span<const std::string_view> 
         } else if (name == "--singular") {
             r.no_value(name);
             opt.gen.singular = true;
+        } else if (name == "--shape") {
+            const std::string_view v = r.value(name);
+            if (v != "tmesh" && v != "ring") r.fail(str("invalid value '", v, "' for --shape: expected tmesh or ring"));
+            opt.ring = v == "ring";
+        } else if (name == "--sectors") {
+            opt.ring_opt.sectors = parse_int<std::uint32_t>(r, name, r.value(name), 6, 10'000);
+        } else if (name == "--self-adjacent") {
+            r.no_value(name);
+            opt.ring_opt.self_adjacent = true;
         } else if (name == "--zeros") {
             opt.zeros = parse_probability(r, name, r.value(name));
         } else if (name == "-o" || name == "--output") {
@@ -143,7 +155,30 @@ std::string with_extension(const std::string& path, const char* ext) {
     return std::filesystem::path(path).replace_extension(ext).string();
 }
 
+/// --shape ring: the annulus with one toroidal (or self-adjacent) block, walls only, no quantization.
+int run_generate_ring(const GenerateOptions& opt, std::ostream& out) {
+    synth::RingModel r = synth::ring_model(opt.ring_opt);
+    io::HexexModel hm;
+    hm.mesh = std::move(r.mesh);
+    hm.has_walls = true;
+    for (const HalfFace h : r.walls) {
+        hm.walls.push_back(hm.mesh.hf_verts(h));
+        hm.wall_hf.push_back(h);
+        hm.wall_dist.push_back(0.0f);
+    }
+    hm.has_features = true;
+    io::write_hexex(opt.output, hm);
+    out << "generated      " << opt.output << "\n"
+        << "shape          ring, " << opt.ring_opt.sectors << " sectors x " << opt.ring_opt.radial << " radial x "
+        << opt.ring_opt.layers << " layers" << (opt.ring_opt.self_adjacent ? ", one wall across it (self-adjacent block)" : " (one toroidal block)")
+        << "\n";
+    print_mesh_counts(out, hm.mesh);
+    out << "walls          " << hm.walls.size() << "\n";
+    return exit_ok;
+}
+
 int run_generate(const GenerateOptions& opt, std::ostream& out) {
+    if (opt.ring) return run_generate_ring(opt, out);
     synth::GeneratedTMesh g = synth::generate_tmesh(opt.gen);
     Model& md = *g.model;
     synth::random_quantization(g.info, md.cx, opt.gen.seed, opt.zeros);
@@ -203,7 +238,17 @@ int run_info(const InfoOptions& opt, std::ostream& out) {
     print_mesh_counts(out, hm.mesh);
     out << "walls          " << n_walls << " (" << boundary_walls << " on the boundary)\n";
     print_param_counts(out, hm);
-    const std::unique_ptr<Model> md = io::build_model(hm);
+    BuildStats stats;
+    const std::unique_ptr<Model> md = io::build_model(hm, {.stats = &stats});
+    if (stats.derived_feature_edges || stats.derived_feature_verts)
+        out << "derived        feature edges " << stats.derived_feature_edges << "  feature vertices "
+            << stats.derived_feature_verts << " (consistency rules)\n";
+    if (!stats.splits.empty()) {
+        out << "split          " << stats.toroidal_splits << " toroidal, " << stats.self_adjacent_splits << " self-adjacent ("
+            << stats.edges_split << " edges split, " << stats.walls_added << " wall faces added)\n";
+        for (const std::string& s : stats.splits) out << "               " << s << "\n";
+        print_mesh_counts(out, md->mesh);
+    }
     bool quantized = false;
     if (!opt.quantization.empty()) {
         io::read_hexq(opt.quantization, md->mesh, md->emb, md->cx);
@@ -278,6 +323,10 @@ std::string generate_usage() {
         "  --features              mark feature surfaces, curves and points\n"
         "  --singular              mark a few interior arcs singular (kept in memory only; .hexex has no field)\n"
         "  --zeros P               probability of a zero step in the quantization, 0..1 (default ", g.zeros, ")\n"
+        "  --shape tmesh|ring      ring: instead, a structured annulus (6 tets per cell) whose one block is\n"
+        "                          toroidal (walls: the boundary only; no .hexq); info splits it\n"
+        "  --sectors N             ring: sectors around the hole, 6..10000 (default ", g.ring_opt.sectors, ")\n"
+        "  --self-adjacent         ring: one wall across the ring, so the block touches itself instead\n"
         "  -o, --output FILE       the .hexex to write; the .hexq goes next to it (both atomically)\n"
         "  -h, --help              print this help and exit\n"
         "\n"
@@ -288,7 +337,8 @@ std::string info_usage() {
     return "Usage: hexcollapse info MODEL.hexex [--quantization Q.hexq]\n"
            "\n"
            "Read a tet mesh with charts and walls (MC3D-samples format), rebuild the embedded complex from the\n"
-           "walls, and print the input's counts (tets, walls, features, faces with a chart transition, singular\n"
+           "walls (toroidal and self-adjacent blocks are first cut by exact iso-surfaces; the cuts are listed),\n"
+           "and print the input's counts (tets, walls, features, faces with a chart transition, singular\n"
            "edges by valence and boundary angle), the complex's counts, T-junctions, zero elements under the\n"
            "quantization, and the verdict of check_topology, check_embedding and check_tmesh (with the\n"
            "quantization's conditions when given).\n"

@@ -1,0 +1,234 @@
+/// engine/build/split_blocks and the feature consistency rules of engine/build: toroidal and
+/// self-adjacent blocks cut by exact iso-surfaces (the ring generator, engine/synth/ring.hpp), and the
+/// derived feature edges and vertices on small hand-made grids.
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "build/build_complex.hpp"
+#include "build/split_blocks.hpp"
+#include "check/check_embedding.hpp"
+#include "check/check_tmesh.hpp"
+#include "grid_fixture.hpp"
+#include "io/build_model.hpp"
+#include "io/hexex.hpp"
+#include "test_files.hpp"
+#include "synth/ring.hpp"
+
+using namespace hexc;
+
+namespace {
+
+void check_valid(const Model& md) {
+    CHECK(first_violation(check_tmesh(md.cx)) == "");
+    CHECK(first_violation(check_embedding(md.mesh, md.emb)) == "");
+}
+
+void check_counts(const Complex& c, std::uint32_t b, std::uint32_t p, std::uint32_t a, std::uint32_t n) {
+    CHECK(c.n_blocks() == b);
+    CHECK(c.n_patches() == p);
+    CHECK(c.n_arcs() == a);
+    CHECK(c.n_nodes() == n);
+}
+
+/// The ring as arrays: every tet in the block, each in its own chart (a developed chart of the torus:
+/// v runs 0..sectors, the seam at angle 0).
+SeamlessArrays ring_arrays(const synth::RingModel& r) {
+    SeamlessArrays a;
+    const TetMesh& m = r.mesh;
+    for (std::uint32_t v = 0; v < m.n_verts(); ++v) a.pos.push_back(m.pos(Vert{v}));
+    for (std::uint32_t t = 0; t < m.n_tets(); ++t) {
+        std::array<std::uint32_t, 4> q{};
+        for (int i = 0; i < 4; ++i) {
+            q[i] = m.vert(Tet{t}, i).v;
+            const Vec3& x = m.tet_uvw[4 * t + i];
+            a.uvw.push_back({mpq_class(x[0]), mpq_class(x[1]), mpq_class(x[2])});
+        }
+        a.tets.push_back(q);
+        a.in_block.push_back(1);
+    }
+    for (const HalfFace h : r.walls) {
+        const auto v = m.hf_verts(h);
+        a.walls.push_back({v[0].v, v[1].v, v[2].v});
+    }
+    return a;
+}
+
+BuildInput features_only(std::span<const HalfFace> ff) {
+    BuildInput in;
+    in.feature_faces = ff;
+    return in;
+}
+
+}  // namespace
+
+TEST_CASE("split/ring: the toroidal block is cut twice, into 2 blocks") {
+    const synth::RingModel r = synth::ring_model({});
+    CHECK(r.mesh.n_tets() == 12 * 2 * 2 * 6);
+    BuildInput in;
+    in.walls = r.walls;
+    CHECK_THROWS_WITH_AS(build_complex(r.mesh, in, {.split_blocks = false}), doctest::Contains("toroidal block 0: its chart does not close up"),
+                         BuildError);
+    BuildStats st;
+    const auto md = build_complex(r.mesh, in, {.stats = &st});
+    check_counts(md->cx, 2, 10, 16, 8);  // N - A + P - B = 0: a solid torus
+    check_valid(*md);
+    CHECK(st.toroidal_splits == 1);
+    CHECK(st.self_adjacent_splits == 1);  // the torus cut once touches itself across the cut
+    CHECK(st.edges_split == 0);           // both planes pass through vertex layers
+    CHECK(st.walls_added == 2 * 8);       // 2 planes x 2 x 2 cell faces x 2 triangles
+    REQUIRE(st.splits.size() == 2);
+    CHECK(st.splits[0].find("v = 0 mod 12") != std::string::npos);
+    CHECK(st.splits[1].find("v = 6,") != std::string::npos);  // the middle of the cut-open block
+    CHECK(md->mesh.n_tets() == r.mesh.n_tets());
+}
+
+TEST_CASE("split/ring: a self-adjacent block (one wall across the ring) is cut once") {
+    synth::RingOptions o;
+    o.self_adjacent = true;
+    o.sectors = 8;
+    const synth::RingModel r = synth::ring_model(o);
+    BuildInput in;
+    in.walls = r.walls;
+    CHECK_THROWS_WITH_AS(build_complex(r.mesh, in, {.split_blocks = false}), doctest::Contains("block 0 on both sides"), BuildError);
+    BuildStats st;
+    const auto md = build_complex(r.mesh, in, {.stats = &st});
+    check_counts(md->cx, 2, 10, 16, 8);
+    check_valid(*md);
+    CHECK(st.toroidal_splits == 0);
+    CHECK(st.self_adjacent_splits == 1);
+    CHECK(st.edges_split == 0);
+    CHECK(st.walls_added == 8);
+    REQUIRE(st.splits.size() == 1);
+    CHECK(st.splits[0].find("v = 4,") != std::string::npos);
+}
+
+TEST_CASE("split/an iso-value between vertex layers splits the crossed edges exactly") {
+    const synth::RingModel r = synth::ring_model({});
+    SeamlessArrays a = ring_arrays(r);
+    const SplitPlan plan{1, 0, 0, 12};
+    CHECK(choose_iso_value(a, plan) == 0);  // on a vertex layer: no edge crossed
+    // the edges crossing v = 1/2: those joining sector line 0 to sector line 1 (vertex id / (layers+1) % sectors)
+    std::set<std::pair<std::uint32_t, std::uint32_t>> crossing;
+    auto sector = [](std::uint32_t v) { return v / 3 % 12; };
+    for (std::uint32_t e = 0; e < r.mesh.n_edges(); ++e) {
+        const std::uint32_t x = r.mesh.edge_v(Edge{e}, 0).v, y = r.mesh.edge_v(Edge{e}, 1).v;
+        if (std::set<std::uint32_t>{sector(x), sector(y)} == std::set<std::uint32_t>{0, 1}) crossing.insert({x, y});
+    }
+    // Kuhn edges run along 0/1 vectors: (i, 0, k) -> (i + a, 1, k + c), a, c in {0, 1}: 9 + 6 + 6 + 4
+    CHECK(crossing.size() == 25);
+    const std::uint32_t nv = r.mesh.n_verts();
+    const SplitResult res = split_at_iso_value(a, plan, mpq_class(1, 2));
+    CHECK(res.iso == mpq_class(1, 2));
+    CHECK(res.edges_split == crossing.size());
+    CHECK(a.pos.size() == nv + crossing.size());
+    CHECK(res.walls_added > 0);
+    for (std::size_t t = 0; t < a.tets.size(); ++t)
+        for (int i = 0; i < 4; ++i)
+            if (a.tets[t][i] >= nv) CHECK(a.uvw[4 * t + i][1] == mpq_class(1, 2));  // exact, in every tet's chart
+    // rebuilt: the block is now cut at v = 1/2 and touches itself there; one more cut makes 2 blocks
+    std::vector<Vec3> d;
+    for (const Vec3Q& x : a.uvw) d.push_back(Vec3(x[0].get_d(), x[1].get_d(), x[2].get_d()));
+    TetMesh m = TetMesh::from_arrays(a.pos, a.tets, d);
+    std::vector<std::array<Vert, 3>> walls;
+    for (const auto& w : a.walls) walls.push_back({Vert{w[0]}, Vert{w[1]}, Vert{w[2]}});
+    BuildInput in;
+    in.wall_triangles = walls;
+    BuildStats st;
+    const auto md = build_complex(std::move(m), a.uvw, in, {.stats = &st});
+    check_counts(md->cx, 2, 10, 16, 8);
+    check_valid(*md);
+    CHECK(st.self_adjacent_splits == 1);
+    CHECK(st.toroidal_splits == 0);
+}
+
+namespace {
+
+/// The ids of md's feature edges as sorted vertex pairs of the grid.
+std::size_t n_feature_verts_at(const Model& md, const std::vector<Vert>& vs) {
+    std::size_t n = 0;
+    for (const Vert v : vs) n += std::count(md.feature_verts.begin(), md.feature_verts.end(), v);
+    return n;
+}
+
+}  // namespace
+
+TEST_CASE("features/consistency: derived feature edges and vertices") {
+    using fixtures::kuhn_grid;
+    using fixtures::plane_faces;
+    SUBCASE("the rim of a feature side: edges on one feature face, corners where the rim turns") {
+        const fixtures::Grid g = kuhn_grid(2, 2, 2);
+        const auto ff = plane_faces(g.mesh, 0, 0.0);
+        BuildStats st;
+        const auto md = build_complex(g.mesh, features_only(ff), {.stats = &st});
+        check_valid(*md);
+        CHECK(st.derived_feature_edges == 8);  // 4 block edges of 2 mesh edges
+        CHECK(st.derived_feature_verts == 4);  // the side's corners; the rim's midpoints continue straight
+        CHECK(md->feature_edges.size() == 8);
+        CHECK(n_feature_verts_at(*md, {g.vert(0, 0, 0), g.vert(0, 2, 0), g.vert(0, 0, 2), g.vert(0, 2, 2)}) == 4);
+        CHECK(n_feature_verts_at(*md, {g.vert(0, 1, 0), g.vert(0, 0, 1)}) == 0);
+        std::uint32_t feature_arcs = 0;
+        for (const auto f : md->cx.arc_flags) feature_arcs += (f & flag_feature) != 0;
+        CHECK(feature_arcs == 4);
+    }
+    SUBCASE("two feature sides: their common edge has two feature faces with different normal axes") {
+        const fixtures::Grid g = kuhn_grid(2, 2, 2);
+        const auto ff = fixtures::concat(plane_faces(g.mesh, 0, 0.0), plane_faces(g.mesh, 1, 0.0));
+        BuildStats st;
+        const auto md = build_complex(g.mesh, features_only(ff), {.stats = &st});
+        check_valid(*md);
+        CHECK(st.derived_feature_edges == 14);  // 7 block edges: 6 rim edges (one feature face) + the crease
+        CHECK(st.derived_feature_verts == 6);
+        CHECK(md->mesh.find_edge(g.vert(0, 0, 0), g.vert(0, 0, 1)).valid());
+        CHECK(std::count(md->feature_edges.begin(), md->feature_edges.end(), md->mesh.find_edge(g.vert(0, 0, 0), g.vert(0, 0, 1))) == 1);
+    }
+    SUBCASE("a feature curve piercing a feature surface makes a feature vertex; without the surface it does not") {
+        const fixtures::Grid g = kuhn_grid(2, 2, 2);
+        const auto walls = fixtures::concat(fixtures::concat(plane_faces(g.mesh, 0, 1.0), plane_faces(g.mesh, 1, 1.0)),
+                                            plane_faces(g.mesh, 2, 1.0));
+        const std::vector<Edge> curve{g.mesh.find_edge(g.vert(1, 1, 0), g.vert(1, 1, 1)),
+                                      g.mesh.find_edge(g.vert(1, 1, 1), g.vert(1, 1, 2))};
+        const auto surface = plane_faces(g.mesh, 2, 1.0);
+        const Vert centre = g.vert(1, 1, 1);
+        for (const bool with_surface : {true, false}) {
+            CAPTURE(with_surface);
+            BuildInput in;
+            in.walls = walls;
+            in.feature_edges = curve;
+            if (with_surface) in.feature_faces = surface;
+            const auto md = build_complex(g.mesh, in);
+            check_valid(*md);
+            CHECK(n_feature_verts_at(*md, {centre}) == (with_surface ? 1u : 0u));
+            CHECK(n_feature_verts_at(*md, {g.vert(1, 1, 0), g.vert(1, 1, 2)}) == 2);  // curve ends: one feature edge
+            const Node n = md->emb.node_of(centre);
+            REQUIRE(n.valid());
+            CHECK(((md->cx.node_flags[n.v] & flag_feature) != 0) == with_surface);
+        }
+    }
+}
+
+TEST_CASE("features/consistency: s01c_cube without its feature edges and vertices gets them back") {
+    const auto path = test_files::data_root() / "mc3d-samples" / "hex-me" / "s01c_cube_MC.hexex";
+    if (!std::filesystem::exists(path)) {
+        MESSAGE("no s01c_cube sample (set HEXCOLLAPSE_DATA); skipping");
+        return;
+    }
+    io::HexexModel hm = io::read_hexex(path);
+    std::vector<Edge> given = hm.feature_edges;
+    std::vector<Vert> given_v = hm.feature_verts;
+    REQUIRE(given.size() == 96);  // the 12 sharp edges; every boundary face is a feature face
+    hm.feature_edges.clear();
+    hm.feature_verts.clear();
+    BuildStats st;
+    const auto md = io::build_model(hm, {.stats = &st});
+    check_valid(*md);
+    CHECK(st.derived_feature_edges == 96);  // two feature faces with different normal axes
+    CHECK(st.derived_feature_verts == 8);   // three feature edges
+    std::sort(given.begin(), given.end());
+    std::sort(given_v.begin(), given_v.end());
+    CHECK(md->feature_edges == given);
+    CHECK(md->feature_verts == given_v);
+}
