@@ -86,6 +86,25 @@ TEST_CASE("split/ring: the toroidal block is cut twice, into 2 blocks") {
     CHECK(md->mesh.n_tets() == r.mesh.n_tets());
 }
 
+TEST_CASE("split/ring with a cylinder wall: two toroidal blocks, each cut twice") {
+    const synth::RingModel r = synth::ring_model({});
+    std::vector<HalfFace> walls = r.walls;
+    for (std::uint32_t h = 0; h < 4 * r.mesh.n_tets(); ++h) {  // the interior faces at radial index 1
+        const HalfFace x{h};
+        if (!r.mesh.opp(x).valid() || r.mesh.opp(x).v < h) continue;
+        const auto v = r.mesh.hf_verts(x);
+        if (std::all_of(v.begin(), v.end(), [](Vert u) { return u.v / (3 * 12) == 1; })) walls.push_back(x);
+    }
+    BuildInput in;
+    in.walls = walls;
+    BuildStats st;
+    const auto md = build_complex(r.mesh, in, {.stats = &st});
+    CHECK(st.toroidal_splits == 2);
+    CHECK(st.self_adjacent_splits == 2);
+    check_counts(md->cx, 4, 18, 26, 12);  // both blocks cut at v = 0 and v = 6: no T-junctions
+    check_valid(*md);
+}
+
 TEST_CASE("split/ring: a self-adjacent block (one wall across the ring) is cut once") {
     synth::RingOptions o;
     o.self_adjacent = true;
@@ -208,6 +227,30 @@ TEST_CASE("features/consistency: derived feature edges and vertices") {
             CHECK(((md->cx.node_flags[n.v] & flag_feature) != 0) == with_surface);
         }
     }
+}
+
+TEST_CASE("features/consistency: a straight feature curve crossing two concave boundary edges makes a feature vertex") {
+    // a 3 x 3 x 2 grid round a 1 x 1 hole, cut into 16 cuboid blocks by the planes x, y = 1, 2 and z = 1;
+    // the hole's vertical edges are concave (270°, singular in the reference's sense), none a feature edge
+    const fixtures::Grid g = fixtures::kuhn_grid(3, 3, 2, [](int i, int j, int) { return !(i == 1 && j == 1); });
+    std::vector<HalfFace> walls;
+    for (const double x : {1.0, 2.0})
+        for (int a = 0; a < 2; ++a) walls = fixtures::concat(walls, fixtures::plane_faces(g.mesh, a, x));
+    walls = fixtures::concat(walls, fixtures::plane_faces(g.mesh, 2, 1.0));
+    auto edge = [&](Vert a, Vert b) { return g.mesh.find_edge(a, b); };
+    // curve A along x at y = 1, z = 1 through the hole corner (1, 1, 1); curve B along x at y = 0 through
+    // the regular (1, 0, 1): both straight, no feature faces
+    const std::vector<Edge> curves{edge(g.vert(0, 1, 1), g.vert(1, 1, 1)), edge(g.vert(1, 1, 1), g.vert(2, 1, 1)),
+                                   edge(g.vert(0, 0, 1), g.vert(1, 0, 1)), edge(g.vert(1, 0, 1), g.vert(2, 0, 1))};
+    for (const Edge e : curves) REQUIRE(e.valid());
+    BuildInput in;
+    in.walls = walls;
+    in.feature_edges = curves;
+    const auto md = build_complex(g.mesh, in);
+    check_valid(*md);
+    CHECK(md->cx.n_blocks() == 16);
+    CHECK(n_feature_verts_at(*md, {g.vert(1, 1, 1)}) == 1);  // rule (i): 2 feature + 2 singular edges
+    CHECK(n_feature_verts_at(*md, {g.vert(1, 0, 1)}) == 0);  // the same curve through a regular vertex
 }
 
 TEST_CASE("features/consistency: s01c_cube without its feature edges and vertices gets them back") {
