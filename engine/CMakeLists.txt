@@ -5,6 +5,7 @@ add_library(hexc_engine
   mesh/tet_mesh.cpp
   mesh/ops_split.cpp
   mesh/ops_collapse.cpp
+  mesh/ops_flip.cpp
   mesh/tags.cpp
   mesh/subdivide.cpp
   mesh/spatial_sort.cpp
@@ -33,6 +34,7 @@ add_library(hexc_engine
   build/build_complex.cpp
   igm/igm.cpp
   hex/hex_mesh.cpp
+  remesh/remesh.cpp
 )
 add_library(hexcollapse::engine ALIAS hexc_engine)
 # Installed as hexcollapse::engine (cmake/hexcollapseConfig.cmake.in); headers under include/hexcollapse,

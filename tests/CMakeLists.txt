@@ -20,6 +20,7 @@ add_executable(hexc_tests
   test_build.cpp
   test_build_tmesh.cpp
   test_param.cpp
+  test_remesh.cpp
 )
 target_link_libraries(hexc_tests PRIVATE hexc_engine doctest::doctest hexc_warnings)
 # Suites with real inputs find them via $HEXCOLLAPSE_DATA, else <repo>/../shared/data (test_files.hpp).

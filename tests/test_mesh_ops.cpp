@@ -7,6 +7,7 @@
 
 #include "check/check_topology.hpp"
 #include "fixtures.hpp"
+#include "mesh_compare.hpp"
 #include "core/str.hpp"
 #include "mesh/ops.hpp"
 #include "mesh/tags.hpp"
@@ -15,26 +16,11 @@ using namespace hexc;
 
 namespace {
 
-struct Counts {
-    std::uint32_t v, e, f, t;
-    bool operator==(const Counts&) const = default;
-};
-Counts counts(const TetMesh& m) { return {m.n_verts(), m.n_edges(), m.n_faces(), m.n_tets()}; }
-doctest::String toString(const Counts& c) {
-    // NB: str() rather than "V" + std::to_string(...): GCC 12 -O3 warns falsely (-Wrestrict) on that.
-    return doctest::String(str("V", c.v, " E", c.e, " F", c.f, " T", c.t).c_str());
-}
+using testing::counts;
+using testing::Counts;
+using testing::identical;
 
 void require_valid(const TetMesh& m) { REQUIRE(first_violation(check_topology(m)) == ""); }
-
-/// Every array of the store, for "a refused operation leaves the mesh bit-identical".
-bool identical(const TetMesh& a, const TetMesh& b) {
-    return a.tet_vert == b.tet_vert && a.tet_adj == b.tet_adj && a.tet_edge == b.tet_edge && a.tet_uvw == b.tet_uvw &&
-           a.tet_gen == b.tet_gen && a.edge_vert == b.edge_vert && a.edge_hf == b.edge_hf && a.edge_gen == b.edge_gen &&
-           a.vert_pos == b.vert_pos && a.vert_hf == b.vert_hf && a.vert_gen == b.vert_gen && a.tet_free == b.tet_free &&
-           a.edge_free == b.edge_free && a.vert_free == b.vert_free && a.n_tets() == b.n_tets() &&
-           a.n_edges() == b.n_edges() && a.n_verts() == b.n_verts();
-}
 
 TetMesh two_tets() {
     const std::vector<Vec3> p = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0.3, 0.3, 1}, {0.3, 0.3, -1}};

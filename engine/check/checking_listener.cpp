@@ -11,6 +11,8 @@ const char* to_string(MeshOp op) {
         case MeshOp::split_face: return "split_face";
         case MeshOp::split_edge: return "split_edge";
         case MeshOp::collapse_edge: return "collapse_edge";
+        case MeshOp::flip_23: return "flip_23";
+        case MeshOp::flip_32: return "flip_32";
     }
     return "?";
 }

@@ -38,6 +38,9 @@ public:
     bool allow_collapse(const TetMesh& m, Edge e, Vert from, Vert to) override {
         return inner_ ? inner_->allow_collapse(m, e, from, to) : true;
     }
+    bool allow_flip(const TetMesh& m, std::span<const Tet> tets, Edge removed) override {
+        return inner_ ? inner_->allow_flip(m, tets, removed) : true;
+    }
     [[nodiscard]] std::uint64_t checks_run() const { return checks_; }
 
 private:

@@ -295,11 +295,27 @@ void Embedding::on_change(const TetMesh& m, const MeshDelta& d) {
         update_collapse_counters(m, d);
         tags_.on_change(m, d);
         repair_collapse_anchors(m, d);
+    } else if (d.op == MeshOp::flip_23 || d.op == MeshOp::flip_32) {
+        on_flip(m, d);
     } else {
         tags_.on_change(m, d);
         update_split_counters(m, d);
         repair_split_anchors(m, d);
     }
+}
+
+void Embedding::on_flip(const TetMesh& m, const MeshDelta& d) {
+    // allow_flip admitted only cavities inside one block with untagged inner faces and removed edge, so
+    // no counter changes: the outer faces (the only patch faces) and all old edges but the removed one
+    // are kept. A freed tet may have been its block's anchor; a rewritten half-face its patch's.
+    for (const Tet t : d.tets_freed) {
+        const std::uint32_t b = tags_.tet[t.v];
+        if (b != NONE && b < block_anchor_.size() && block_anchor_[b] == t) block_anchor_[b] = d.tet_from.front().first;
+    }
+    tags_.on_change(m, d);
+    for (const Edge e : d.edge_fresh) edge_patch_faces[e.v] = 0;
+    for (const Edge e : d.edges_freed) edge_patch_faces[e.v] = 0;
+    repair_split_anchors(m, d);
 }
 
 void Embedding::note_lost_anchors(const MeshDelta& d) {
@@ -479,6 +495,19 @@ void Embedding::on_compact(const TetMesh& m, const Compaction& c) {
 
 // ---------------------------------------------------------------------------------------------------
 // the veto
+
+bool Embedding::allow_flip(const TetMesh& m, std::span<const Tet> tets, Edge removed) {
+    const std::uint32_t b = tags_.tet[tets.front().v];
+    for (const Tet t : tets) {
+        if (tags_.tet[t.v] != b) return false;
+        for (int lf = 0; lf < 4; ++lf) {
+            const HalfFace o = m.opp(hf(t, lf));
+            if (o.valid() && std::find(tets.begin(), tets.end(), tet_of(o)) != tets.end() && tags_.hf[4 * t.v + lf] != NONE)
+                return false;
+        }
+    }
+    return !removed.valid() || (tags_.edge[removed.v] == NONE && edge_patch_faces[removed.v] == 0);
+}
 
 bool Embedding::allow_collapse(const TetMesh& m, Edge e, Vert from, Vert to) {
     (void)to;

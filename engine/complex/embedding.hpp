@@ -130,6 +130,10 @@ public:
     void on_change(const TetMesh& m, const MeshDelta& d) override;
     void on_compact(const TetMesh& m, const Compaction& c) override;
     bool allow_collapse(const TetMesh& m, Edge e, Vert from, Vert to) override;
+    /// A flip keeps the embedding when its cavity lies in the image of one block: every cavity tet in the
+    /// same block, no face between two cavity tets in a patch, and the removed edge (3-2) in no arc and
+    /// no patch. The new inner faces and edge then lie in that block's open image too.
+    bool allow_flip(const TetMesh& m, std::span<const Tet> tets, Edge removed) override;
 
     /// The complex this embeds.
     [[nodiscard]] const Complex& complex() const { return *cx_; }
@@ -149,6 +153,7 @@ private:
     void update_split_counters(const TetMesh& m, const MeshDelta& d);
     void repair_split_anchors(const TetMesh& m, const MeshDelta& d);
     void repair_collapse_anchors(const TetMesh& m, const MeshDelta& d);
+    void on_flip(const TetMesh& m, const MeshDelta& d);
 
     const Complex* cx_;
     TagChannels tags_;

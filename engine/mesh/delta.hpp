@@ -2,7 +2,10 @@
 /// MeshDelta: the complete record of one committed local operation, handed to MeshListener::on_change.
 /// It is enough to keep any per-element data in sync without searching (see mesh/tags.hpp):
 ///  - a split lists, for every half-face and edge it (re)wrote, which old element it lies in (or none);
-///  - a collapse lists what it glued and merged, and what it freed.
+///  - a collapse lists what it glued and merged, and what it freed;
+///  - a flip lists each new tet with a parent of the cavity (tet_from), each outer half-face with the old
+///    half-face of the same face (hf_from), the cavity's inner half-faces (hf_fresh), the new edge of a 2-3
+///    flip (edge_fresh), and the tet and edge a 3-2 flip freed (tets_freed, edges_freed).
 /// Ids in `*_from` sources name elements as they were *before* the operation; a listener must read all
 /// sources before writing any destination, because a slot may be both (a tet id is reused by a child).
 #include <cstdint>
@@ -13,7 +16,9 @@
 
 namespace hexc {
 
-enum class MeshOp : std::uint8_t { none, split_tet, split_face, split_edge, collapse_edge };
+/// flip_23 / flip_32: a face swap (two tets -> three around a new edge) and an edge removal (the three
+/// tets around an edge -> two); both rewrite a cavity whose outer faces, edges and vertices are kept.
+enum class MeshOp : std::uint8_t { none, split_tet, split_face, split_edge, collapse_edge, flip_23, flip_32 };
 
 struct MeshDelta {
     MeshOp op = MeshOp::none;

@@ -24,6 +24,8 @@ enum class Refusal : std::uint8_t {
     boundary_vertex,       ///< a boundary vertex may only collapse along a boundary edge
     link_condition,        ///< the collapse would glue non-adjacent parts (lk(a) ∩ lk(b) != lk(ab))
     vetoed,                ///< the listener (e.g. the embedding) forbade it
+    not_flippable,         ///< a flip's configuration is absent (boundary face/edge, ring size, existing edge or face)
+    chart_mismatch,        ///< a flip's tets do not share one chart
 };
 [[nodiscard]] const char* to_string(Refusal r);
 
@@ -81,6 +83,39 @@ struct CollapseEdgeResult {
 /// Post on success (interior edge, k ring tets): V-1, E-(k+1), F-2k, T-k. Cost O(|star(from)| + |star(to)|).
 [[nodiscard]] Refusal can_collapse_edge(const TetMesh& m, Edge e, Vert from);
 [[nodiscard]] CollapseEdgeResult collapse_edge(TetMesh& m, Edge e, Vert from);
+
+/// Whether two chart coordinates of one vertex (in two tets) are the same point of one chart up to
+/// rounding: |a - b|_inf <= 1e-9 (1 + |a|_inf). The flips and engine/remesh act only on tets that agree so.
+[[nodiscard]] inline bool same_chart_point(const Vec3& a, const Vec3& b) {
+    return (a - b).lpNorm<Eigen::Infinity>() <= 1e-9 * (1.0 + a.lpNorm<Eigen::Infinity>());
+}
+
+/// Face swap (2-3 flip) of the interior face of h = (a, b, c) between t0 = tet_of(h) = (a, b, c, d) and
+/// t1 = tet_of(opp(h)) = (b, a, c, e): the two tets become (a, b, d, e), (b, c, d, e), (c, a, d, e) around
+/// the new edge (d, e). Refused unless: the face is interior; d and e are not yet joined by an edge; the
+/// two tets agree on the chart coordinates of a, b, c (one chart up to rounding, same_chart_point; the
+/// new tets take t0's coordinates and e's from t1); every new tet is strictly positive in XYZ and in the chart (exact tests); the listener does not
+/// veto (allow_flip). tets[0], tets[1] keep t0's and t1's ids.
+struct FlipResult {
+    Refusal why = Refusal::none;
+    std::array<Tet, 3> tets;
+    int n_tets = 0;  ///< 3 after a 2-3 flip, 2 after a 3-2 flip
+    Edge edge;       ///< 2-3: the new edge (d, e); 3-2: NONE
+    [[nodiscard]] bool ok() const { return why == Refusal::none; }
+};
+/// Post on success: V+0, E+1, F+2, T+1. Cost O(valence of d).
+[[nodiscard]] Refusal can_flip_23(const TetMesh& m, HalfFace h);
+[[nodiscard]] FlipResult flip_23(TetMesh& m, HalfFace h);
+
+/// Edge removal (3-2 flip) of the interior edge e = (a, b) with exactly three ring tets around it, ring
+/// vertices c0, c1, c2: the three tets become (c0, c1, c2, a) and (c0, c1, c2, b) (reordered positive),
+/// e and one tet are freed. Refused unless: e is interior with ring size 3; no face (c0, c1, c2) exists
+/// yet; the ring tets agree on the chart coordinates of every shared vertex (same_chart_point); both new tets are strictly
+/// positive in XYZ and in the chart (exact tests); the listener does not veto. tets[0], tets[1] reuse the
+/// first two ring tets' ids.
+/// Post on success: V+0, E-1, F-2, T-1. Cost O(valence of c0).
+[[nodiscard]] Refusal can_flip_32(const TetMesh& m, Edge e);
+[[nodiscard]] FlipResult flip_32(TetMesh& m, Edge e);
 
 /// De-refinement of one vertex: collapse v along the first of its edges (in star order, so
 /// deterministic) whose collapse is allowed. Refused (with the last reason) when none is.

@@ -21,6 +21,8 @@ const char* to_string(Refusal r) {
         case Refusal::boundary_vertex: return "boundary vertex off a boundary edge";
         case Refusal::link_condition: return "link condition";
         case Refusal::vetoed: return "vetoed by listener";
+        case Refusal::not_flippable: return "not flippable";
+        case Refusal::chart_mismatch: return "charts differ";
     }
     return "?";
 }

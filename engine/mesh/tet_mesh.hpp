@@ -58,6 +58,12 @@ public:
         (void)m, (void)e, (void)from, (void)to;
         return true;
     }
+    /// Veto for flips (mesh/ops.hpp): `tets` is the cavity (2 tets for a 2-3 flip, 3 for a 3-2 flip),
+    /// `removed` the edge a 3-2 flip deletes (NONE for 2-3). Called last by can_flip_23 / can_flip_32.
+    virtual bool allow_flip(const class TetMesh& m, std::span<const Tet> tets, Edge removed) {
+        (void)m, (void)tets, (void)removed;
+        return true;
+    }
 };
 
 /// Old-to-new id maps returned by compact(); NONE marks an id that was dead.
