@@ -94,6 +94,10 @@ std::optional<CollapseReport> prepare_model(Model& m, const std::string& input, 
         prep.collapse = rep->seconds_collapse;
         if (!rep->result.ok) return rep;
     }
+    if (opt.remesh == RemeshWhen::always || (opt.remesh == RemeshWhen::after_collapse && rep)) {
+        prep.remeshed = remesh::remesh(m.mesh, m.emb, opt.remesh_opt);
+        prep.remesh = prep.remeshed->seconds;
+    }
     if (opt.block_structured) {
         QuantizationSource fine;
         fine.q = opt.quant.q;

@@ -13,6 +13,7 @@
 #include <string>
 
 #include "collapse/collapse.hpp"
+#include "remesh/remesh.hpp"
 #include "complex/model.hpp"
 #include "hex/hex_mesh.hpp"
 #include "igm/igm.hpp"
@@ -67,6 +68,13 @@ struct CollapseReport {
 [[nodiscard]] CollapseReport collapse_model(Model& m, const std::string& input, const collapse::CollapseOptions& opt,
                                             bool dry_run, const std::string& before_vtu);
 
+/// When prepare_model remeshes the background mesh (engine/remesh, paper App. A.3) before the map.
+enum class RemeshWhen {
+    after_collapse,  ///< when a collapse ran (its refinement is what leaves tiny angles): the default
+    always,          ///< also for zero-free quantizations (the tracing's refinement)
+    never,
+};
+
 /// What prepare_model does after reading.
 struct PrepareOptions {
     QuantizationSource quant;
@@ -75,13 +83,16 @@ struct PrepareOptions {
     /// every arc >= 1 by quant.q (pre: quant.q is hexes mode and quant.hexq empty).
     bool block_structured = false;
     std::int32_t scale = 1;  ///< multiplies every arc length at the end (pre: >= 1)
+    RemeshWhen remesh = RemeshWhen::after_collapse;
+    remesh::RemeshOptions remesh_opt;
 };
-/// Seconds of the stages before the map.
+/// Seconds of the stages before the map, and what the remeshing did (when it ran).
 struct PrepSeconds {
-    double quantize = 0, collapse = 0, requantize = 0;
+    double quantize = 0, collapse = 0, requantize = 0, remesh = 0;
+    std::optional<remesh::RemeshStats> remeshed;
 };
-/// Quantizes m as asked, collapses its zero elements (when there are any) and, in block-structured mode,
-/// re-quantizes; then scales. Returns the collapse's report when a collapse ran: when it stopped
+/// Quantizes m as asked, collapses its zero elements (when there are any), remeshes as opt.remesh says
+/// and, in block-structured mode, re-quantizes; then scales. Returns the collapse's report when a collapse ran: when it stopped
 /// (result.ok false) m still has zero elements and must not be mapped. Throws as quantize_or_import.
 std::optional<CollapseReport> prepare_model(Model& m, const std::string& input, const PrepareOptions& opt,
                                             PrepSeconds& prep);

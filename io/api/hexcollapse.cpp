@@ -310,6 +310,16 @@ CollapseSummary Pipeline::collapse(const CollapseSettings& settings, const Progr
         s.edge_collapses = st.shift.collapses;
         s.tets_after = rep.tets_after;
         s.seconds = rep.seconds_collapse;
+        if (settings.remesh) {
+            hexc::remesh::RemeshOptions ro;
+            ro.target_min_dihedral = settings.remesh_target_degrees;
+            const hexc::remesh::RemeshStats rs = hexc::remesh::remesh(m.mesh, m.emb, ro);
+            s.min_dihedral_before = rs.before.min_dihedral;
+            s.min_dihedral_after = rs.after.min_dihedral;
+            s.remesh_seconds = rs.seconds;
+            s.remesh_operations = rs.ops();
+            s.tets_after = m.mesh.n_tets();
+        }
         s.after = info();
         return s;
     });

@@ -101,6 +101,11 @@ struct CollapseSettings {
     Order order = Order::smallest;  ///< hexcollapse collapse --order
     std::uint64_t seed = 1;         ///< for Order::random
     Check check = Check::end;       ///< check_embedding + check_tmesh: never, at the end, after every operator
+    /// After the collapse, remesh the tet mesh keeping the embedding (paper App. A.3; hexcollapse mesh does
+    /// by default, --no-remesh turns it off) until every tet's smallest dihedral angle is at least
+    /// remesh_target_degrees or nothing improves.
+    bool remesh = true;
+    double remesh_target_degrees = 10;
 };
 
 /// What collapse() did (the paper's Tables 1-3 row).
@@ -111,6 +116,10 @@ struct CollapseSummary {
     std::uint32_t tets_before = 0, tets_after = 0;
     ComplexInfo after;
     double seconds = 0;
+    /// The remeshing after the collapse (all 0 when CollapseSettings::remesh is off or nothing collapsed):
+    /// smallest dihedral angle (degrees) before and after, operations, seconds. tets_after is after it.
+    double min_dihedral_before = 0, min_dihedral_after = 0, remesh_seconds = 0;
+    std::uint64_t remesh_operations = 0;
     [[nodiscard]] std::uint64_t operations() const {
         return arc_collapses + patch_collapses + block_collapses + patch_bisections + block_bisections;
     }

@@ -29,6 +29,8 @@ double now() {
 struct CollapseCmdOptions {
     std::string input, output, before, stats;
     collapse::CollapseOptions c;
+    io::RemeshWhen remesh = io::RemeshWhen::never;  ///< --remesh: after the collapse
+    remesh::RemeshOptions rm;
     QuantizationSource quant;  ///< default: coarsest
     bool dry_run = false;
 };
@@ -47,8 +49,8 @@ std::optional<CollapseCmdOptions> parse_collapse(std::span<const std::string_vie
             into = std::string(r.value(name));
             if (into.empty()) r.fail(str("option '", name, "' needs a file name"));
         };
-        if (parse_quantization_option(r, name, opt.quant) ||
-            parse_collapse_option(r, name, opt.c)) {
+        if (parse_quantization_option(r, name, opt.quant) || parse_collapse_option(r, name, opt.c) ||
+            parse_remesh_option(r, name, opt.remesh, opt.rm)) {
         } else if (name == "-o" || name == "--output" || name == "--before") {
             file(name == "--before" ? opt.before : opt.output);
         } else if (name == "--stats") {
@@ -117,6 +119,41 @@ bool parse_collapse_option(ArgReader& r, std::string_view name, collapse::Collap
     return true;
 }
 
+bool parse_remesh_option(ArgReader& r, std::string_view name, io::RemeshWhen& when, remesh::RemeshOptions& o) {
+    if (name == "--remesh") {
+        r.no_value(name);
+        when = io::RemeshWhen::always;
+    } else if (name == "--no-remesh") {
+        r.no_value(name);
+        when = io::RemeshWhen::never;
+    } else if (name == "--remesh-target") {
+        o.target_min_dihedral = parse_int<int>(r, name, r.value(name), 1, 60);
+    } else {
+        return false;
+    }
+    return true;
+}
+
+void print_remesh_report(const remesh::RemeshStats& st, std::ostream& out) {
+    out << "remesh         min dihedral " << st.before.min_dihedral << " -> " << st.after.min_dihedral << "  avg "
+        << st.before.avg_dihedral << " -> " << st.after.avg_dihedral << "  min face angle " << st.before.min_face_angle
+        << " -> " << st.after.min_face_angle << "  tets " << st.before.tets << " -> " << st.after.tets << "\n"
+        << "remesh ops     relocations " << st.relocations << "  flips 2-3 " << st.flips_23 << "  3-2 " << st.flips_32
+        << "  collapses " << st.collapses << "  splits " << st.splits << (st.budget_hit ? "  (budget hit)" : "")
+        << "  seconds " << st.seconds << "\n";
+}
+
+std::string remesh_json_member(const remesh::RemeshStats& st) {
+    auto q = [](const remesh::Quality& x) {
+        return str("{\"min_dihedral\": ", x.min_dihedral, ", \"avg_dihedral\": ", x.avg_dihedral,
+                   ", \"min_face_angle\": ", x.min_face_angle, ", \"tets\": ", x.tets, "}");
+    };
+    return str("  \"remesh\": {\"before\": ", q(st.before), ", \"after\": ", q(st.after), ", \"relocations\": ",
+               st.relocations, ", \"flips_23\": ", st.flips_23, ", \"flips_32\": ", st.flips_32, ", \"collapses\": ",
+               st.collapses, ", \"splits\": ", st.splits, ", \"budget_hit\": ", st.budget_hit ? "true" : "false",
+               ", \"seconds\": ", st.seconds, "},\n");
+}
+
 std::string collapse_json_members(const CollapseReport& r) {
     const collapse::CollapseStats& st = r.st;
     return str("  \"zero\": ", zero_json(r.zero), ",\n",
@@ -134,7 +171,7 @@ std::string collapse_usage() {
     return "Usage: hexcollapse collapse MODEL.hexex [--quantization Q.hexq | --coarsest | --hexes N]\n"
            "                            [--order smallest|random|coordinated]\n"
            "                            [--seed S] [--check every|end|off] [--stats S.json] [--before B.vtu]\n"
-           "                            [-o OUT.vtu] [--dry-run]\n"
+           "                            [-o OUT.vtu] [--dry-run] [--remesh [--remesh-target DEG]]\n"
            "\n"
            "Read a tet mesh with charts and walls, rebuild the embedded complex, quantize it (coarsest) or import\n"
            "a quantization, and collapse every zero element (paper Sec. 6.2): pillow-block, cigar-block and\n"
@@ -159,6 +196,10 @@ std::string collapse_usage() {
            "  --before B.vtu        write the complex before the collapse (atomically)\n"
            "  -o, --output OUT.vtu  write the collapsed complex (atomically; only when every zero is gone)\n"
            "  --dry-run             connectivity only: which collapses the quantization needs, no mesh updates\n"
+           "  --remesh              after the collapse, remesh the tet mesh keeping the embedding (paper App. A.3:\n"
+           "                        relocation, 2-3/3-2 flips, edge collapses and splits on the worst tets) and\n"
+           "                        print the min/avg dihedral angle, tets and time before and after\n"
+           "  --remesh-target DEG   remesh until every tet's smallest dihedral angle is >= DEG (default 10)\n"
            "  -h, --help            print this help and exit\n"
            "\n"
            "Exit status: 0 every zero element collapsed and valid, 1 the collapse stopped (the element and the\n"
@@ -261,18 +302,23 @@ int run_collapse_command(std::span<const std::string_view> args, std::ostream& o
     Model& m = *md;
     const double quantize_s = quantize_or_import(m, opt.quant);
     const CollapseReport rep = collapse_model(m, opt.input, opt.c, opt.dry_run, opt.before);
+    std::optional<remesh::RemeshStats> rs;
+    if (opt.remesh == io::RemeshWhen::always && rep.result.ok && !opt.dry_run) rs = remesh::remesh(m.mesh, m.emb, opt.rm);
     const double total_s = now() - t_start;
     out << "file           " << opt.input << "\n";
     print_collapse_report(rep, out);
+    if (rs) print_remesh_report(*rs, out);
     out << "seconds        read " << read_s << "  build " << build_s << "  quantize " << quantize_s << "  collapse "
-        << rep.seconds_collapse << "  total " << total_s << "\n";
+        << rep.seconds_collapse << (rs ? str("  remesh ", rs->seconds) : std::string()) << "  total " << total_s << "\n";
     const bool valid = rep.result.ok;
     if (!opt.output.empty() && valid && !opt.dry_run) {
         io::write_complex_vtu(opt.output, m.mesh, m.cx, m.emb);
         out << "wrote          " << opt.output << "\n";
     }
     if (!opt.stats.empty()) {
-        io::write_file_atomically(opt.stats, collapse_report_json(rep, read_s, build_s, quantize_s, total_s));
+        std::string js = collapse_report_json(rep, read_s, build_s, quantize_s, total_s);
+        if (rs) js.insert(2, remesh_json_member(*rs));  // after the opening "{" and newline
+        io::write_file_atomically(opt.stats, js);
         out << "wrote          " << opt.stats << "\n";
     }
     out << (valid ? "collapsed" : "not collapsed") << "\n";

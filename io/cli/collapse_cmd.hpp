@@ -32,6 +32,15 @@ bool parse_quantization_option(ArgReader& r, std::string_view name, Quantization
 /// other option. Shared by `collapse` and `mesh`.
 bool parse_collapse_option(ArgReader& r, std::string_view name, collapse::CollapseOptions& c);
 
+/// Parses --remesh (when = always), --no-remesh (never) and --remesh-target DEG (integer degrees in
+/// [1, 60]) into when / o; returns false, consuming nothing, for any other option. Shared by `collapse`
+/// (where only "never" and "always" matter) and `mesh`.
+bool parse_remesh_option(ArgReader& r, std::string_view name, io::RemeshWhen& when, remesh::RemeshOptions& o);
+/// The remeshing's report lines: min / avg dihedral and min face angle before -> after, tets, operations, time.
+void print_remesh_report(const remesh::RemeshStats& st, std::ostream& out);
+/// The remeshing's stats JSON member ("remesh": {...}), indented by two spaces, followed by a comma.
+[[nodiscard]] std::string remesh_json_member(const remesh::RemeshStats& st);
+
 /// The report's lines (input, complex before, zero, operations, complex after, refinement, tets, checks).
 void print_collapse_report(const CollapseReport& r, std::ostream& out);
 /// The collapse's members of a stats JSON object, one per line, each indented by two spaces and followed

@@ -28,6 +28,8 @@ struct MeshOptions {
     std::uint32_t smooth = 0;
     bool quiet = false;
     bool progress = false;
+    io::RemeshWhen remesh = io::RemeshWhen::after_collapse;
+    remesh::RemeshOptions rm;
 };
 
 std::optional<MeshOptions> parse_mesh(std::span<const std::string_view> args, std::ostream& out) {
@@ -44,7 +46,8 @@ std::optional<MeshOptions> parse_mesh(std::span<const std::string_view> args, st
             into = std::string(r.value(name));
             if (into.empty()) r.fail(str("option '", name, "' needs a file name"));
         };
-        if (parse_quantization_option(r, name, opt.quant) || parse_collapse_option(r, name, opt.c)) {
+        if (parse_quantization_option(r, name, opt.quant) || parse_collapse_option(r, name, opt.c) ||
+            parse_remesh_option(r, name, opt.remesh, opt.rm)) {
         } else if (name == "--block-structured") {
             r.no_value(name);
             opt.block_structured = true;
@@ -97,8 +100,9 @@ std::string stats_json(const MeshOptions& opt, const io::HexRun& run, const Prep
       << ",\n  \"block_structured\": " << (opt.block_structured ? "true" : "false") << ",\n  \"scale\": " << opt.scale
       << ",\n  \"smooth\": " << opt.smooth << ",\n";
     if (rep) j << collapse_json_members(*rep) << "  \"collapse_error\": " << json_string(rep->result.error) << ",\n";
+    if (prep.remeshed) j << remesh_json_member(*prep.remeshed);
     j << "  \"seconds\": {\"read\": " << s.read << ", \"build\": " << s.build << ", \"quantize\": " << prep.quantize
-      << ", \"collapse\": " << prep.collapse << ", \"requantize\": " << prep.requantize << ", \"igm\": " << s.igm
+      << ", \"collapse\": " << prep.collapse << ", \"remesh\": " << prep.remesh << ", \"requantize\": " << prep.requantize << ", \"igm\": " << s.igm
       << ", \"extract\": " << s.extract << ", \"total\": " << s.total << "}";
     if (rep && !rep->result.ok) {  // no map: the collapse stopped
         j << "\n}\n";
@@ -150,7 +154,8 @@ std::string mesh_usage() {
     return "Usage: hexcollapse mesh MODEL.hexex (--coarsest | --hexes N | --quantization Q.hexq)\n"
            "                        [--block-structured] [--order O] [--seed S] [--check C]\n"
            "                        [-o OUT.{mesh,vtu,ovm}] [--stats S.json] [--scale K] [--smooth R]\n"
-           "                        [--threads N] [--quiet] [--progress]\n"
+           "                        [--threads N] [--quiet] [--progress] [--remesh | --no-remesh]\n"
+           "                        [--remesh-target DEG]\n"
            "\n"
            "The whole pipeline: build the complex from the model's walls, quantize it (or import a quantization),\n"
            "collapse its zero elements when it has any (as hexcollapse collapse, paper Sec. 6.2), map every block\n"
@@ -174,6 +179,10 @@ std::string mesh_usage() {
            "  --smooth R              R rounds of smoothing of the block-interior hex vertices (boundary and\n"
            "                          features stay; a move is kept only if its hexes' worst scaled Jacobian\n"
            "                          does not drop; default 0)\n"
+           "  --remesh                remesh the tet mesh before the map also without a collapse (by default it\n"
+           "                          is remeshed after a collapse: paper App. A.3, engine/remesh)\n"
+           "  --no-remesh             never remesh\n"
+           "  --remesh-target DEG     remesh until every tet's smallest dihedral angle is >= DEG (default 10)\n"
            "  --threads N             threads mapping blocks (default: all cores; results do not depend on it)\n"
            "  --quiet                 print nothing on success\n"
            "  --progress              print each stage, and the operator counts after every collapse operator,\n"
@@ -204,6 +213,8 @@ int run_mesh_command(std::span<const std::string_view> args, std::ostream& out) 
     popt.collapse = opt->c;
     popt.block_structured = opt->block_structured;
     popt.scale = opt->scale;
+    popt.remesh = opt->remesh;
+    popt.remesh_opt = opt->rm;
     if (opt->progress)
         popt.collapse.on_operator = [&m = run.model->mesh](const collapse::CollapseStats& st) {
             std::cerr << "progress collapse: " << st.arc_collapses << " arc, " << st.patch_collapses << " patch, "
@@ -232,9 +243,11 @@ int run_mesh_command(std::span<const std::string_view> args, std::ostream& out) 
         const auto& s = run.seconds;
         out << "file           " << opt->input << "\n";
         if (rep) print_collapse_report(*rep, out);
+        if (prep.remeshed) print_remesh_report(*prep.remeshed, out);
         print_hex_report(run, out);
         out << "seconds        read " << s.read << "  build " << s.build << "  quantize " << prep.quantize
-            << "  collapse " << prep.collapse << (opt->block_structured ? str("  requantize ", prep.requantize) : "")
+            << "  collapse " << prep.collapse << (prep.remeshed ? str("  remesh ", prep.remesh) : std::string())
+            << (opt->block_structured ? str("  requantize ", prep.requantize) : "")
             << "  igm " << s.igm << "  extract " << s.extract << "  total " << s.total << "\n";
         if (!opt->output.empty()) out << "wrote          " << opt->output << "\n";
         out << (ok ? "valid" : "invalid") << "\n";
