@@ -77,8 +77,24 @@ private:
         std::uint32_t t, gen;
         bool operator>(const Key& o) const { return q != o.q ? q > o.q : t > o.t; }
     };
+    /// The tet's smallest dihedral angle, cached per (id, generation) until invalidate(t): a relocation,
+    /// collapse, split or flip invalidates every tet whose corners it moves or whose row it rewrites.
+    double qual(Tet t) {
+        if (t.v >= qc_.size()) {
+            qc_.resize(m_.tet_capacity(), std::nan(""));
+            qgen_.resize(m_.tet_capacity(), 0);
+        }
+        if (qgen_[t.v] != m_.tet_gen[t.v] || std::isnan(qc_[t.v])) {
+            qc_[t.v] = quality(m_, t);
+            qgen_[t.v] = m_.tet_gen[t.v];
+        }
+        return qc_[t.v];
+    }
+    void invalidate(Tet t) {
+        if (t.v < qc_.size()) qc_[t.v] = std::nan("");
+    }
     void push(Tet t) {
-        const double q = quality(m_, t);
+        const double q = qual(t);
         if (q < opt_.target_min_dihedral) heap_.push({q, t.v, m_.tet_gen[t.v]});
     }
     void push_star(Vert v) {
@@ -114,30 +130,38 @@ private:
     std::vector<Tet> star_, star2_, both_;
     std::vector<RingTet> ring_;
     std::vector<std::pair<Vert, Vec3>> chart_;
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> keys_;
     std::vector<std::pair<Vec3, Vec3>> cand_;
     std::vector<Vert> nb_;
     std::vector<Vec3> targets_;
+    std::vector<double> qc_;
+    std::vector<std::uint32_t> qgen_;
     std::vector<std::array<Vert, 3>> fan_;
 };
 
 bool Remesher::one_chart(const std::vector<Tet>& tets) {
-    chart_.clear();
+    // every corner as (vertex, corner slot), sorted: the first tet's value represents the vertex
+    keys_.clear();
     for (const Tet t : tets)
-        for (int i = 0; i < 4; ++i) {
-            const Vert v = m_.vert(t, i);
-            const Vec3& w = m_.tet_uvw[4 * t.v + i];
-            auto it = std::find_if(chart_.begin(), chart_.end(), [&](const auto& e) { return e.first == v; });
-            if (it == chart_.end()) chart_.emplace_back(v, w);
-            else if (!same_chart_point(it->second, w)) {
+        for (int i = 0; i < 4; ++i) keys_.emplace_back(m_.vert(t, i).v, 4 * t.v + i);
+    std::sort(keys_.begin(), keys_.end());
+    chart_.clear();
+    for (const auto& [v, slot] : keys_) {
+        const Vec3& w = m_.tet_uvw[slot];
+        if (!chart_.empty() && chart_.back().first.v == v) {
+            if (!same_chart_point(chart_.back().second, w)) {
                 ++st_.chart_refusals;
                 return false;
             }
+            continue;
         }
+        chart_.emplace_back(Vert{v}, w);
+    }
     return true;
 }
 
 const Vec3& Remesher::chart(Vert v) const {
-    return std::find_if(chart_.begin(), chart_.end(), [&](const auto& e) { return e.first == v; })->second;
+    return std::lower_bound(chart_.begin(), chart_.end(), v, [](const auto& e, Vert x) { return e.first.v < x.v; })->second;
 }
 
 bool Remesher::keeps_boundary(Vert v, const Vec3& p, Vert keep) const {
@@ -198,7 +222,7 @@ bool Remesher::try_relocate(Vert v) {
     double before = 180;
     Tet worst = star_.front();
     for (const Tet t : star_) {
-        const double q = quality(m_, t);
+        const double q = qual(t);
         if (q < before) before = q, worst = t;
     }
     const Vec3 p0 = m_.pos(v), w0 = chart(v);
@@ -304,7 +328,10 @@ bool Remesher::try_relocate(Vert v) {
     }
     if (pick < 0) return false;
     m_.vert_pos[v.v] = cand_[pick].first;
-    for (const Tet t : star_) m_.tet_uvw[4 * t.v + m_.local_vert(t, v)] = cand_[pick].second;
+    for (const Tet t : star_) {
+        m_.tet_uvw[4 * t.v + m_.local_vert(t, v)] = cand_[pick].second;
+        invalidate(t);
+    }
     ++st_.relocations;
     committed("relocate");
     for (const Tet t : star_) push(t);
@@ -317,11 +344,13 @@ bool Remesher::try_flip_23(HalfFace h) {
     const Tet t0 = tet_of(h), t1 = tet_of(o);
     const auto f = m_.hf_verts(h);
     const Vert d = m_.vert(t0, lf_of(h)), e = m_.vert(t1, lf_of(o));
-    const double before = std::min(quality(m_, t0), quality(m_, t1));
+    const double before = std::min(qual(t0), qual(t1));
     double after = 180;
     for (int k = 0; k < 3; ++k)
         after = std::min(after, min_dihedral4({m_.pos(f[k]), m_.pos(f[(k + 1) % 3]), m_.pos(d), m_.pos(e)}));
     if (!(after > before + 1e-9) || can_flip_23(m_, h) != Refusal::none) return false;
+    invalidate(t0);
+    invalidate(t1);
     const FlipResult r = flip_23(m_, h);
     ++st_.flips_23;
     committed("flip_23");
@@ -337,10 +366,11 @@ bool Remesher::try_flip_32(Edge e) {
     double before = 180;
     for (int i = 0; i < 3; ++i) {
         c[i] = m_.pos(m_.vert(ring_[i].t, ring_[i].lc));
-        before = std::min(before, quality(m_, ring_[i].t));
+        before = std::min(before, qual(ring_[i].t));
     }
     const double after = std::min(min_dihedral4({c[0], c[1], c[2], m_.pos(b)}), min_dihedral4({c[0], c[2], c[1], m_.pos(a)}));
     if (!(after > before + 1e-9) || can_flip_32(m_, e) != Refusal::none) return false;
+    for (const RingTet& x : ring_) invalidate(x.t);
     const FlipResult r = flip_32(m_, e);
     ++st_.flips_32;
     committed("flip_32");
@@ -351,26 +381,35 @@ bool Remesher::try_flip_32(Edge e) {
 bool Remesher::try_collapse(Edge e, Vert from) {
     const Vert to = m_.edge_v(e, 0) == from ? m_.edge_v(e, 1) : m_.edge_v(e, 0);
     m_.vert_star(from, star_);
+    // geometry first (cheap, usually refuses), then the one-chart condition and the chart orientations
+    double before = 180, after = 180;
+    const Vec3 pt = m_.pos(to);
+    for (const Tet t : star_) before = std::min(before, qual(t));
+    for (const Tet t : star_) {
+        if (m_.local_vert(t, to) >= 0) continue;  // a ring tet: freed
+        std::array<Vec3, 4> x = corners(m_, t);
+        x[m_.local_vert(t, from)] = pt;
+        after = std::min(after, min_dihedral4(x));
+        if (!(after > before + 1e-9)) return false;
+    }
+    if (m_.is_boundary(from) && !keeps_boundary(from, pt, to)) return false;
     m_.vert_star(to, star2_);
     both_ = star_;
     for (const Tet t : star2_)
         if (std::find(both_.begin(), both_.end(), t) == both_.end()) both_.push_back(t);
     if (!one_chart(both_)) return false;
-    if (m_.is_boundary(from) && !keeps_boundary(from, m_.pos(to), to)) return false;
-    double before = 180, after = 180;
-    const Vec3 pt = m_.pos(to), wt = chart(to);
+    const Vec3 wt = chart(to);
     for (const Tet t : star_) {
-        before = std::min(before, quality(m_, t));
-        if (m_.local_vert(t, to) >= 0) continue;  // a ring tet: freed
+        if (m_.local_vert(t, to) >= 0) continue;
         std::array<Vec3, 4> x = corners(m_, t), u;
         for (int i = 0; i < 4; ++i) u[i] = m_.tet_uvw[4 * t.v + i];
         const int lv = m_.local_vert(t, from);
         x[lv] = pt;
         u[lv] = wt;
         if (!positive4(x) || !positive4(u)) return false;
-        after = std::min(after, min_dihedral4(x));
     }
-    if (!(after > before + 1e-9) || can_collapse_edge(m_, e, from) != Refusal::none) return false;
+    if (can_collapse_edge(m_, e, from) != Refusal::none) return false;
+    for (const Tet t : star_) invalidate(t);
     (void)collapse_edge(m_, e, from);
     ++st_.collapses;
     committed("collapse_edge");
@@ -391,6 +430,7 @@ bool Remesher::try_split(Edge e) {
         after = std::min({after, min_dihedral4(x), min_dihedral4(y)});
     }
     if (!(after > before + 1e-9) || can_split_edge(m_, e, 0.5) != Refusal::none) return false;
+    for (const RingTet& x : ring_) invalidate(x.t);
     const SplitEdgeResult r = split_edge(m_, e, 0.5);
     ++st_.splits;
     committed("split_edge");
@@ -446,7 +486,7 @@ void Remesher::run() {
         heap_.pop();
         const Tet t{k.t};
         if (!m_.alive(t) || m_.tet_gen[t.v] != k.gen) continue;
-        const double q = quality(m_, t);
+        const double q = qual(t);
         if (q != k.q) {  // a corner moved since it was queued: queue it again under its current quality
             push(t);
             continue;
