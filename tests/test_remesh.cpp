@@ -196,7 +196,7 @@ TEST_CASE("flip_32/a ring triangle that does not separate the edge's ends is ref
     CHECK(identical(m, before));
 }
 
-TEST_CASE("remesh/a collapsed generated model: the minimum dihedral angle rises and both checkers pass after every operation") {
+TEST_CASE("remesh/a collapsed generated model: fewer tets below 10 degrees, the minimum never drops, both checkers pass after every operation") {
     for (const auto& [d, seed] : {std::pair{synth::Domain::box, 3}, std::pair{synth::Domain::L, 5}}) {
         CAPTURE(synth::to_string(d));
         auto g = collapsed_model(d, 8, seed);
