@@ -220,10 +220,16 @@ bool Remesher::try_relocate(Vert v) {
     m_.vert_star(v, star_);
     if (!one_chart(star_)) return false;
     double before = 180;
-    Tet worst = star_.front();
+    Tet worst = star_.front(), second = star_.front();
+    double q2 = 180;
     for (const Tet t : star_) {
         const double q = qual(t);
-        if (q < before) before = q, worst = t;
+        if (q < before) {
+            second = worst, q2 = before;
+            before = q, worst = t;
+        } else if (q < q2) {
+            second = t, q2 = q;
+        }
     }
     const Vec3 p0 = m_.pos(v), w0 = chart(v);
     // XYZ targets: towards the average of the neighbours, and towards the apex over the worst tet's
@@ -234,15 +240,15 @@ bool Remesher::try_relocate(Vert v) {
     c /= double(nb_.size());
     targets_.clear();
     for (const double alpha : {1.0, 0.5, 0.25}) targets_.push_back(p0 + alpha * (c - p0));
-    {
-        const auto f = m_.hf_verts(hf(worst, m_.local_vert(worst, v)));  // outward: v lies behind it
+    for (const Tet bad : {worst, second}) {
+        const auto f = m_.hf_verts(hf(bad, m_.local_vert(bad, v)));  // outward: v lies behind it
         const Vec3 fc = (m_.pos(f[0]) + m_.pos(f[1]) + m_.pos(f[2])) / 3.0;
         const Vec3 nrm = (m_.pos(f[2]) - m_.pos(f[0])).cross(m_.pos(f[1]) - m_.pos(f[0]));  // towards v's side
         const double edge = ((m_.pos(f[1]) - m_.pos(f[0])).norm() + (m_.pos(f[2]) - m_.pos(f[1])).norm() +
                              (m_.pos(f[0]) - m_.pos(f[2])).norm()) / 3.0;
         if (nrm.norm() > 0) {
             const Vec3 apex = fc + nrm.normalized() * (edge * std::sqrt(2.0 / 3.0));
-            for (const double alpha : {0.5, 0.2, 0.05}) targets_.push_back(p0 + alpha * (apex - p0));
+            for (const double alpha : {0.5, 0.2, 0.05, 0.01}) targets_.push_back(p0 + alpha * (apex - p0));
         }
     }
     cand_.clear();
