@@ -41,8 +41,10 @@ struct Quality {
 
 struct RemeshOptions {
     /// Tets whose smallest dihedral angle is below this (degrees) are worked on; remeshing stops when none
-    /// is left or none can be improved. 10°: the mapper's conditioning is set by the worst tets, and on the
-    /// shared samples 10° costs about the collapse's time while 5° leaves visible slivers (README, Remeshing).
+    /// is left or none can be improved. 10° rather than the 5°: the tets between 5° and 10° are
+    /// improved too (they are most of the tets a collapse's refinement leaves behind; s07c_notch: 1192
+    /// relocations instead of 286) for 3.8x the time (0.37 s instead of 0.10 s there), while the worst,
+    /// locked tets end the same (0.82°). 20° costs 9x more again (README, Remeshing).
     double target_min_dihedral = 10;
     /// Budget of committed operations (0: 4 per tet of the input) and of wall time (0: none). The time
     /// budget makes the result depend on the machine; the operation budget does not.
