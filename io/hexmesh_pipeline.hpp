@@ -70,9 +70,9 @@ struct CollapseReport {
 
 /// When prepare_model remeshes the background mesh (engine/remesh, paper App. A.3) before the map.
 enum class RemeshWhen {
-    after_collapse,  ///< when a collapse ran (its refinement is what leaves tiny angles): the default
+    after_collapse,  ///< when a collapse ran (its refinement is what leaves tiny angles)
     always,          ///< also for zero-free quantizations (the tracing's refinement)
-    never,
+    never,           ///< the default: remeshing costs 25-100x the collapse and has not yet paid in the map
 };
 
 /// What prepare_model does after reading.
@@ -83,7 +83,7 @@ struct PrepareOptions {
     /// every arc >= 1 by quant.q (pre: quant.q is hexes mode and quant.hexq empty).
     bool block_structured = false;
     std::int32_t scale = 1;  ///< multiplies every arc length at the end (pre: >= 1)
-    RemeshWhen remesh = RemeshWhen::after_collapse;
+    RemeshWhen remesh = RemeshWhen::never;
     remesh::RemeshOptions remesh_opt;
 };
 /// Seconds of the stages before the map, and what the remeshing did (when it ran).

@@ -101,10 +101,11 @@ struct CollapseSettings {
     Order order = Order::smallest;  ///< hexcollapse collapse --order
     std::uint64_t seed = 1;         ///< for Order::random
     Check check = Check::end;       ///< check_embedding + check_tmesh: never, at the end, after every operator
-    /// After the collapse, remesh the tet mesh keeping the embedding (paper App. A.3; hexcollapse mesh does
-    /// by default, --no-remesh turns it off) until every tet's smallest dihedral angle is at least
-    /// remesh_target_degrees or nothing improves.
-    bool remesh = true;
+    /// After the collapse, remesh the tet mesh keeping the embedding (paper App. A.3; hexcollapse mesh
+    /// --remesh) until every tet's smallest dihedral angle is at least remesh_target_degrees or nothing
+    /// improves. Off by default: it costs 25-100x the collapse and has not yet raised the share of
+    /// bijective block maps (README, Remeshing).
+    bool remesh = false;
     double remesh_target_degrees = 10;
 };
 

@@ -28,7 +28,7 @@ struct MeshOptions {
     std::uint32_t smooth = 0;
     bool quiet = false;
     bool progress = false;
-    io::RemeshWhen remesh = io::RemeshWhen::after_collapse;
+    io::RemeshWhen remesh = io::RemeshWhen::never;  // opt-in until it pays (engine/DESIGN.md, Remeshing)
     remesh::RemeshOptions rm;
 };
 
@@ -179,9 +179,10 @@ std::string mesh_usage() {
            "  --smooth R              R rounds of smoothing of the block-interior hex vertices (boundary and\n"
            "                          features stay; a move is kept only if its hexes' worst scaled Jacobian\n"
            "                          does not drop; default 0)\n"
-           "  --remesh                remesh the tet mesh before the map also without a collapse (by default it\n"
-           "                          is remeshed after a collapse: paper App. A.3, engine/remesh)\n"
-           "  --no-remesh             never remesh\n"
+           "  --remesh                remesh the tet mesh before the map (paper App. A.3, engine/remesh; off by\n"
+           "                          default: it costs 25-100x the collapse and has not yet raised the share\n"
+           "                          of bijective block maps)\n"
+           "  --no-remesh             never remesh (the default)\n"
            "  --remesh-target DEG     remesh until every tet's smallest dihedral angle is >= DEG (default 10)\n"
            "  --threads N             threads mapping blocks (default: all cores; results do not depend on it)\n"
            "  --quiet                 print nothing on success\n"
