@@ -27,6 +27,7 @@
 #include <string>
 
 #include "byte_source.hpp"
+#include "driver_args.hpp"
 #include "collapse/collapse.hpp"
 #include "core/str.hpp"
 #include "io/vtu_complex.hpp"
@@ -166,29 +167,24 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
 int main(int argc, char** argv) {
     std::uint64_t seed = 1, cases = 4;
     Options opt;
-    for (int i = 1; i < argc; ++i) {
-        const std::string_view k = argv[i];
-        if (k == "--dry-run" || k == "--trace") {
+    const int bad = hexc::fuzz::parse_driver_args(
+        argc, argv, "fuzz_collapse",
+        "fuzz_collapse --seed S --cases N [--max-blocks B] [--max-tets T] [--only K] [--trace] [--dry-run]",
+        [&](std::string_view k) {
+            if (k != "--dry-run" && k != "--trace") return false;
             (k == "--dry-run" ? opt.dry_run : opt.trace) = true;
-            continue;
-        }
-        if (i + 1 >= argc) {
-            std::cerr << "fuzz_collapse: missing value for " << k << "\n";
-            return 2;
-        }
-        try {
-            const unsigned long long v = std::stoull(argv[++i]);
+            return true;
+        },
+        [&](std::string_view k, unsigned long long v) {
             if (k == "--seed") seed = v;
             else if (k == "--cases") cases = v;
             else if (k == "--max-blocks") opt.max_blocks = static_cast<std::uint32_t>(std::max(8ull, v));
             else if (k == "--max-tets") opt.max_tets = static_cast<std::uint32_t>(std::max(800ull, v));
             else if (k == "--only") opt.only = v;
-            else throw std::invalid_argument("unknown option");
-        } catch (const std::logic_error&) {
-            std::cerr << "usage: fuzz_collapse --seed S --cases N [--max-blocks B] [--max-tets T] [--only K] [--trace] [--dry-run]\n";
-            return 2;
-        }
-    }
+            else return false;
+            return true;
+        });
+    if (bad) return bad;
     std::cout << "fuzz_collapse: seed " << seed << ", " << cases << " cases (blocks <= " << opt.max_blocks
               << ", tets <= " << opt.max_tets << (opt.dry_run ? ", dry run" : "") << ")" << std::endl;
     ByteSource in(seed);

@@ -11,6 +11,7 @@
 #include <cstdlib>
 
 #include "complex_fuzz.hpp"
+#include "driver_args.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
     hexc::fuzz::ByteSource in(std::span<const std::uint8_t>(data, size));
@@ -34,37 +35,26 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
 #include <string>
 #include <string_view>
 
-namespace {
-
 using namespace hexc::fuzz;
-
-[[noreturn]] void usage(const std::string& why) {
-    std::cerr << "fuzz_complex: " << why << "\n"
-              << "usage: fuzz_complex --seed S --cases N [--max-blocks B] [--max-tets T] [--mutations M] [--ops K]\n";
-    std::exit(2);
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
     std::uint64_t seed = 1, cases = 4;
     ComplexCaseOptions opt;
-    for (int i = 1; i < argc; i += 2) {
-        const std::string_view k = argv[i];
-        if (i + 1 >= argc) usage(std::string("missing value for ") + argv[i]);
-        try {
-            const unsigned long long v = std::stoull(argv[i + 1]);
+    const int bad = hexc::fuzz::parse_driver_args(
+        argc, argv, "fuzz_complex",
+        "fuzz_complex --seed S --cases N [--max-blocks B] [--max-tets T] [--mutations M] [--ops K]",
+        [](std::string_view) { return false; },
+        [&](std::string_view k, unsigned long long v) {
             if (k == "--seed") seed = v;
             else if (k == "--cases") cases = v;
             else if (k == "--max-blocks") opt.max_blocks = static_cast<std::uint32_t>(std::max(5ull, v));
             else if (k == "--max-tets") opt.max_tets = static_cast<std::uint32_t>(std::max(1000ull, v));
             else if (k == "--mutations") opt.mutations = static_cast<std::uint32_t>(v);
             else if (k == "--ops") opt.ops = static_cast<std::uint32_t>(v);
-            else usage("unknown option " + std::string(k));
-        } catch (const std::logic_error&) {
-            usage("bad value " + std::string(argv[i + 1]) + " for " + std::string(k));
-        }
-    }
+            else return false;
+            return true;
+        });
+    if (bad) return bad;
     std::cout << "fuzz_complex: seed " << seed << ", " << cases << " cases (blocks <= " << opt.max_blocks
               << ", tets <= " << opt.max_tets << ", " << opt.mutations << " mutations, " << opt.ops << " ops each)"
               << std::endl;

@@ -19,6 +19,7 @@
 #include <string>
 
 #include "byte_source.hpp"
+#include "driver_args.hpp"
 #include "check/check_embedding.hpp"
 #include "check/check_topology.hpp"
 #include "collapse/collapse.hpp"
@@ -165,24 +166,18 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
 int main(int argc, char** argv) {
     std::uint64_t seed = 1, cases = 4;
     Options opt;
-    for (int i = 1; i < argc; ++i) {
-        const std::string_view k = argv[i];
-        if (i + 1 >= argc) {
-            std::cerr << "fuzz_remesh: missing value for " << k << "\n";
-            return 2;
-        }
-        try {
-            const unsigned long long v = std::stoull(argv[++i]);
+    const int bad = hexc::fuzz::parse_driver_args(
+        argc, argv, "fuzz_remesh", "fuzz_remesh --seed S --cases N [--max-blocks B] [--max-tets T]",
+        [](std::string_view) { return false; },
+        [&](std::string_view k, unsigned long long v) {
             if (k == "--seed") seed = v;
             else if (k == "--cases") cases = v;
             else if (k == "--max-blocks") opt.max_blocks = static_cast<std::uint32_t>(std::max(8ull, v));
             else if (k == "--max-tets") opt.max_tets = static_cast<std::uint32_t>(std::max(600ull, v));
-            else throw std::invalid_argument("unknown option");
-        } catch (const std::logic_error&) {
-            std::cerr << "usage: fuzz_remesh --seed S --cases N [--max-blocks B] [--max-tets T]\n";
-            return 2;
-        }
-    }
+            else return false;
+            return true;
+        });
+    if (bad) return bad;
     std::cout << "fuzz_remesh: seed " << seed << ", " << cases << " cases (blocks <= " << opt.max_blocks
               << ", tets <= " << opt.max_tets << ")" << std::endl;
     ByteSource in(seed);
