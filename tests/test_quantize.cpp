@@ -203,7 +203,9 @@ TEST_CASE("quantize/imported quantizations: an invalid one is rejected naming th
         std::uint32_t changed = NONE;
         for (std::uint32_t i = 0; std::getline(in, line); ++i) {
             if (i >= 2 && changed == NONE && cx.arc_param_length[i - 2] == kPlate) {
-                line.replace(0, line.find(' '), "5");
+                // rebuilt rather than replace(0, find(' '), ..): GCC 12 -O3 warns (-Wrestrict) on that
+                const std::size_t sp = line.find(' ');
+                line = "5" + (sp == std::string::npos ? std::string() : line.substr(sp));
                 changed = i - 2;
             }
             out += line + "\n";
