@@ -29,6 +29,7 @@ add_library(hexc_engine
   collapse/bisect.cpp
   collapse/block_bisect.cpp
   collapse/collapse.cpp
+  collapse/relax.cpp
   param/transition.cpp
   param/charts.cpp
   param/singular.cpp

@@ -15,6 +15,7 @@ add_executable(hexc_tests
   test_arc_patch_shift.cpp
   test_collapse_embedding.cpp
   test_collapse.cpp
+  test_relax.cpp
   test_bisect.cpp
   test_tmesh_gen.cpp
   test_build.cpp

@@ -584,6 +584,19 @@ CollapseResult collapse_zeros(Complex& cx, TetMesh* mesh, Embedding* emb, const 
                 return {false, str("after the collapses: check_embedding: ", ev.front().rule, ": ", ev.front().detail)};
         }
     }
+    if (opt.relax && mesh) {
+        RelaxOptions ro = opt.relax_opt;
+        ro.check_every = ro.check_every || opt.check == CheckMode::every;
+        ro.derefine = ro.derefine && opt.derefine;
+        const RelaxResult rr = relax_geometry(cx, *mesh, *emb, ro, st.relax);
+        st.checks_run += st.relax.checks_run;
+        if (!rr.ok) return {false, str("the geometry pass: ", rr.error)};
+        if (opt.check != CheckMode::off) {
+            ++st.checks_run;
+            if (const auto ev = check_embedding(*mesh, *emb); !ev.empty())
+                return {false, str("after the geometry pass: check_embedding: ", ev.front().rule, ": ", ev.front().detail)};
+        }
+    }
     return res;
 }
 

@@ -37,6 +37,7 @@
 #include <string>
 
 #include "collapse/connectivity.hpp"
+#include "collapse/relax.hpp"
 #include "shift/shift.hpp"
 
 namespace hexc::collapse {
@@ -59,6 +60,10 @@ struct CollapseOptions {
     bool bisect = true;
     /// Upper bound on operations (a guard against a bug cycling forever; never reached on valid input).
     std::uint64_t max_ops = 10'000'000;
+    /// After all collapses, the geometry pass of Sec. 6.2.2 (collapse/relax.hpp): arcs towards shortest
+    /// paths, patches towards minimal area, in the parametric metric. Checks follow `check`.
+    bool relax = false;
+    RelaxOptions relax_opt;
     /// Progress: called after every completed operator (and its de-refinement) with the running counts.
     /// It runs on the collapsing thread between operators, so it must be cheap and must not touch the
     /// complex or the mesh; empty: not called (the default, no cost).
@@ -73,6 +78,7 @@ struct CollapseStats {
     std::uint64_t checks_run = 0;  ///< invariant checks run (check_embedding + check_tmesh)
     ShiftStats shift;              ///< refinement and shift counts of the embedded collapses
     double derefine_seconds = 0;   ///< time spent in derefine() between operators
+    RelaxStats relax;              ///< the geometry pass (relax.ran: it ran)
 };
 
 struct CollapseResult {

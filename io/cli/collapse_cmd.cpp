@@ -113,6 +113,9 @@ bool parse_collapse_option(ArgReader& r, std::string_view name, collapse::Collap
         else if (v == "end") c.check = collapse::CheckMode::end;
         else if (v == "off") c.check = collapse::CheckMode::off;
         else r.fail(str("invalid value '", v, "' for --check: expected every, end or off"));
+    } else if (name == "--relax" || name == "--no-relax") {
+        r.no_value(name);
+        c.relax = name == "--relax";
     } else {
         return false;
     }
@@ -154,6 +157,20 @@ std::string remesh_json_member(const remesh::RemeshStats& st) {
                ", \"seconds\": ", st.seconds, "},\n");
 }
 
+namespace {
+
+/// The geometry pass's stats (collapse/relax.hpp), or "" when it did not run.
+std::string relax_json_member(const collapse::RelaxStats& x) {
+    if (!x.ran) return "";
+    return str("  \"relax\": {\"arc_shifts\": ", x.arc_shifts, ", \"patch_shifts\": ", x.patch_shifts,
+               ", \"refused\": ", x.refused, ", \"rollbacks\": ", x.rollbacks, ", \"length_before\": ", x.length_before,
+               ", \"length_after\": ", x.length_after, ", \"area_before\": ", x.area_before, ", \"area_after\": ",
+               x.area_after, ", \"splits\": ", x.shift.edge_splits + x.shift.face_splits + x.shift.tet_splits,
+               ", \"edge_collapses\": ", x.shift.collapses, ", \"seconds\": ", x.seconds, "},\n");
+}
+
+}  // namespace
+
 std::string collapse_json_members(const CollapseReport& r) {
     const collapse::CollapseStats& st = r.st;
     return str("  \"zero\": ", zero_json(r.zero), ",\n",
@@ -164,14 +181,14 @@ std::string collapse_json_members(const CollapseReport& r) {
                "  \"refinement\": {\"edge_splits\": ", st.shift.edge_splits, ", \"face_splits\": ", st.shift.face_splits,
                ", \"tet_splits\": ", st.shift.tet_splits, ", \"edge_collapses\": ", st.shift.collapses, "},\n",
                "  \"tets_after\": ", r.tets_after, ",\n  \"zero_remaining\": ", r.zero_left, ",\n",
-               "  \"checks_run\": ", st.checks_run, ",\n");
+               "  \"checks_run\": ", st.checks_run, ",\n", relax_json_member(st.relax));
 }
 
 std::string collapse_usage() {
     return "Usage: hexcollapse collapse MODEL.hexex [--quantization Q.hexq | --coarsest | --hexes N]\n"
            "                            [--order smallest|random|coordinated]\n"
            "                            [--seed S] [--check every|end|off] [--stats S.json] [--before B.vtu]\n"
-           "                            [-o OUT.vtu] [--dry-run] [--remesh [--remesh-target DEG]]\n"
+           "                            [-o OUT.vtu] [--dry-run] [--relax] [--remesh [--remesh-target DEG]]\n"
            "\n"
            "Read a tet mesh with charts and walls, rebuild the embedded complex, quantize it (coarsest) or import\n"
            "a quantization, and collapse every zero element (paper Sec. 6.2): pillow-block, cigar-block and\n"
@@ -196,6 +213,8 @@ std::string collapse_usage() {
            "  --before B.vtu        write the complex before the collapse (atomically)\n"
            "  -o, --output OUT.vtu  write the collapsed complex (atomically; only when every zero is gone)\n"
            "  --dry-run             connectivity only: which collapses the quantization needs, no mesh updates\n"
+           "  --relax, --no-relax   after the collapses, shorten arcs and shrink patches in the parametric metric\n"
+           "                        by shifts (paper Sec. 6.2.2, collapse/relax.hpp; default off here)\n"
            "  --remesh              after the collapse, remesh the tet mesh keeping the embedding (paper App. A.3:\n"
            "                        relocation, 2-3/3-2 flips, edge collapses and splits on the worst tets) and\n"
            "                        print the min/avg dihedral angle, tets and time before and after\n"
@@ -223,6 +242,11 @@ void print_collapse_report(const CollapseReport& r, std::ostream& out) {
         << "zero left      " << r.zero_left << "\n"
         << "checks run     " << st.checks_run << " (" << collapse::to_string(r.check)
         << (r.dry_run ? ": check_tmesh" : ": check_embedding + check_tmesh") << ")\n";
+    if (st.relax.ran)
+        out << "relax          arc shifts " << st.relax.arc_shifts << "  patch shifts " << st.relax.patch_shifts
+            << "  length " << st.relax.length_before << " -> " << st.relax.length_after << "  area "
+            << st.relax.area_before << " -> " << st.relax.area_after << "  rollbacks " << st.relax.rollbacks << "  "
+            << st.relax.seconds << " s\n";
     if (!r.result.ok) out << "stopped        " << r.result.error << "\n";
 }
 

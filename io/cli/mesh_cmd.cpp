@@ -32,8 +32,13 @@ struct MeshOptions {
     remesh::RemeshOptions rm;
 };
 
+/// Whether `mesh` runs the geometry pass after the collapses (--relax / --no-relax; README, "Geometry pass",
+/// has the measurements behind the choice).
+constexpr bool kRelaxByDefault = true;
+
 std::optional<MeshOptions> parse_mesh(std::span<const std::string_view> args, std::ostream& out) {
     MeshOptions opt;
+    opt.c.relax = kRelaxByDefault;
     ArgReader r(args, "mesh");
     while (!r.done()) {
         const std::string_view name = r.next_option_or_positional();
@@ -155,7 +160,7 @@ std::string mesh_usage() {
            "                        [--block-structured] [--order O] [--seed S] [--check C]\n"
            "                        [-o OUT.{mesh,vtu,ovm}] [--stats S.json] [--scale K] [--smooth R]\n"
            "                        [--threads N] [--quiet] [--progress] [--remesh | --no-remesh]\n"
-           "                        [--remesh-target DEG]\n"
+           "                        [--remesh-target DEG] [--relax | --no-relax]\n"
            "\n"
            "The whole pipeline: build the complex from the model's walls, quantize it (or import a quantization),\n"
            "collapse its zero elements when it has any (as hexcollapse collapse, paper Sec. 6.2), map every block\n"
@@ -170,6 +175,8 @@ std::string mesh_usage() {
            "  --block-structured      with --hexes N (paper Sec. 8.5): collapse under the coarsest quantization,\n"
            "                          then re-quantize the reduced complex with every arc >= 1 towards N hexes\n"
            "  --order, --seed, --check  the collapse's options (hexcollapse collapse --help; default check: end)\n"
+           "  --relax, --no-relax     after the collapses, shorten arcs and shrink patches in the parametric\n"
+           "                          metric by shifts (paper Sec. 6.2.2; default: on)\n"
            "  -o, --output OUT        write the hex mesh: Medit .mesh, VTK .vtu (block id, feature and boundary\n"
            "                          tags) or OpenVolumeMesh ASCII .ovm (atomically)\n"
            "  --stats S.json          write seconds per stage, the collapse's counts and the hex quality as JSON\n"
