@@ -43,7 +43,10 @@ if(NOT HEXC_LIBFUZZER)
   set_tests_properties(fuzz_shift_seeded PROPERTIES TIMEOUT 600 PASS_REGULAR_EXPRESSION " 0 failed")
   add_test(NAME fuzz_collapse_seeded COMMAND fuzz_collapse --seed 1 --cases 4 --max-blocks 12 --max-tets 1000)
   add_test(NAME fuzz_collapse_seeded_dry COMMAND fuzz_collapse --seed 2 --cases 40 --dry-run)
-  set_tests_properties(fuzz_collapse_seeded fuzz_collapse_seeded_dry PROPERTIES TIMEOUT 600 PASS_REGULAR_EXPRESSION " 0 failed")
+  # the same cases with the geometry pass (collapse/relax.hpp) after the collapses, checked after every shift
+  add_test(NAME fuzz_collapse_seeded_relax COMMAND fuzz_collapse --seed 1 --cases 4 --max-blocks 12 --max-tets 1000 --relax)
+  set_tests_properties(fuzz_collapse_seeded fuzz_collapse_seeded_dry fuzz_collapse_seeded_relax PROPERTIES TIMEOUT 600
+                       PASS_REGULAR_EXPRESSION " 0 failed")
   add_test(NAME fuzz_remesh_seeded COMMAND fuzz_remesh --seed 1 --cases 3 --max-blocks 8 --max-tets 600)
   set_tests_properties(fuzz_remesh_seeded PROPERTIES TIMEOUT 600 PASS_REGULAR_EXPRESSION " 0 failed")
 endif()

@@ -2,7 +2,10 @@
 /// driver:
 ///
 ///   fuzz_collapse --seed S --cases N [--max-blocks B] [--max-tets T] [--only K] [--trace] [--dry-run]
+///                 [--relax]
 ///
+/// --relax runs the geometry pass after the collapses (collapse/relax.hpp; checks after every shift too,
+/// and a rollback of the pass counts as a failure);
 /// --only K decodes cases 0..N-1 as usual but runs only case K (to replay one failure quickly);
 /// --trace prints the operator counts, the live tets and the splits after every operator (stderr).
 ///
@@ -42,7 +45,7 @@ using hexc::fuzz::ByteSource;
 struct Options {
     std::uint32_t max_blocks = 40, max_tets = 3000;
     std::uint64_t only = ~std::uint64_t{0};  ///< run only this case (all: ~0)
-    bool dry_run = false, trace = false;
+    bool dry_run = false, trace = false, relax = false;
 };
 
 struct Case {
@@ -78,6 +81,7 @@ enum class Outcome { passed, stopped, failed };
 
 struct Stats {
     std::uint64_t passed = 0, stopped = 0, arc = 0, patch = 0, block = 0, pbis = 0, bbis = 0, embed_stops = 0, checks = 0, tets0 = 0, tets1 = 0;
+    std::uint64_t relax_arc = 0, relax_patch = 0;
     ShiftStats shift;
     std::string message;
 };
@@ -110,6 +114,7 @@ Outcome run_case(const Case& c, const Options& opt, Stats& st, const std::string
     const std::uint32_t t0 = md.mesh.n_tets();
     collapse::CollapseStats cs;
     collapse::CollapseOptions col = c.col;
+    col.relax = opt.relax && !opt.dry_run;
     if (opt.trace)
         col.on_operator = [&md](const collapse::CollapseStats& s) {
             std::fprintf(stderr, "  after %llu arc, %llu patch, %llu block collapses, %llu+%llu bisections: %u tets, splits %llu edge %llu face %llu tet (rules %llu %llu %llu %llu), %llu collapses\n",
@@ -131,6 +136,11 @@ Outcome run_case(const Case& c, const Options& opt, Stats& st, const std::string
     if (!r.ok) {
         st.message = r.error;
         return expected_stop(r.error) ? Outcome::stopped : Outcome::failed;
+    }
+    st.relax_arc += cs.relax.arc_shifts, st.relax_patch += cs.relax.patch_shifts;
+    if (cs.relax.rollbacks > 0) {
+        st.message = str("the geometry pass rolled back ", cs.relax.rollbacks, " times (a shift failed mid-way)");
+        return Outcome::failed;
     }
     if (hex_count(md.cx) != hexes) {
         st.message = str("the hex count changed from ", hexes, " to ", hex_count(md.cx));
@@ -169,10 +179,10 @@ int main(int argc, char** argv) {
     Options opt;
     const int bad = hexc::fuzz::parse_driver_args(
         argc, argv, "fuzz_collapse",
-        "fuzz_collapse --seed S --cases N [--max-blocks B] [--max-tets T] [--only K] [--trace] [--dry-run]",
+        "fuzz_collapse --seed S --cases N [--max-blocks B] [--max-tets T] [--only K] [--trace] [--dry-run] [--relax]",
         [&](std::string_view k) {
-            if (k != "--dry-run" && k != "--trace") return false;
-            (k == "--dry-run" ? opt.dry_run : opt.trace) = true;
+            if (k != "--dry-run" && k != "--trace" && k != "--relax") return false;
+            (k == "--dry-run" ? opt.dry_run : k == "--trace" ? opt.trace : opt.relax) = true;
             return true;
         },
         [&](std::string_view k, unsigned long long v) {
@@ -186,7 +196,7 @@ int main(int argc, char** argv) {
         });
     if (bad) return bad;
     std::cout << "fuzz_collapse: seed " << seed << ", " << cases << " cases (blocks <= " << opt.max_blocks
-              << ", tets <= " << opt.max_tets << (opt.dry_run ? ", dry run" : "") << ")" << std::endl;
+              << ", tets <= " << opt.max_tets << (opt.dry_run ? ", dry run" : "") << (opt.relax ? ", geometry pass" : "") << ")" << std::endl;
     ByteSource in(seed);
     Stats st;
     const auto t0 = std::chrono::steady_clock::now();
@@ -228,7 +238,9 @@ int main(int argc, char** argv) {
               << " block bisections; "
               << st.checks << (opt.dry_run ? " checks (check_tmesh" : " checks (check_embedding + check_tmesh") << " after every operator); splits: "
               << st.shift.edge_splits << " edge, " << st.shift.face_splits << " face, " << st.shift.tet_splits
-              << " tet; de-refinement collapses " << st.shift.collapses << "; longest case " << longest_ops
+              << " tet; de-refinement collapses " << st.shift.collapses
+              << (opt.relax ? str("; geometry pass ", st.relax_arc, " arc and ", st.relax_patch, " patch shifts") : std::string())
+              << "; longest case " << longest_ops
               << " operators; tets of the passed cases " << st.tets0 << " -> " << st.tets1 << "; " << s << " s\n"
               << st.passed << " passed, " << st.stopped << " stopped (" << st.embed_stops
               << " at a block bisection whose new patch could not be embedded), 0 failed" << std::endl;
