@@ -86,6 +86,7 @@ hexc::collapse::CollapseOptions collapse_options(const CollapseSettings& s) {
     o.check = s.check == Check::every ? hexc::collapse::CheckMode::every
               : s.check == Check::off ? hexc::collapse::CheckMode::off
                                       : hexc::collapse::CheckMode::end;
+    o.relax = s.relax;
     return o;
 }
 
@@ -310,6 +311,8 @@ CollapseSummary Pipeline::collapse(const CollapseSettings& settings, const Progr
         s.edge_collapses = st.shift.collapses;
         s.tets_after = rep.tets_after;
         s.seconds = rep.seconds_collapse;
+        s.relax_arc_shifts = st.relax.arc_shifts;
+        s.relax_patch_shifts = st.relax.patch_shifts;
         if (settings.remesh) {
             hexc::remesh::RemeshOptions ro;
             ro.target_min_dihedral = settings.remesh_target_degrees;

@@ -107,6 +107,10 @@ struct CollapseSettings {
     /// bijective block maps (README, Remeshing).
     bool remesh = false;
     double remesh_target_degrees = 10;
+    /// After the collapses, the geometry pass (paper Sec. 6.2.2; hexcollapse mesh --relax, on there too):
+    /// arcs shortened and patches shrunk in the parametric metric by shifts. On by default: it costs a few
+    /// percent of the collapse and lowers the inverted tets of the block maps (README, Geometry pass).
+    bool relax = true;
 };
 
 /// What collapse() did (the paper's Tables 1-3 row).
@@ -121,6 +125,8 @@ struct CollapseSummary {
     /// smallest dihedral angle (degrees) before and after, operations, seconds. tets_after is after it.
     double min_dihedral_before = 0, min_dihedral_after = 0, remesh_seconds = 0;
     std::uint64_t remesh_operations = 0;
+    /// The geometry pass (0 when CollapseSettings::relax is off or nothing collapsed).
+    std::uint64_t relax_arc_shifts = 0, relax_patch_shifts = 0;
     [[nodiscard]] std::uint64_t operations() const {
         return arc_collapses + patch_collapses + block_collapses + patch_bisections + block_bisections;
     }
