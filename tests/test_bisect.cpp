@@ -45,7 +45,8 @@ void over_tmeshes(F&& f, std::uint64_t n_seeds = 8) {
     for (const synth::Domain d : {synth::Domain::box, synth::Domain::L})
         for (const std::uint32_t blocks : {8u, 12u, 16u})
             for (std::uint64_t seed = 1; seed <= n_seeds; ++seed) {
-                CAPTURE(synth::to_string(d));
+                const std::string domain = synth::to_string(d);
+                CAPTURE(domain);
                 CAPTURE(blocks);
                 CAPTURE(seed);
                 auto g = kd_tmesh(blocks, seed, 0.3, d);
@@ -305,7 +306,8 @@ int drive_block_bisections(bool embedded, std::uint64_t n_seeds, int& finished, 
     for (const synth::Domain d : {synth::Domain::box, synth::Domain::L})
         for (const std::uint32_t blocks : {12u, 16u})
             for (std::uint64_t seed = 1; seed <= n_seeds; ++seed) {
-                CAPTURE(synth::to_string(d));
+                const std::string domain = synth::to_string(d);
+                CAPTURE(domain);
                 CAPTURE(blocks);
                 CAPTURE(seed);
                 auto g = kd_tmesh(blocks, seed, 0.4, d);
@@ -373,13 +375,32 @@ TEST_CASE("bisect/block: embedded, the embedding valid after each block bisectio
     int finished = 0, runs = 0, failed = 0;
     std::map<std::string, int> surfaces;
     const int n = drive_block_bisections(true, 1, finished, runs, failed, &surfaces);
+    const int by_cut = surfaces["minimal cut"] + surfaces["minimal cut, handles tied"];
     MESSAGE("runs ", runs, ", finished ", finished, ", block bisections ", n, ", embeddings not found ", failed,
-            ", by minimal cut ", surfaces["minimal cut"], ", collar ", surfaces["collar"], ", sweep ", surfaces["sweep"]);
-    // measured 2026-12-17: 9 bisections, all by the minimal cut, 3 of 4 models finish (before the minimal
-    // cut: 8 bisections, 2 finish); a failure must leave everything valid (drive_block_bisections)
-    CHECK(n >= 8);
-    CHECK(finished >= 3);
-    CHECK(surfaces["minimal cut"] * 10 >= n * 8);
+            ", by minimal cut ", surfaces["minimal cut"], ", of them after tying off handles ",
+            surfaces["minimal cut, handles tied"], ", collar ", surfaces["collar"], ", sweep ", surfaces["sweep"]);
+    // measured 2026-12-21: 13 bisections, 2 of them minimal surfaces with a handle tied off (box 16 blocks
+    // seed 1: before, its cut kept a handle, Euler characteristic -1, and the model stopped there), all 4
+    // models finish (before the handle ties: 3 of 4); a failure must leave everything valid
+    // (drive_block_bisections)
+    CHECK(n >= 12);
+    CHECK(failed == 0);
+    CHECK(finished == runs);
+    CHECK(surfaces["minimal cut, handles tied"] >= 1);
+    CHECK(by_cut * 10 >= n * 8);
+}
+
+// The measurement of the README and DESIGN (24 models, seeds 1..6; ~1 min release, skipped by default):
+//   build/release/tests/hexc_tests -tc='*24 models (measurement)*' --no-skip -s
+TEST_CASE("bisect/block: embedded, 24 models (measurement)" * doctest::skip()) {
+    int finished = 0, runs = 0, failed = 0;
+    std::map<std::string, int> surfaces;
+    const int n = drive_block_bisections(true, 6, finished, runs, failed, &surfaces);
+    MESSAGE("runs ", runs, ", finished ", finished, ", block bisections ", n, ", embeddings not found ", failed,
+            ", by minimal cut ", surfaces["minimal cut"], ", of them after tying off handles ",
+            surfaces["minimal cut, handles tied"], ", collar ", surfaces["collar"], ", sweep ", surfaces["sweep"]);
+    CHECK(failed == 0);
+    CHECK(finished == runs);
 }
 
 TEST_CASE("bisect/block: refusals name why (not quasi-pillow, zero arc, dead)") {

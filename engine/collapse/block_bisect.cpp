@@ -174,33 +174,9 @@ public:
         if (const std::string w = split_crossing_edges(tets, false); !w.empty()) return w;
         emb_.block_tets(m_, b_, tets);
         // first the discrete minimal surface (the smallest-area cut between the tets that must stay and
-        // those that must go), checked; it is not always a disk, hence the collar and the sweep after it.
-        // Where it is not a disk at an edge or vertex, the tets there that nothing forces are tied to one
-        // side and the cut is made again; when ties cannot help, the edges from the element to the
-        // vertices that force its tets are split (the tets at it no longer reach them), a few rounds
-        std::string cut;
-        int refinements = 0;
-        for (int round = 0; round < 32; ++round) {
-            cut = minimal_cut(tets);
-            if (cut.empty()) cut = check_surface(tets);
-            if (cut.empty()) {
-                method_ = "minimal cut";
-                left_tets.clear();
-                for (const Tet t : tets)
-                    if (in_left(t)) left_tets.push_back(t);
-                return "";
-            }
-            if (!bad_edge_.valid() && !bad_vert_.valid()) break;
-            if (tie_around()) continue;
-            if (++refinements > 6) break;
-            reset();
-            ties_.clear();  // by tet id, and the splits renumber tets
-            vert_tries_.clear();
-            edge_tries_.clear();
-            if (!split_spokes().empty()) break;
-            // spokes are interior: their midpoints are interior, the classes and crossing edges stand
-            emb_.block_tets(m_, b_, tets);
-        }
+        // those that must go), checked; it is not always a disk, hence the collar and the sweep after it
+        std::string cut = cut_rounds(tets);
+        if (cut.empty()) return found(handles_tied_ ? "minimal cut, handles tied" : "minimal cut", tets, left_tets);
         reset();
         // the collar and the sweep need every tet to have an interior vertex
         emb_.block_tets(m_, b_, tets);
@@ -267,7 +243,63 @@ public:
         return "";
     }
 
-    /// After a successful run: how the new patch was found ("minimal cut", "collar" or "sweep").
+    /// The minimal cut, checked, with repairs: where the surface is not a disk at an edge or vertex, the
+    /// tets there that nothing forces are tied to one side and the cut is made again; where it has a
+    /// handle, the tets along one of the handle's loops are (tie_handle); when ties cannot help, the
+    /// edges from the element (or the loops) to the boundary vertices that force its tets are split (the
+    /// tets at it no longer reach them), a few rounds. Returns "" with left_ the cut, or the last verdict.
+    std::string cut_rounds(std::vector<Tet>& tets) {
+        graph_.built = false;
+        ties_.clear();
+        vert_tries_.clear();
+        edge_tries_.clear();
+        handle_tries_ = 0;
+        handle_loops_.clear();
+        std::string cut = "no cut";
+        int refinements = 0;
+        for (int round = 0; round < 32; ++round) {
+            cut = minimal_cut(tets);
+            if (cut.empty()) cut = check_surface(tets);
+            if (cut.empty()) return "";
+            const bool handle = !bad_edge_.valid() && !bad_vert_.valid();
+            if (handle) {
+                // a disk everywhere locally but with handles: tie one off and cut again; when no ties
+                // help (the tets at the loops are forced, or the cut finds the handle again next to the
+                // ties), refine around the handle's loops so that fewer tets there reach the boundary
+                if (tie_handle(tets)) {
+                    ++handles_tied_;
+                    continue;
+                }
+                if (handle_loops_.empty()) return cut;
+            } else if (tie_around()) {
+                continue;
+            }
+            if (++refinements > kMaxRefinements) return cut;
+            reset();
+            ties_.clear();  // by tet id, and the splits renumber tets
+            vert_tries_.clear();
+            edge_tries_.clear();
+            handle_tries_ = 0;
+            if (!(handle ? split_loop_spokes() : split_spokes()).empty()) return cut;
+            handle_loops_.clear();
+            // spokes are interior: their midpoints are interior, the classes and crossing edges stand
+            emb_.block_tets(m_, b_, tets);
+            graph_.built = false;
+        }
+        return cut;
+    }
+
+    /// Success: left_tets = the left part, the method noted.
+    std::string found(const char* method, const std::vector<Tet>& tets, std::vector<Tet>& left_tets) {
+        method_ = method;
+        left_tets.clear();
+        for (const Tet t : tets)
+            if (in_left(t)) left_tets.push_back(t);
+        return "";
+    }
+
+    /// After a successful run: how the new patch was found ("minimal cut", "minimal cut, handles tied",
+    /// "collar" or "sweep").
     [[nodiscard]] const char* method() const { return method_; }
 
 private:
@@ -428,6 +460,184 @@ private:
         return added;
     }
 
+    /// The faces between the left part and the rest (inside b), each as the halfface of its left tet.
+    [[nodiscard]] std::vector<HalfFace> frontier(const std::vector<Tet>& tets) const {
+        std::vector<HalfFace> faces;
+        for (const Tet t : tets) {
+            if (!in_left(t)) continue;
+            for (int lf = 0; lf < 4; ++lf) {
+                const HalfFace h = hf(t, lf);
+                if (emb_.patch_of(h).valid()) continue;
+                if (!in_left(tet_of(m_.opp(h)))) faces.push_back(h);
+            }
+        }
+        return faces;
+    }
+
+    /// V - E + F of a set of faces.
+    [[nodiscard]] long euler(const std::vector<HalfFace>& faces) const {
+        std::unordered_set<std::uint32_t> vs, es;
+        for (const HalfFace h : faces) {
+            const Tet t = tet_of(h);
+            const int lf = lf_of(h);
+            for (const std::uint8_t le : local::face_edge[lf]) es.insert(m_.edge(t, le).v);
+            for (const std::uint8_t lv : local::face_vert[lf]) vs.insert(m_.vert(t, lv).v);
+        }
+        return static_cast<long>(vs.size()) - static_cast<long>(es.size()) + static_cast<long>(faces.size());
+    }
+
+    /// Edge loops on the frontier (a surface, every edge in at most two faces, with boundary the cycle)
+    /// that generate its first homology: 2g for genus g. Tree-cotree (Eppstein): a breadth-first tree T
+    /// of the surface's edge graph from a root (off the cycle where it can be), a spanning tree of the
+    /// dual graph with the boundary capped by one extra face, over the edges not in T; each edge in
+    /// neither closes one loop through T. Tried from up to kRoots roots; the root whose shortest loop is
+    /// shortest wins (over all roots this would find the shortest non-separating loop, Erickson and
+    /// Har-Peled; a sample of roots is a heuristic): a short loop is a tube's waist, which few tets plug.
+    /// Shortest first; empty when the surface is not one piece.
+    [[nodiscard]] std::vector<std::vector<Edge>> handle_loops(const std::vector<HalfFace>& faces) const {
+        std::vector<Edge> edges;                                   // surface edges, first-seen order
+        std::vector<std::array<std::uint32_t, 2>> ends, eface;     // vertex indices; faces (nf: the cap)
+        std::vector<std::uint8_t> cyc;
+        std::unordered_map<std::uint32_t, std::uint32_t> eidx, vidx;  // edge / vert id -> index
+        const auto nf = static_cast<std::uint32_t>(faces.size());
+        for (std::uint32_t i = 0; i < nf; ++i) {
+            const Tet t = tet_of(faces[i]);
+            for (const std::uint8_t le : local::face_edge[lf_of(faces[i])]) {
+                const Edge e = m_.edge(t, le);
+                const auto [it, fresh] = eidx.emplace(e.v, static_cast<std::uint32_t>(edges.size()));
+                if (!fresh) {
+                    eface[it->second][1] = i;
+                    continue;
+                }
+                std::array<std::uint32_t, 2> en{};
+                for (int k = 0; k < 2; ++k)
+                    en[k] = vidx.emplace(m_.edge_v(e, k).v, static_cast<std::uint32_t>(vidx.size())).first->second;
+                const Arc a = emb_.arc_of(e);
+                edges.push_back(e);
+                ends.push_back(en);
+                eface.push_back({i, nf});
+                cyc.push_back(a.valid() && cycle_arc_[a.v] != 0);
+            }
+        }
+        const auto nv = static_cast<std::uint32_t>(vidx.size());
+        std::vector<std::vector<std::uint32_t>> adj(nv);  // incident edge indices
+        for (std::uint32_t i = 0; i < edges.size(); ++i)
+            for (const std::uint32_t x : ends[i]) adj[x].push_back(i);
+        std::vector<std::uint32_t> root;
+        const auto find = [&](std::uint32_t i) {
+            while (root[i] != i) i = root[i] = root[root[i]];
+            return i;
+        };
+        std::vector<std::vector<Edge>> best;
+        std::size_t best_len = SIZE_MAX;
+        constexpr std::uint32_t kRoots = 64;
+        const std::uint32_t stride = std::max<std::uint32_t>(1, nv / kRoots);
+        std::vector<std::uint32_t> pedge(nv), depth(nv);
+        std::vector<std::uint8_t> in_tree(edges.size());
+        for (std::uint32_t r = 0; r < nv; r += stride) {
+            // the breadth-first tree: off the cycle first, then across cycle edges to what is left
+            std::fill(pedge.begin(), pedge.end(), UINT32_MAX);
+            std::fill(in_tree.begin(), in_tree.end(), 0);
+            std::vector<std::uint32_t> order{r};
+            depth[r] = 0;
+            pedge[r] = UINT32_MAX - 1;
+            for (const bool allow_cycle : {false, true})
+                for (std::size_t q = 0; q < order.size(); ++q)
+                    for (const std::uint32_t e : adj[order[q]]) {
+                        if (cyc[e] && !allow_cycle) continue;
+                        const std::uint32_t y = ends[e][0] == order[q] ? ends[e][1] : ends[e][0];
+                        if (pedge[y] != UINT32_MAX) continue;
+                        pedge[y] = e;
+                        depth[y] = depth[order[q]] + 1;
+                        in_tree[e] = 1;
+                        order.push_back(y);
+                    }
+            if (order.size() != nv) return {};  // not one piece
+            root.resize(nf + 1);
+            for (std::uint32_t i = 0; i <= nf; ++i) root[i] = i;
+            std::vector<std::vector<Edge>> loops;
+            for (std::uint32_t i = 0; i < edges.size(); ++i) {
+                if (in_tree[i]) continue;
+                const std::uint32_t f0 = find(eface[i][0]), f1 = find(eface[i][1]);
+                if (f0 != f1) {
+                    root[f0] = f1;
+                    continue;
+                }
+                std::uint32_t x = ends[i][0], y = ends[i][1];
+                std::vector<Edge> loop{edges[i]};
+                while (x != y) {
+                    if (depth[x] < depth[y]) std::swap(x, y);
+                    const std::uint32_t e = pedge[x];
+                    loop.push_back(edges[e]);
+                    x = ends[e][0] == x ? ends[e][1] : ends[e][0];
+                }
+                loops.push_back(std::move(loop));
+            }
+            std::stable_sort(loops.begin(), loops.end(), [](const auto& u, const auto& w) { return u.size() < w.size(); });
+            if (!loops.empty() && loops.front().size() < best_len) {
+                best_len = loops.front().size();
+                best = std::move(loops);
+            }
+        }
+        return best;
+    }
+
+    /// The surface of the last cut has handles (each local check passed, the Euler characteristic is
+    /// below a disk's): a handle is a tube of one part through the other, and one of its loops bounds a
+    /// disk in one part (a closed surface of positive genus in a ball is compressible). For each loop of
+    /// handle_loops and each part, the free tets of that part around the loop's edges are tied to the
+    /// other part — the tube is plugged, or the surface pushed across the loop — and the cut is made
+    /// again; the first ties that raise the Euler characteristic stay (the cut they give is the next
+    /// round's). Returns whether ties were added; left_ is the last cut's either way.
+    bool tie_handle(const std::vector<Tet>& tets) {
+        const std::vector<HalfFace> faces = frontier(tets);
+        const long chi = euler(faces);
+        handle_loops_.clear();
+        if (chi >= 1) return false;
+        handle_loops_ = handle_loops(faces);
+        const std::vector<std::vector<Edge>>& loops = handle_loops_;
+        if (++handle_tries_ > kMaxHandleRounds) return false;
+        const auto keep_ties = ties_;
+        constexpr std::size_t kMaxLoops = 8;
+        std::vector<RingTet> ring;
+        std::vector<Tet> around, star_tets;
+        // the thin plugs at every loop first: they change the surface least
+        for (const bool star : {false, true})
+            for (std::size_t k = 0; k < std::min(loops.size(), kMaxLoops); ++k)
+            for (const bool left : {false, true}) {
+                // the tets at the loop's edges, else (a thicker plug) at its vertices
+                around.clear();
+                for (const Edge e : loops[k]) {
+                    const Arc a = emb_.arc_of(e);
+                    if (a.valid() && cycle_arc_[a.v]) continue;
+                    if (star) {
+                        for (int i = 0; i < 2; ++i) {
+                            if (cls_v(m_.edge_v(e, i)) != 0) continue;
+                            m_.vert_star(m_.edge_v(e, i), star_tets);
+                            around.insert(around.end(), star_tets.begin(), star_tets.end());
+                        }
+                    } else {
+                        m_.edge_ring(e, ring);
+                        for (const RingTet& r : ring) around.push_back(r.t);
+                    }
+                }
+                bool added = false;
+                for (const Tet t : around)
+                    if (emb_.block_of(t) == b_ && in_left(t) == left && forced(t) == 0) {
+                        ties_[t.v] = left ? kRight : kLeft;
+                        added = true;
+                    }
+                if (!added) continue;
+                // the labels of the cut that had the loop (in_left above) stay until the trial cut
+                const auto keep_left = std::make_tuple(left_, lcount_v_, lcount_e_);
+                if (minimal_cut(tets).empty() && euler(frontier(tets)) > chi) return true;
+                std::tie(left_, lcount_v_, lcount_e_) = keep_left;
+                ties_ = keep_ties;
+            }
+        // nothing helped: the last cut (left_) as it was
+        return false;
+    }
+
     /// Splits the interior edges from the non-manifold element check_surface found (bad_edge_ or
     /// bad_vert_) to the boundary vertices off the cycle that its tets touch: afterwards the tets at the
     /// element no longer reach those vertices, so the cut may pass it once. Returns "" or why not.
@@ -448,6 +658,36 @@ private:
         }
         if (spokes.empty()) return "nothing to split";
         return detail::split_edges_at_middle(m_, std::move(spokes), st_, dirty_, str("a spoke in block ", b_.v));
+    }
+
+    /// After tie_handle found no ties that help: splits the interior edges from the vertices of the
+    /// handle's loops to the boundary vertices off the cycle that the tets around the loops' edges touch
+    /// (split_spokes for a loop): those tets are forced to one side by a vertex of the boundary, and
+    /// afterwards the tets at the loop reach no boundary vertex, so ties can plug the handle there.
+    std::string split_loop_spokes() {
+        std::unordered_set<std::uint32_t> at;
+        for (const auto& loop : handle_loops_)
+            for (const Edge e : loop)
+                for (int k = 0; k < 2; ++k) at.insert(m_.edge_v(e, k).v);
+        std::vector<Edge> spokes;
+        std::vector<RingTet> ring;
+        for (const auto& loop : handle_loops_)
+            for (const Edge e : loop) {
+                m_.edge_ring(e, ring);
+                for (const RingTet& r : ring) {
+                    if (emb_.block_of(r.t) != b_) continue;
+                    for (int k = 0; k < 6; ++k) {
+                        const Edge s = m_.edge(r.t, k);
+                        const Vert v0 = m_.edge_v(s, 0), v1 = m_.edge_v(s, 1);
+                        const bool from0 = at.contains(v0.v), from1 = at.contains(v1.v);
+                        if (from0 == from1 || emb_.on_patch(s)) continue;
+                        const std::uint8_t c = cls_v(from0 ? v1 : v0);
+                        if (c == kLeft || c == kRight) spokes.push_back(s);
+                    }
+                }
+            }
+        if (spokes.empty()) return "nothing to split";
+        return detail::split_edges_at_middle(m_, std::move(spokes), st_, dirty_, str("a spoke of a handle in block ", b_.v));
     }
 
     /// Returns "" when the faces between the left part and the rest form a disk bounded by the cycle that
@@ -575,10 +815,34 @@ private:
     /// element off it has all its tets on one side) but need not form a disk: the caller checks.
     /// Returns "" and sets left_, or says why no cut was made.
     std::string minimal_cut(const std::vector<Tet>& tets) {
+        if (!graph_.built) build_cut_graph(tets);
+        if (!graph_.why.empty()) return graph_.why;
+        const auto n = static_cast<std::uint32_t>(tets.size());
+        const std::uint32_t s = n, t = n + 1;
+        MaxFlow flow(n + 2);
+        for (const auto& [a, b, c] : graph_.arcs) flow.add_edge(a, b, c, c);
+        for (std::uint32_t i = 0; i < n; ++i) {
+            std::uint8_t side = graph_.side[i];
+            if (side == 0)
+                if (const auto it = ties_.find(tets[i].v); it != ties_.end()) side = it->second;
+            if (side == kLeft) flow.add_edge(s, i, graph_.inf, 0);
+            if (side == kRight) flow.add_edge(i, t, graph_.inf, 0);
+        }
+        flow.run(s, t);
+        reset();
+        for (std::uint32_t i = 0; i < n; ++i)
+            if (flow.source_side(i)) move(tets[i]);
+        return "";
+    }
+
+    /// minimal_cut's graph without the ties (they change between cuts, the tets only with a refinement):
+    /// face arcs with capacities, each tet's forced side.
+    void build_cut_graph(const std::vector<Tet>& tets) {
+        graph_ = {};
+        graph_.built = true;
         std::unordered_map<std::uint32_t, std::uint32_t> node;
         for (std::uint32_t i = 0; i < tets.size(); ++i) node.emplace(tets[i].v, i);
         const auto n = static_cast<std::uint32_t>(tets.size());
-        const std::uint32_t s = n, t = n + 1;
         // face areas, scaled to integers: the largest face is 2^30, none below 1
         std::vector<std::tuple<std::uint32_t, std::uint32_t, double>> faces;
         double max_area = 0;
@@ -594,30 +858,26 @@ private:
                 faces.emplace_back(i, it->second, area);
                 max_area = std::max(max_area, area);
             }
-        if (max_area <= 0) return "every face of the block has zero parametric area";
-        MaxFlow flow(n + 2);
+        if (max_area <= 0) {
+            graph_.why = "every face of the block has zero parametric area";
+            return;
+        }
         std::int64_t finite = 0;
         for (const auto& [a, b, area] : faces) {
             const auto c = 1 + static_cast<std::int64_t>(area / max_area * 1073741824.0);
-            flow.add_edge(a, b, c, c);
+            graph_.arcs.emplace_back(a, b, c);
             finite += c;
         }
-        const std::int64_t inf = finite + 1;
+        graph_.inf = finite + 1;
+        graph_.side.resize(n);
         for (std::uint32_t i = 0; i < n; ++i) {
             const bool src = bad(tets[i]), snk = touches_right(tets[i]);
-            if (src && snk) return str("tet ", tets[i].v, " touches both halves of the boundary");
-            if (!src && !snk) {
-                if (const auto it = ties_.find(tets[i].v); it != ties_.end())
-                    flow.add_edge(it->second == kLeft ? s : i, it->second == kLeft ? i : t, inf, 0);
+            if (src && snk) {
+                graph_.why = str("tet ", tets[i].v, " touches both halves of the boundary");
+                return;
             }
-            if (src) flow.add_edge(s, i, inf, 0);
-            if (snk) flow.add_edge(i, t, inf, 0);
+            graph_.side[i] = src ? kLeft : snk ? kRight : 0;
         }
-        flow.run(s, t);
-        reset();
-        for (std::uint32_t i = 0; i < n; ++i)
-            if (flow.source_side(i)) move(tets[i]);
-        return "";
     }
 
     /// Moves tets of the right part on the left of the cycle's plane into the left part, by shelling steps
@@ -868,7 +1128,18 @@ private:
     std::unordered_map<std::uint32_t, int> lcount_v_, lcount_e_;
     std::unordered_set<std::uint32_t> left_;
     std::unordered_map<std::uint32_t, std::uint8_t> ties_;  ///< minimal_cut: free tets tied to a side
+    struct CutGraph {
+        bool built = false;
+        std::string why;  ///< why no cut can be made, or ""
+        std::vector<std::tuple<std::uint32_t, std::uint32_t, std::int64_t>> arcs;  ///< tet indices, capacity
+        std::vector<std::uint8_t> side;  ///< forced side of each tet (kLeft, kRight or 0)
+        std::int64_t inf = 0;
+    } graph_;  ///< minimal_cut's graph for the current tets (cut_rounds invalidates it after splits)
     std::unordered_map<std::uint32_t, int> vert_tries_, edge_tries_;  ///< tie_around's attempts per element
+    int handle_tries_ = 0;  ///< tie_handle's rounds since the last refinement
+    int handles_tied_ = 0;  ///< tie_handle's successes (for method())
+    std::vector<std::vector<Edge>> handle_loops_;  ///< tie_handle: the last surface's homology loops
+    static constexpr int kMaxRefinements = 12, kMaxHandleRounds = 8;
 };
 
 // ---- the connectivity -----------------------------------------------------------------------------------
