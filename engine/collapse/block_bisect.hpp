@@ -31,7 +31,10 @@
 /// rest; core/max_flow.hpp). The frontier is checked (every edge in two faces, A°'s in one, one fan per
 /// vertex, Euler characteristic 1, one piece, both parts connected); where it is pinched at an edge or a
 /// vertex, the free tets there are tied to one side and the cut is made again, and when ties cannot help
-/// the interior edges from that element to the vertices that force its tets are split (≤ 6 rounds).
+/// the interior edges from that element to the vertices that force its tets are split; where it has a
+/// handle (Euler characteristic below 1, locally a disk), the free tets of one part along a short homology
+/// loop of the surface (tree-cotree) are tied to the other part and the cut is made again, else the
+/// spokes of the loops are split (≤ 12 refinements in all).
 /// If no cut passes, the older methods follow after refining every interior edge between two boundary
 /// vertices: the collar of the open boundary half (every tet touching it, enclosed pockets added,
 /// checked the same way, then swept toward the cycle's plane by shelling steps), else the PATCHSHIFT
@@ -39,9 +42,10 @@
 /// contact with the rest's boundary is a disk of 1-3 faces (a shelling step), a stuck tet refined (1:4,
 /// else an edge or face split; at most 64). When all fail the operator fails with the reasons: nothing of
 /// the complex changed after the cuts, the embedding is valid (only refined). Measured on 24 generated kd
-/// T-meshes (tests/test_bisect.cpp's embedded driver with 6 seeds): 53 block bisections, all by the
-/// minimal cut, 4 failures, 20 models finish; the failures are minimal surfaces with handles (Euler
-/// characteristic -1 or -5) that neither ties nor the collar or sweep repair.
+/// T-meshes (tests/test_bisect.cpp's embedded driver with 6 seeds, 2026-12-21): 66 block bisections, all
+/// by the minimal cut (3 after tying off a handle), 1 failure (a genus-1 minimal surface that neither
+/// ties, spoke splits, the collar nor the sweep repair), 23 models finish (without the handle cuts: 56,
+/// 5 failures, 19).
 #include <string>
 #include <vector>
 
