@@ -530,7 +530,7 @@ private:
         };
         std::vector<std::vector<Edge>> best;
         std::size_t best_len = SIZE_MAX;
-        constexpr std::uint32_t kRoots = 64;
+        constexpr std::uint32_t kRoots = 16;
         const std::uint32_t stride = std::max<std::uint32_t>(1, nv / kRoots);
         std::vector<std::uint32_t> pedge(nv), depth(nv);
         std::vector<std::uint8_t> in_tree(edges.size());
