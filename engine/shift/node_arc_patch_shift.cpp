@@ -115,10 +115,15 @@ ShiftRefusal reconnect_arc(TetMesh& m, Embedding& emb, Node n, Arc a, Patch p, V
     const Edge e = m.find_edge(v, w);
     std::vector<HalfFace> fan;
     Arc found;
-    for (int guard = 0;; ++guard) {
+    // each round splits one inner spoke to a node or arc vertex, and the halves it makes are free, so the
+    // rounds are bounded by the first fan's spokes (fans of hundreds of faces occur after long sequences)
+    std::size_t limit = 0;
+    for (std::size_t guard = 0;; ++guard) {
         const HalfFace f0 = patch_face_at(m, emb, e, p);
-        if (guard > 256 || !f0.valid() || !patch_fan(m, emb, f0, v, w, fan, found) || found != a)
+        if (!f0.valid() || !patch_fan(m, emb, f0, v, w, fan, found) || found != a)
             return failed(stage, "reconnect: the fan from e no longer reaches the arc");
+        if (guard == 0) limit = fan.size() + 16;
+        if (guard > limit) return failed(stage, "reconnect: rule I does not end");
         bool fail = false;
         if (!refine_fan(m, emb, fan, v, w, st, dirty, fail)) break;
         if (fail) return failed(stage, "reconnect: a rule-I split was refused");
