@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <string_view>
 #include <string>
 #include <vector>
 
@@ -202,13 +203,16 @@ TEST_CASE("quantize/imported quantizations: an invalid one is rejected naming th
         std::string out, line;
         std::uint32_t changed = NONE;
         for (std::uint32_t i = 0; std::getline(in, line); ++i) {
+            std::string_view rest = line;
             if (i >= 2 && changed == NONE && cx.arc_param_length[i - 2] == kPlate) {
-                // rebuilt rather than replace(0, find(' '), ..): GCC 12 -O3 warns (-Wrestrict) on that
-                const std::size_t sp = line.find(' ');
-                line = "5" + (sp == std::string::npos ? std::string() : line.substr(sp));
+                // appended piecewise rather than line.replace(0, find(' '), "5"): GCC 12 at -O3 warns
+                // (-Wrestrict, a known false positive) on the string operations of the simpler forms
+                out.push_back('5');
+                rest.remove_prefix(std::min(rest.find(' '), rest.size()));
                 changed = i - 2;
             }
-            out += line + "\n";
+            out.append(rest);
+            out.push_back('\n');
         }
         REQUIRE(changed != NONE);
         const auto v = import(out);
