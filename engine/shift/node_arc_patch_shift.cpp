@@ -26,6 +26,14 @@ Vert third(const TetMesh& m, HalfFace h, Vert a, Vert b) {
     return {};
 }
 
+/// The edge (a, b) of face h (a and b two of its corners), read off h's tet in O(1).
+/// Why not find_edge: that floods the star of a, and a is the old node vertex, whose star grows to
+/// hundreds of tets under refinement; patch_fan called it per spoke (46% of a generated collapse).
+Edge face_edge(const TetMesh& m, HalfFace h, Vert a, Vert b) {
+    const Tet t = tet_of(h);
+    return m.edge(t, local::edge_of[m.local_vert(t, a)][m.local_vert(t, b)]);
+}
+
 /// The other face of patch p around edge g than the one with outer vertex `not_x` (a half-face of it), or
 /// invalid when g has not exactly two faces of p.
 HalfFace other_patch_face(const TetMesh& m, const Embedding& emb, Edge g, Patch p, Vert a, Vert not_x) {
@@ -49,8 +57,9 @@ bool patch_fan(const TetMesh& m, const Embedding& emb, HalfFace f0, Vert v, Vert
     const Patch p = emb.patch_of(f0);
     fan.assign(1, f0);
     Vert prev = w, x = third(m, f0, v, w);
+    HalfFace cur = f0;  // holds the spoke (v, x)
     for (int guard = 0; guard < 4096; ++guard) {
-        const Edge spoke = m.find_edge(v, x);
+        const Edge spoke = face_edge(m, cur, v, x);
         if (emb.arc_of(spoke).valid()) {
             arc = emb.arc_of(spoke);
             return true;
@@ -61,6 +70,7 @@ bool patch_fan(const TetMesh& m, const Embedding& emb, HalfFace f0, Vert v, Vert
         fan.push_back(next);
         prev = x;
         x = third(m, next, v, x);
+        cur = next;
     }
     return false;
 }
@@ -76,7 +86,7 @@ bool refine_fan(TetMesh& m, const Embedding& emb, const std::vector<HalfFace>& f
             prev = x;
             continue;
         }
-        const Edge spoke = m.find_edge(v, x);
+        const Edge spoke = face_edge(m, fan[j], v, x);
         const SplitEdgeResult r = split_edge(m, spoke, 0.5);
         if (!r.ok()) return fail = true;
         ++st.edge_splits, ++st.by_rule[0];
@@ -85,7 +95,7 @@ bool refine_fan(TetMesh& m, const Embedding& emb, const std::vector<HalfFace>& f
     }
     // the face at w: its edge (w, x) must not be on an arc (rule III for the last step)
     const Vert x = third(m, fan[0], v, w);
-    if (emb.arc_of(m.find_edge(w, x)).valid()) {
+    if (emb.arc_of(face_edge(m, fan[0], w, x)).valid()) {
         const SplitFaceResult r = split_face(m, fan[0], Eigen::Vector3d::Constant(1.0 / 3.0));
         if (!r.ok()) return fail = true;
         ++st.face_splits, ++st.by_rule[2];
@@ -131,7 +141,7 @@ ShiftRefusal reconnect_arc(TetMesh& m, Embedding& emb, Node n, Arc a, Patch p, V
     // the arc's edge at v: the spoke of the fan's last face that is on the arc
     Edge g;
     for (const Vert x : m.hf_verts(fan.back()))
-        if (x != v && emb.arc_of(m.find_edge(v, x)) == a) g = m.find_edge(v, x);
+        if (x != v && emb.arc_of(face_edge(m, fan.back(), v, x)) == a) g = face_edge(m, fan.back(), v, x);
     for (int guard = 0; guard < 4096; ++guard) {
         const HalfFace f = patch_face_at(m, emb, g, p);
         if (!f.valid()) return failed(stage, "reconnect: the patch has no face at the arc's edge");
