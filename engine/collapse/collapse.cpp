@@ -202,16 +202,7 @@ private:
         if (!m_ || !opt_.derefine) return;
         const auto t0 = std::chrono::steady_clock::now();
         refined_.insert(refined_.end(), dirty_.verts.begin(), dirty_.verts.end());
-        std::sort(refined_.begin(), refined_.end());
-        refined_.erase(std::unique(refined_.begin(), refined_.end()), refined_.end());
-        for (int pass = 0; pass < 4; ++pass) {
-            DirtyVerts all;
-            for (auto it = refined_.rbegin(); it != refined_.rend(); ++it)
-                if (m_->alive(*it)) all.push_back(*it);
-            const std::uint64_t before = st_.shift.collapses;
-            derefine(*m_, all, st_.shift);
-            if (st_.shift.collapses == before) break;
-        }
+        derefine_listed(*m_, refined_, st_.shift, 4);
         refined_.clear();
         dirty_ = DirtyVerts{};
         st_.derefine_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -45,7 +45,7 @@ HalfFace face_of(const TetMesh& m, Edge uv, Vert w, std::vector<RingTet>& ring) 
 }
 
 /// A PATCHSHIFT candidate of patch p through tet c: c's faces in p (all seen from one side), and whether
-/// the toggle keeps the embedding valid without refinement (the conditions in relax.hpp).
+/// the toggle keeps the embedding valid without refinement (patch_shift_is_clean, shift.hpp).
 struct PatchCandidate {
     int k = 0;              ///< faces of c in p
     double gain = 0;        ///< area of those faces minus the area of the others
@@ -55,13 +55,11 @@ struct PatchCandidate {
 
 PatchCandidate patch_candidate(const TetMesh& m, const Embedding& emb, Patch p, Tet c) {
     PatchCandidate pc;
-    std::array<bool, 4> in{};
     int side = -1;
     double out_area = 0;
     for (int lf = 0; lf < 4; ++lf) {
         const HalfPatch hp = emb.halfpatch_of(hf(c, lf));
-        in[lf] = hp.valid() && hp.patch() == p;
-        if (in[lf]) {
+        if (hp.valid() && hp.patch() == p) {
             if (side >= 0 && hp.side() != side) return {};  // c sees p from both sides
             side = hp.side();
             ++pc.k;
@@ -72,21 +70,7 @@ PatchCandidate patch_candidate(const TetMesh& m, const Embedding& emb, Patch p, 
         }
     }
     pc.gain = pc.in_area - out_area;
-    if (pc.k == 2) {
-        // the faces in p are opposite vertices i, j: they share the edge (u, w) of the other two, which
-        // leaves p; the edge (i, j) of the two other faces joins it
-        int i = -1, j = -1, u = -1, w = -1;
-        for (int lf = 0; lf < 4; ++lf) (in[lf] ? (i < 0 ? i : j) : (u < 0 ? u : w)) = lf;
-        const Edge leaving = m.edge(c, local::edge_of[u][w]), joining = m.edge(c, local::edge_of[i][j]);
-        pc.clean = !emb.arc_of(leaving).valid() && emb.patch_faces_at(leaving) == 2 && !emb.arc_of(joining).valid() &&
-                   emb.patch_faces_at(joining) == 0;
-    } else if (pc.k == 3) {
-        for (int lf = 0; lf < 4; ++lf)
-            if (!in[lf]) {
-                const Vert x = m.vert(c, lf);  // on the three faces in p: it leaves p
-                pc.clean = !emb.node_of(x).valid() && emb.arc_edges_at(x) == 0 && emb.patch_faces_at(x) == 3;
-            }
-    }
+    pc.clean = pc.k >= 2 && patch_shift_is_clean(m, emb, p, c);
     return pc;
 }
 
@@ -283,17 +267,6 @@ private:
     std::vector<std::pair<double, std::uint32_t>> cands_;
 };
 
-/// The refinement vertices that stayed needed through DirtyVerts::kMaxDerefineTries calls may be free
-/// once every shift is done: one more call over the live ones, newest first.
-void final_derefine(TetMesh& m, std::vector<Vert>& refined, ShiftStats& st) {
-    std::sort(refined.begin(), refined.end());
-    refined.erase(std::unique(refined.begin(), refined.end()), refined.end());
-    DirtyVerts all;
-    for (auto it = refined.rbegin(); it != refined.rend(); ++it)
-        if (m.alive(*it)) all.push_back(*it);
-    if (!all.empty()) derefine(m, all, st);
-}
-
 }  // namespace
 
 double total_arc_length(const TetMesh& m, const Embedding& emb) {
@@ -331,19 +304,16 @@ RelaxResult relax_geometry(const Complex& cx, TetMesh& m, Embedding& emb, const 
         run_st.rollbacks = st.rollbacks;
         Relaxer r(cx, m, emb, opt, run_st, skip);
         const int did = r.run();
-        if (did == 0 && st.rollbacks < kMaxRollbacks) {
-            m = mesh0;
-            m.listener = listener;
-            emb = emb0;
-            skip.insert(r.failed_ordinal);
-            ++st.rollbacks;
-            continue;
-        }
-        if (did == 0) {  // out of retries: keep the input geometry
+        if (did == 0) {
             m = mesh0;
             m.listener = listener;
             emb = emb0;
             ++st.rollbacks;
+            if (st.rollbacks <= kMaxRollbacks) {
+                skip.insert(r.failed_ordinal);
+                continue;
+            }
+            // out of retries: the input geometry is kept
         } else {
             st.arc_shifts = run_st.arc_shifts;
             st.patch_shifts = run_st.patch_shifts;
@@ -351,7 +321,7 @@ RelaxResult relax_geometry(const Complex& cx, TetMesh& m, Embedding& emb, const 
             st.checks_run = run_st.checks_run;
             st.shift = run_st.shift;
             if (did < 0) res = {false, r.error};
-            else if (opt.derefine) final_derefine(m, r.refined, st.shift);
+            else if (opt.derefine) derefine_listed(m, r.refined, st.shift, 1);
         }
         break;
     }

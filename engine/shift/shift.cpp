@@ -40,47 +40,6 @@ int face_in_patch(const Embedding& emb, Tet c, Patch p, int& count) {
     return lf_found;
 }
 
-/// Whether toggling c's faces in p (k of them in p, all seen from one side) keeps the embedding valid
-/// without refinement. What joins p's closure must be free; what leaves it must have been inside p only:
-///   k = 1: the apex (the vertex off the face) joins: it must be free;
-///   k = 2: the edge shared by the two faces not in p joins: free; the edge shared by the two faces in p
-///          leaves: an interior edge of p (no arc, exactly those two patch faces);
-///   k = 3: the vertex shared by the three faces leaves: no node, no arc, exactly those three patch faces
-///          (so its three edges are interior to p too).
-bool shift_is_clean(const TetMesh& m, const Embedding& emb, Patch p, Tet c) {
-    std::array<bool, 4> in{};
-    int k = 0, side = -1;
-    for (int lf = 0; lf < 4; ++lf) {
-        const HalfPatch hp = emb.halfpatch_of(hf(c, lf));
-        in[lf] = hp.valid() && hp.patch() == p;
-        if (!in[lf]) continue;
-        ++k;
-        if (side >= 0 && hp.side() != side) return false;  // c sees p from both sides
-        side = hp.side();
-    }
-    auto edge_between = [&](int a, int b) { return m.edge(c, edge_of[a][b]); };
-    if (k == 1) {
-        for (int lf = 0; lf < 4; ++lf)
-            if (in[lf]) return shift_detail::free_vertex(emb, m.vert(c, lf));
-    }
-    if (k == 2) {
-        // faces lf in p are opposite vertices i, j: they share the edge of the other two vertices
-        int i = -1, j = -1, u = -1, w = -1;
-        for (int lf = 0; lf < 4; ++lf) (in[lf] ? (i < 0 ? i : j) : (u < 0 ? u : w)) = lf;
-        const Edge leaving = edge_between(u, w), joining = edge_between(i, j);
-        return !emb.arc_of(leaving).valid() && emb.patch_faces_at(leaving) == 2 && !emb.arc_of(joining).valid() &&
-               emb.patch_faces_at(joining) == 0;
-    }
-    if (k == 3) {
-        for (int lf = 0; lf < 4; ++lf)
-            if (!in[lf]) {
-                const Vert x = m.vert(c, lf);
-                return !emb.node_of(x).valid() && emb.arc_edges_at(x) == 0 && emb.patch_faces_at(x) == 3;
-            }
-    }
-    return false;
-}
-
 }  // namespace
 
 // ---- base operators ---------------------------------------------------------------------------------
@@ -219,6 +178,40 @@ bool free_vertex(const Embedding& emb, Vert v) {
 
 // ---- main operators ---------------------------------------------------------------------------------
 
+bool patch_shift_is_clean(const TetMesh& m, const Embedding& emb, Patch p, Tet c) {
+    std::array<bool, 4> in{};
+    int k = 0, side = -1;
+    for (int lf = 0; lf < 4; ++lf) {
+        const HalfPatch hp = emb.halfpatch_of(hf(c, lf));
+        in[lf] = hp.valid() && hp.patch() == p;
+        if (!in[lf]) continue;
+        ++k;
+        if (side >= 0 && hp.side() != side) return false;  // c sees p from both sides
+        side = hp.side();
+    }
+    auto edge_between = [&](int a, int b) { return m.edge(c, edge_of[a][b]); };
+    if (k == 1) {
+        for (int lf = 0; lf < 4; ++lf)
+            if (in[lf]) return shift_detail::free_vertex(emb, m.vert(c, lf));
+    }
+    if (k == 2) {
+        // faces lf in p are opposite vertices i, j: they share the edge of the other two vertices
+        int i = -1, j = -1, u = -1, w = -1;
+        for (int lf = 0; lf < 4; ++lf) (in[lf] ? (i < 0 ? i : j) : (u < 0 ? u : w)) = lf;
+        const Edge leaving = edge_between(u, w), joining = edge_between(i, j);
+        return !emb.arc_of(leaving).valid() && emb.patch_faces_at(leaving) == 2 && !emb.arc_of(joining).valid() &&
+               emb.patch_faces_at(joining) == 0;
+    }
+    if (k == 3) {
+        for (int lf = 0; lf < 4; ++lf)
+            if (!in[lf]) {
+                const Vert x = m.vert(c, lf);
+                return !emb.node_of(x).valid() && emb.arc_edges_at(x) == 0 && emb.patch_faces_at(x) == 3;
+            }
+    }
+    return false;
+}
+
 PatchShiftResult patch_shift(TetMesh& m, Embedding& emb, Patch p, Tet c, ShiftStats& st, DirtyVerts& dirty) {
     PatchShiftResult r;
     const Complex& cx = emb.complex();
@@ -243,7 +236,7 @@ PatchShiftResult patch_shift(TetMesh& m, Embedding& emb, Patch p, Tet c, ShiftSt
     Tet target = c;
     // Rule IV: when the toggle would make elements overlap another cell (or fold p onto itself), a 1:4
     // split gives a child on the face lf whose apex is the new, free vertex: shift across that instead.
-    if (!shift_is_clean(m, emb, p, c)) {
+    if (!patch_shift_is_clean(m, emb, p, c)) {
         const SplitTetResult sr = split_tet(m, c, Eigen::Vector4d::Constant(0.25));
         if (!sr.ok()) {
             r.why = ShiftRefusal::refinement_failed;
@@ -374,6 +367,19 @@ void derefine(TetMesh& m, DirtyVerts& dirty, ShiftStats& st) {
     }
     dirty.verts.resize(k);
     dirty.fails.resize(k);
+}
+
+void derefine_listed(TetMesh& m, std::vector<Vert>& refined, ShiftStats& st, int max_passes) {
+    std::sort(refined.begin(), refined.end());
+    refined.erase(std::unique(refined.begin(), refined.end()), refined.end());
+    for (int pass = 0; pass < max_passes; ++pass) {
+        DirtyVerts all;
+        for (auto it = refined.rbegin(); it != refined.rend(); ++it)
+            if (m.alive(*it)) all.push_back(*it);
+        const std::uint64_t before = st.collapses;
+        derefine(m, all, st);
+        if (st.collapses == before) break;
+    }
 }
 
 }  // namespace hexc

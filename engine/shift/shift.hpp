@@ -103,6 +103,15 @@ struct PatchShiftResult {
 };
 /// Shifts non-boundary, non-feature patch p across tet c (which has a face in p), splitting c 1:4 first
 /// when the toggle alone would not keep the embedding valid (see shift_is_clean in shift.cpp). Post on success: a valid embedding stays valid. Cost O(1) (plus the split).
+/// Whether toggling c's faces in p (k of them in p, all seen from one side) keeps the embedding valid
+/// without refinement. What joins p's closure must be free; what leaves it must have been inside p only:
+///   k = 1: the apex (the vertex off the face) joins: it must be free;
+///   k = 2: the edge shared by the two faces not in p joins: free; the edge shared by the two faces in p
+///          leaves: an interior edge of p (no arc, exactly those two patch faces);
+///   k = 3: the vertex shared by the three faces leaves: no node, no arc, exactly those three patch faces
+///          (so its three edges are interior to p too).
+/// patch_shift refines (a 1:4 split of c) exactly when this is false. O(1).
+[[nodiscard]] bool patch_shift_is_clean(const TetMesh& m, const Embedding& emb, Patch p, Tet c);
 PatchShiftResult patch_shift(TetMesh& m, Embedding& emb, Patch p, Tet c, ShiftStats& st, DirtyVerts& dirty);
 
 /// ARCPATCHSHIFT as a propeller sweep around the old arc edge e = (u, v) (cross-section view: e is a
@@ -194,5 +203,10 @@ NodeArcPatchShiftResult node_arc_patch_shift(TetMesh& m, Embedding& emb, Node n,
 /// DirtyVerts::kMaxDerefineTries calls each (dead ids are dropped).
 /// Cost O(sum of the stars tried).
 void derefine(TetMesh& m, DirtyVerts& dirty, ShiftStats& st);
+
+/// One more de-refinement over a run's refinement vertices (`refined`: ids may repeat or have died; it is
+/// sorted and deduplicated in place), newest first, repeated up to max_passes times while a pass removes
+/// any: vertices that stayed needed through kMaxDerefineTries calls are often free once the run is done.
+void derefine_listed(TetMesh& m, std::vector<Vert>& refined, ShiftStats& st, int max_passes);
 
 }  // namespace hexc
