@@ -55,7 +55,7 @@ void set_rule_counters(benchmark::State& state, const std::array<std::uint64_t, 
 void run(benchmark::State& state, bool with_mesh) {
     const auto tets = static_cast<std::uint32_t>(state.range(0));
     double total_s = 0;
-    std::uint64_t ops = 0, splits = 0, collapses = 0, runs = 0, tin = 0, tout = 0;
+    std::uint64_t ops = 0, splits = 0, collapses = 0, merges = 0, runs = 0, tin = 0, tout = 0;
     std::array<std::uint64_t, 4> by_rule{};
     double zero_share = 0;
     for (auto _ : state) {
@@ -79,6 +79,7 @@ void run(benchmark::State& state, bool with_mesh) {
         ops += st.arc_collapses + st.patch_collapses + st.block_collapses;
         splits += st.shift.edge_splits + st.shift.face_splits + st.shift.tet_splits;
         collapses += st.shift.collapses;
+        merges += st.shift.node_merges;
         for (int k = 0; k < 4; ++k) by_rule[k] += st.shift.by_rule[k];
         tout = md.mesh.n_tets();
         ++runs;
@@ -88,6 +89,7 @@ void run(benchmark::State& state, bool with_mesh) {
     state.counters["zero_blocks"] = zero_share;
     state.counters["splits_per_op"] = static_cast<double>(splits) / static_cast<double>(std::max<std::uint64_t>(1, ops));
     state.counters["collapses_per_op"] = static_cast<double>(collapses) / static_cast<double>(std::max<std::uint64_t>(1, ops));
+    state.counters["node_merges_per_run"] = static_cast<double>(merges) / static_cast<double>(std::max<std::uint64_t>(1, runs));
     set_rule_counters(state, by_rule, ops);
     state.counters["tets_in"] = static_cast<double>(tin);
     state.counters["tets_out"] = static_cast<double>(tout);
@@ -96,8 +98,10 @@ void run(benchmark::State& state, bool with_mesh) {
 void BM_collapse_generated(benchmark::State& state) { run(state, true); }
 void BM_collapse_dry(benchmark::State& state) { run(state, false); }
 
-void BM_collapse_real(benchmark::State& state, const std::filesystem::path& file) {
-    std::uint64_t ops = 0, splits = 0;
+/// `node_merge`: CollapseOptions::node_merge (BM_collapse_real_shifts runs the paper's NODEARCPATCHSHIFT
+/// everywhere, for comparison).
+void BM_collapse_real(benchmark::State& state, const std::filesystem::path& file, bool node_merge) {
+    std::uint64_t ops = 0, splits = 0, merges = 0;
     std::array<std::uint64_t, 4> by_rule{};
     std::uint32_t tin = 0, tout = 0;
     double total_s = 0;
@@ -107,6 +111,7 @@ void BM_collapse_real(benchmark::State& state, const std::filesystem::path& file
         tin = md->mesh.n_tets();
         collapse::CollapseOptions opt;
         opt.check = collapse::CheckMode::off;
+        opt.node_merge = node_merge;
         collapse::CollapseStats st;
         const double t0 = now_seconds();
         const auto r = collapse::collapse_zeros(md->cx, &md->mesh, &md->emb, opt, st);
@@ -120,10 +125,12 @@ void BM_collapse_real(benchmark::State& state, const std::filesystem::path& file
         ops = st.arc_collapses + st.patch_collapses + st.block_collapses + st.patch_bisections;
         splits = st.shift.edge_splits + st.shift.face_splits + st.shift.tet_splits;
         by_rule = st.shift.by_rule;
+        merges = st.shift.node_merges;
         tout = md->mesh.n_tets();
     }
     state.counters["ops"] = static_cast<double>(ops);
     state.counters["splits"] = static_cast<double>(splits);
+    state.counters["node_merges"] = static_cast<double>(merges);
     set_rule_counters(state, by_rule, 1);
     state.counters["tets_in"] = tin;
     state.counters["tets_out"] = tout;
@@ -132,10 +139,12 @@ void BM_collapse_real(benchmark::State& state, const std::filesystem::path& file
 [[maybe_unused]] const bool registered_real = [] {
     for (const auto& [name, file] : bench::samples()) {
         const std::filesystem::path f = file;
-        benchmark::RegisterBenchmark(str("BM_collapse_real/", name).c_str(), [f](benchmark::State& s) { BM_collapse_real(s, f); })
-            ->UseManualTime()
-            ->Unit(benchmark::kMillisecond)
-            ->Iterations(3);
+        for (const bool merge : {true, false})
+            benchmark::RegisterBenchmark(str(merge ? "BM_collapse_real/" : "BM_collapse_real_shifts/", name).c_str(),
+                                         [f, merge](benchmark::State& s) { BM_collapse_real(s, f, merge); })
+                ->UseManualTime()
+                ->Unit(benchmark::kMillisecond)
+                ->Iterations(3);
     }
     return true;
 }();

@@ -22,6 +22,7 @@ add_library(hexc_engine
   shift/shift.cpp
   shift/arc_patch_shift.cpp
   shift/node_arc_patch_shift.cpp
+  shift/node_merge.cpp
   shift/dome.cpp
   shift/collapse_embedding.cpp
   collapse/connectivity.cpp

@@ -238,7 +238,7 @@ int main(int argc, char** argv) {
               << " block bisections; "
               << st.checks << (opt.dry_run ? " checks (check_tmesh" : " checks (check_embedding + check_tmesh") << " after every operator); splits: "
               << st.shift.edge_splits << " edge, " << st.shift.face_splits << " face, " << st.shift.tet_splits
-              << " tet; de-refinement collapses " << st.shift.collapses
+              << " tet; de-refinement collapses " << st.shift.collapses << "; node merges " << st.shift.node_merges
               << (opt.relax ? str("; geometry pass ", st.relax_arc, " arc and ", st.relax_patch, " patch shifts") : std::string())
               << "; longest case " << longest_ops
               << " operators; tets of the passed cases " << st.tets0 << " -> " << st.tets1 << "; " << s << " s\n"

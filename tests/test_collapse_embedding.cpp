@@ -55,18 +55,19 @@ void check_valid_then_derefine(Model& md, ShiftStats& st, DirtyVerts& dirty) {
     CHECK_MESSAGE(v.empty(), v);
 }
 
-/// The embedding half of an arc collapse (collapse::embed_arc_collapse, no last successor), its
-/// postconditions, then the connectivity half and the check.
-void collapse_arc_and_check(Model& md, HalfArc h, ShiftStats& st, DirtyVerts& dirty) {
+/// The embedding half of an arc collapse (collapse::embed_arc_collapse, no last successor; node merges
+/// only with `merge`, so the other tests exercise NODEARCPATCHSHIFT), its postconditions, then the
+/// connectivity half and the check.
+void collapse_arc_and_check(Model& md, HalfArc h, ShiftStats& st, DirtyVerts& dirty, bool merge = false) {
     const Node from = md.cx.halfarc_from(h), to = md.cx.halfarc_to(h);
     REQUIRE(collapse::can_collapse_arc(md.cx, h).empty());
-    const std::uint64_t steps0 = st.node_arc_patch_shifts;
+    const std::uint64_t steps0 = st.node_arc_patch_shifts + st.node_merges;
     std::vector<Edge> edges;
     std::vector<Vert> verts;
     REQUIRE(md.emb.arc_path(md.mesh, h.arc(), edges, verts));
-    const std::string why = collapse::embed_arc_collapse(md.mesh, md.emb, h, Arc{}, st, dirty);
+    const std::string why = collapse::embed_arc_collapse(md.mesh, md.emb, h, Arc{}, st, dirty, nullptr, merge);
     REQUIRE_MESSAGE(why.empty(), why);
-    CHECK(st.node_arc_patch_shifts - steps0 == edges.size());
+    CHECK(st.node_arc_patch_shifts + st.node_merges - steps0 == edges.size());
     CHECK_FALSE(md.emb.node_vert(from).valid());
     const Vert target = md.emb.node_vert(to);
     for (std::uint32_t e = 0; e < md.mesh.edge_capacity(); ++e)
@@ -126,7 +127,7 @@ TEST_CASE("collapse_arc_embedding/refusals before any change") {
     ShiftStats st;
     DirtyVerts dirty;
     const std::uint32_t tets = md->mesh.n_tets();
-    auto refusal = [&](HalfArc h) { return collapse::embed_arc_collapse(md->mesh, md->emb, h, Arc{}, st, dirty); };
+    auto refusal = [&](HalfArc h) { return collapse::embed_arc_collapse(md->mesh, md->emb, h, Arc{}, st, dirty, nullptr, false); };
     // A.1: the boundary node never moves inward
     CHECK(refusal(down).find("boundary_cell") != std::string::npos);
     md->cx.node_flags[centre.v] |= flag_critical;
@@ -340,4 +341,112 @@ TEST_CASE("collapse_pillow_patch_embedding/the connectivity update alone leaves 
     REQUIRE(pl.p.valid());
     collapse::collapse_pillow_patch_connectivity(md->cx, pl.p, pl.a);
     CHECK_FALSE(violations(*md).empty());
+}
+
+TEST_CASE("node_merge/an arc between two interior nodes collapses by edge collapses alone") {
+    // two edges from (2,2,2) to (4,2,2): both steps are tet-mesh edge collapses, no refinement; the same
+    // arc by NODEARCPATCHSHIFT refines (the comparison shows the merge is what ran)
+    std::uint64_t splits[2] = {0, 0};
+    for (const bool merge : {true, false}) {
+        CAPTURE(merge);
+        auto md = cells(3, 2, 2, 2);
+        const Node a = node_at(*md, 2, 2, 2), b = node_at(*md, 4, 2, 2);
+        const HalfArc h = halfarc_between(*md, a, b);
+        REQUIRE(h.valid());
+        const std::uint32_t tets = md->mesh.n_tets();
+        ShiftStats st;
+        DirtyVerts dirty;
+        collapse_arc_and_check(*md, h, st, dirty, merge);
+        splits[merge ? 0 : 1] = st.edge_splits + st.face_splits + st.tet_splits;
+        CHECK(md->cx.node_halfarcs[node_at(*md, 4, 2, 2).v].size() == 10);
+        if (merge) {
+            CHECK(st.node_merges == 2);
+            CHECK(st.node_arc_patch_shifts == 0);
+            CHECK(md->mesh.n_tets() < tets);  // each collapse frees the ring of its edge
+        } else {
+            CHECK(st.node_merges == 0);
+        }
+    }
+    CHECK(splits[0] == 0);
+    CHECK(splits[1] > 0);
+}
+
+TEST_CASE("node_merge/refusals change nothing") {
+    auto md = cells(2, 2, 2, 3);
+    const Node centre = node_at(*md, 3, 3, 3), top = node_at(*md, 3, 3, 6);
+    REQUIRE(centre.valid());
+    REQUIRE(top.valid());
+    const std::uint32_t tets = md->mesh.n_tets(), verts = md->mesh.n_verts();
+    ShiftStats st;
+    const HalfArc up = halfarc_between(*md, centre, top);
+    const Edge e_centre = up.reversed() ? md->emb.arc_last(up.arc()) : md->emb.arc_first(up.arc());
+    // a feature or singular arc at the node is a curve the collapse would bend
+    const Arc other = md->cx.node_halfarcs[centre.v][0].arc() == up.arc() ? md->cx.node_halfarcs[centre.v][1].arc()
+                                                                         : md->cx.node_halfarcs[centre.v][0].arc();
+    md->cx.arc_flags[other.v] |= flag_feature;
+    CHECK(node_merge(md->mesh, md->emb, centre, e_centre, st) == ShiftRefusal::fixed_cell);
+    md->cx.arc_flags[other.v] &= static_cast<std::uint8_t>(~flag_feature);
+    // a boundary node moves only where the boundary around it stays flat: top (centre of the domain's top
+    // face) along its arc towards +x, after lifting a neighbour off the top plane
+    const Vert vt = md->emb.node_vert(top), w = vert_at(*md, 4, 3, 6), lifted = vert_at(*md, 4, 4, 6);
+    REQUIRE(w.valid());
+    REQUIRE(lifted.valid());
+    const Edge e_top = md->mesh.find_edge(vt, w);
+    REQUIRE(e_top.valid());
+    REQUIRE(md->emb.arc_of(e_top).valid());
+    REQUIRE(md->mesh.find_edge(vt, lifted).valid());
+    md->mesh.vert_pos[lifted.v].z() += 0.1;
+    CHECK(node_merge(md->mesh, md->emb, top, e_top, st) == ShiftRefusal::fixed_cell);
+    // an edge that is not the end edge of one of the node's arcs
+    CHECK(node_merge(md->mesh, md->emb, top, e_centre, st) == ShiftRefusal::not_incident);
+    CHECK(md->mesh.n_tets() == tets);
+    CHECK(md->mesh.n_verts() == verts);
+    CHECK(st.node_merges == 0);
+    CHECK(violations(*md).empty());
+    // and the plain case is taken: the centre moves up by one edge
+    CHECK(node_merge(md->mesh, md->emb, centre, e_centre, st) == ShiftRefusal::none);
+    CHECK(st.node_merges == 1);
+    CHECK(md->mesh.n_verts() == verts - 1);
+    CHECK(md->emb.node_vert(centre) == vert_at(*md, 3, 3, 4));
+    CHECK(violations(*md).empty());
+}
+
+namespace {
+
+/// The sum of the tets' volumes.
+double mesh_volume(const TetMesh& m) {
+    double vol = 0;
+    for (std::uint32_t t = 0; t < m.tet_capacity(); ++t) {
+        if (!m.alive(Tet{t})) continue;
+        const Vec3 a = m.pos(m.vert(Tet{t}, 0)), b = m.pos(m.vert(Tet{t}, 1)), c = m.pos(m.vert(Tet{t}, 2)),
+                   d = m.pos(m.vert(Tet{t}, 3));
+        vol += (b - a).cross(c - a).dot(d - a) / 6.0;
+    }
+    return vol;
+}
+
+}  // namespace
+
+TEST_CASE("node_merge/a boundary node moves inside its flat face and the domain keeps its shape") {
+    // top (centre of the top face) along its top-face arc towards +x: the boundary faces at top stay in
+    // the plane z = 6, so the domain's volume is unchanged and no boundary vertex left the plane
+    auto md = cells(2, 2, 2, 3);
+    const Node top = node_at(*md, 3, 3, 6);
+    REQUIRE(top.valid());
+    const Vert w = vert_at(*md, 4, 3, 6);
+    const Edge e = md->mesh.find_edge(md->emb.node_vert(top), w);
+    REQUIRE(e.valid());
+    REQUIRE(md->emb.arc_of(e).valid());
+    const double vol = mesh_volume(md->mesh);
+    ShiftStats st;
+    REQUIRE(node_merge(md->mesh, md->emb, top, e, st) == ShiftRefusal::none);
+    CHECK(md->emb.node_vert(top) == w);
+    CHECK(mesh_volume(md->mesh) == doctest::Approx(vol).epsilon(1e-12));
+    for (std::uint32_t v = 0; v < md->mesh.vert_capacity(); ++v)
+        if (md->mesh.alive(Vert{v}) && md->mesh.is_boundary(Vert{v})) {
+            const Vec3 p = md->mesh.pos(Vert{v});
+            CHECK((p.x() == 0 || p.x() == 6 || p.y() == 0 || p.y() == 6 || p.z() == 0 || p.z() == 6));
+        }
+    const std::string v = violations(*md);
+    CHECK_MESSAGE(v.empty(), v);
 }

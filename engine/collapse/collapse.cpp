@@ -440,7 +440,8 @@ private:
         last_op_ = str("the collapse of zero arc ", h.arc().v, " (node ", cx_.halfarc_from(h).v, " onto node ", to.v, ")");
         if (m_) {
             bool untouched = false;
-            const std::string why = embed_arc_collapse(*m_, *emb_, h, last_successor(cx_, h), st_.shift, dirty_, &untouched);
+            const std::string why = embed_arc_collapse(*m_, *emb_, h, last_successor(cx_, h), st_.shift, dirty_, &untouched,
+                                                      opt_.node_merge);
             if (!why.empty()) return untouched ? refused(why) : fail(err, why);
         }
         collapse_arc_connectivity(cx_, h);

@@ -58,6 +58,10 @@ struct CollapseOptions {
     /// Bisect executable quasi-pillow patches (Alg. 3) and blocks (Alg. 4). Off: the run stops at them
     /// (tests that drive the bisections themselves).
     bool bisect = true;
+    /// Arc collapses move the node by node_merge (an edge collapse in the tet mesh, shift.hpp) wherever
+    /// that keeps the embedding valid, NODEARCPATCHSHIFT elsewhere. Off: NODEARCPATCHSHIFT everywhere (the
+    /// paper's way; for comparisons and tests of the shifts).
+    bool node_merge = true;
     /// Upper bound on operations (a guard against a bug cycling forever; never reached on valid input).
     std::uint64_t max_ops = 10'000'000;
     /// After all collapses, the geometry pass of Sec. 6.2.2 (collapse/relax.hpp): arcs towards shortest

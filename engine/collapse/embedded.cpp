@@ -102,7 +102,7 @@ void derefine_step(TetMesh& m, DirtyVerts& dirty, std::size_t from, ShiftStats& 
 }  // namespace
 
 std::string embed_arc_collapse(TetMesh& m, Embedding& emb, HalfArc h, Arc last, ShiftStats& st, DirtyVerts& dirty,
-                               bool* untouched) {
+                               bool* untouched, bool merge) {
     if (untouched) *untouched = false;
     const Complex& cx = emb.complex();
     const Arc a = h.arc();
@@ -122,6 +122,11 @@ std::string embed_arc_collapse(TetMesh& m, Embedding& emb, HalfArc h, Arc last, 
         // other node is taken off that vertex for the shift and put back after it (the connectivity update
         // then merges the two nodes)
         const bool final = w == target;
+        // the cheap way first: where collapsing e in the mesh keeps the embedding valid, no refinement
+        if (merge && !last.valid() && node_merge(m, emb, from, e, st) == ShiftRefusal::none) {
+            if (final) return "";
+            continue;
+        }
         if (final) emb.tags().vert[w.v] = NONE;
         const NodeArcPatchShiftResult r = node_arc_patch_shift(m, emb, from, e, st, dirty, last);
         if (!r.ok()) {

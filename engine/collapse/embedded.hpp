@@ -29,8 +29,10 @@ namespace hexc::collapse {
 /// `untouched` (optional) is set to whether a failure left a valid embedding of the unchanged complex (a
 /// NODEARCPATCHSHIFT refused its preconditions: the node stays where the completed ones took it, part-way
 /// along the arc): the strategy then treats that direction as locked.
+/// `merge`: try node_merge (shift.hpp: the edge collapsed in the tet mesh, no refinement) before each
+/// NODEARCPATCHSHIFT; the shift runs where the merge refuses.
 [[nodiscard]] std::string embed_arc_collapse(TetMesh& m, Embedding& emb, HalfArc h, Arc last, ShiftStats& st,
-                                             DirtyVerts& dirty, bool* untouched = nullptr);
+                                             DirtyVerts& dirty, bool* untouched = nullptr, bool merge = true);
 
 /// Pillow-patch collapse: the zipper of ARCPATCHSHIFTs of `moving` across p's faces until it lies on the
 /// other arc. Pre: collapse::can_collapse_pillow_patch(cx, p, moving) is "".

@@ -511,8 +511,12 @@ bool Embedding::allow_flip(const TetMesh& m, std::span<const Tet> tets, Edge rem
 
 bool Embedding::allow_collapse(const TetMesh& m, Edge e, Vert from, Vert to) {
     (void)to;
-    if (tags_.vert[from.v] != NONE) return false;  // nodes never move
-    if (vert_arc_edges[from.v] > 0) {
+    const bool node_merge = e == merge_edge_ && from == merge_from_;
+    if (node_merge) {
+        // the caller checked where the node's cells go (shift/node_merge.cpp); only the merge rules below
+    } else if (tags_.vert[from.v] != NONE) {
+        return false;  // nodes never move
+    } else if (vert_arc_edges[from.v] > 0) {
         // an arc vertex moves only along its own arc
         const std::uint32_t a = tags_.edge[e.v];
         if (a == NONE) return false;

@@ -130,6 +130,14 @@ public:
     void on_change(const TetMesh& m, const MeshDelta& d) override;
     void on_compact(const TetMesh& m, const Compaction& c) override;
     bool allow_collapse(const TetMesh& m, Edge e, Vert from, Vert to) override;
+    /// Lets the next collapse of e from `from` move a node vertex (a node merge, engine/shift
+    /// node_merge, which checked the cell rules itself); the no-merge and link rules still apply.
+    /// The permission lasts until clear_node_merge() or another permit.
+    void permit_node_merge(Edge e, Vert from) {
+        merge_edge_ = e;
+        merge_from_ = from;
+    }
+    void clear_node_merge() { merge_edge_ = Edge{}, merge_from_ = Vert{}; }
     /// A flip keeps the embedding when its cavity lies in the image of one block: every cavity tet in the
     /// same block, no face between two cavity tets in a patch, and the removed edge (3-2) in no arc and
     /// no patch. The new inner faces and edge then lie in that block's open image too.
@@ -164,6 +172,8 @@ private:
     // anchors lost by the current delta (filled before the tags change)
     std::vector<std::uint32_t> lost_arc_, lost_patch_, lost_block_;
     mutable std::vector<Tet> star_;
+    Edge merge_edge_;  ///< permit_node_merge
+    Vert merge_from_;
     mutable std::vector<RingTet> ring_;
     mutable std::vector<Edge> edges_;
     mutable EpochSet seen_;

@@ -1,6 +1,7 @@
 #pragma once
 /// Pieces shared by the shift operators' translation units (not part of the public API).
 #include <array>
+#include <cmath>
 #include <vector>
 
 #include "complex/embedding.hpp"
@@ -31,6 +32,50 @@ void transport_chart_from(TetMesh& m, const Embedding& emb, Patch p, int s, Tet 
 inline ShiftRefusal failed(const char*& stage, const char* what) {
     stage = what;
     return ShiftRefusal::refinement_failed;
+}
+
+// ---- shapes (de-refinement and node merges judge collapses by them) ----------------------------------
+
+/// Mean-ratio-like shape measure: 1 for the regular tet, -> 0 for slivers, negative when inverted.
+inline double tet_quality(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d) {
+    const double vol6 = (b - a).cross(c - a).dot(d - a);
+    const double sumsq = (b - a).squaredNorm() + (c - a).squaredNorm() + (d - a).squaredNorm() +
+                         (c - b).squaredNorm() + (d - b).squaredNorm() + (d - c).squaredNorm();
+    const double l = std::sqrt(sumsq / 6.0);
+    return vol6 / (std::sqrt(2.0) * l * l * l);
+}
+
+/// The star of a vertex v with its tets' corners gathered once: every candidate collapse of v is scored
+/// against the same star, so the positions are read from the mesh once, not once per candidate.
+struct StarCorners {
+    std::vector<std::array<Vert, 4>> ids;
+    std::vector<std::array<Vec3, 4>> pos;
+    std::vector<int> lv;  ///< v's corner in each tet
+    void gather(const TetMesh& m, const std::vector<Tet>& star, Vert v) {
+        ids.resize(star.size()), pos.resize(star.size()), lv.resize(star.size());
+        for (std::size_t k = 0; k < star.size(); ++k)
+            for (int i = 0; i < 4; ++i) {
+                ids[k][i] = m.vert(star[k], i);
+                pos[k][i] = m.pos(ids[k][i]);
+                if (ids[k][i] == v) lv[k] = i;
+            }
+    }
+};
+
+/// Worst shape in the star after moving v onto x (the tets on edge (v, x) vanish), or before (x invalid);
+/// once it is below `stop` the scan ends early (the caller rejects such a move whatever the exact value).
+inline double star_quality(const TetMesh& m, const StarCorners& sc, Vert x, double stop = -1e300) {
+    double worst = 1e300;
+    const Vec3 px = x.valid() ? m.pos(x) : Vec3::Zero();
+    for (std::size_t k = 0; k < sc.ids.size(); ++k) {
+        const auto& id = sc.ids[k];
+        if (x.valid() && (id[0] == x || id[1] == x || id[2] == x || id[3] == x)) continue;
+        std::array<Vec3, 4> p = sc.pos[k];
+        if (x.valid()) p[sc.lv[k]] = px;
+        worst = std::min(worst, tet_quality(p[0], p[1], p[2], p[3]));
+        if (worst < stop) break;
+    }
+    return worst;
 }
 
 // ---- the dome lift-off (dome.cpp) ----------------------------------------------------------------------

@@ -65,6 +65,7 @@ struct ShiftStats {
     std::uint64_t arc_patch_shifts = 0, node_arc_patch_shifts = 0;      ///< main operators completed
     std::uint64_t tet_splits = 0, face_splits = 0, edge_splits = 0;
     std::uint64_t collapses = 0;  ///< de-refinement edge collapses
+    std::uint64_t node_merges = 0;  ///< node_merge: nodes moved by an edge collapse instead of NODEARCPATCHSHIFT
     /// Splits by the refinement rule of App. A.2 that asked for them (index 0..3 = rules I..IV); the dome
     /// of NODEARCPATCHSHIFT counts its spoke splits as I, face splits as II, tet splits as IV.
     std::array<std::uint64_t, 4> by_rule{};
@@ -194,6 +195,21 @@ struct NodeArcPatchShiftResult {
 /// allowed. Invalid: none (every other arc of n is reconnected).
 NodeArcPatchShiftResult node_arc_patch_shift(TetMesh& m, Embedding& emb, Node n, Edge e, ShiftStats& st,
                                              DirtyVerts& dirty, Arc last = {});
+
+/// NODEMERGE (not in the paper; the arc collapse tries it before each NODEARCPATCHSHIFT): node n moves
+/// along e = (v, w), the end edge of its arc a0, by collapsing e in the tet mesh (v onto w) — no shifts,
+/// no refinement. Only where that keeps the embedding valid on its own:
+///   - v is interior, and n and every arc and patch at v carry no flag (boundary, feature, singular,
+///     critical): their geometry stays where the input put it;
+///   - no pinch: every arc, patch and block whose image touches both v and w contains e;
+///   - w is no node, or a0's other end node (`onto`: a0's last edge; the two nodes then share w);
+///   - the star of v moved onto w is no worse than min(its shape now, de-refinement's sliver floor), and
+///     the mesh collapse is allowed: link condition, no inverted tet, no two elements of the complex
+///     merged (Embedding::allow_collapse under permit_node_merge).
+/// Post on success: v is gone; n is at w (onto: w keeps the other node and n has no vertex — the
+/// connectivity update merges them); a0 lost e; n's other arcs end at w. Every refusal (fixed_cell,
+/// overlap, not_supported, ...) changes nothing. Cost O(|star(v)| + |star(w)|).
+ShiftRefusal node_merge(TetMesh& m, Embedding& emb, Node n, Edge e, ShiftStats& st);
 
 // ---- de-refinement (A.2, last paragraph) ------------------------------------------------------------
 

@@ -309,6 +309,7 @@ CollapseSummary Pipeline::collapse(const CollapseSettings& settings, const Progr
         s.face_splits = st.shift.face_splits;
         s.tet_splits = st.shift.tet_splits;
         s.edge_collapses = st.shift.collapses;
+        s.node_merges = st.shift.node_merges;
         s.tets_after = rep.tets_after;
         s.seconds = rep.seconds_collapse;
         s.relax_arc_shifts = st.relax.arc_shifts;

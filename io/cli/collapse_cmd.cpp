@@ -116,6 +116,9 @@ bool parse_collapse_option(ArgReader& r, std::string_view name, collapse::Collap
     } else if (name == "--relax" || name == "--no-relax") {
         r.no_value(name);
         c.relax = name == "--relax";
+    } else if (name == "--node-merge" || name == "--no-node-merge") {
+        r.no_value(name);
+        c.node_merge = name == "--node-merge";
     } else {
         return false;
     }
@@ -179,7 +182,8 @@ std::string collapse_json_members(const CollapseReport& r) {
                ", \"block_bisections\": ", st.block_bisections, "},\n",
                "  \"complex_after\": ", counts_json(r.after), ",\n",
                "  \"refinement\": {\"edge_splits\": ", st.shift.edge_splits, ", \"face_splits\": ", st.shift.face_splits,
-               ", \"tet_splits\": ", st.shift.tet_splits, ", \"edge_collapses\": ", st.shift.collapses, "},\n",
+               ", \"tet_splits\": ", st.shift.tet_splits, ", \"edge_collapses\": ", st.shift.collapses,
+               ", \"node_merges\": ", st.shift.node_merges, "},\n",
                "  \"tets_after\": ", r.tets_after, ",\n  \"zero_remaining\": ", r.zero_left, ",\n",
                "  \"checks_run\": ", st.checks_run, ",\n", relax_json_member(st.relax));
 }
@@ -215,6 +219,9 @@ std::string collapse_usage() {
            "  --dry-run             connectivity only: which collapses the quantization needs, no mesh updates\n"
            "  --relax, --no-relax   after the collapses, shorten arcs and shrink patches in the parametric metric\n"
            "                        by shifts (paper Sec. 6.2.2, collapse/relax.hpp; default off here)\n"
+           "  --node-merge, --no-node-merge  arc collapses move a node by collapsing the arc's edge in the tet\n"
+           "                        mesh where that keeps the embedding valid (no refinement), NODEARCPATCHSHIFT\n"
+           "                        elsewhere (default on); off: NODEARCPATCHSHIFT everywhere (paper Alg. 2)\n"
            "  --remesh              after the collapse, remesh the tet mesh keeping the embedding (paper App. A.3:\n"
            "                        relocation, 2-3/3-2 flips, edge collapses and splits on the worst tets) and\n"
            "                        print the min/avg dihedral angle, tets and time before and after\n"
@@ -237,7 +244,8 @@ void print_collapse_report(const CollapseReport& r, std::ostream& out) {
         << "complex after  |B| " << r.after.blocks << "  |P| " << r.after.patches << "  |A| " << r.after.arcs << "  |N| "
         << r.after.nodes << "\n"
         << "refinement     edge splits " << st.shift.edge_splits << "  face splits " << st.shift.face_splits
-        << "  tet splits " << st.shift.tet_splits << "  edge collapses " << st.shift.collapses << "\n"
+        << "  tet splits " << st.shift.tet_splits << "  edge collapses " << st.shift.collapses << "  node merges "
+        << st.shift.node_merges << "\n"
         << "tets after     " << r.tets_after << "\n"
         << "zero left      " << r.zero_left << "\n"
         << "checks run     " << st.checks_run << " (" << collapse::to_string(r.check)
