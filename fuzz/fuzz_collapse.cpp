@@ -117,14 +117,17 @@ Outcome run_case(const Case& c, const Options& opt, Stats& st, const std::string
     col.relax = opt.relax && !opt.dry_run;
     if (opt.trace)
         col.on_operator = [&md](const collapse::CollapseStats& s) {
-            std::fprintf(stderr, "  after %llu arc, %llu patch, %llu block collapses, %llu+%llu bisections: %u tets, splits %llu edge %llu face %llu tet (rules %llu %llu %llu %llu), %llu collapses\n",
+            std::fprintf(stderr, "  after %llu arc, %llu patch, %llu block collapses, %llu+%llu bisections: %u tets, splits %llu edge %llu face %llu tet (rules %llu %llu %llu %llu), %llu collapses, %llu node merges (refused %llu %llu %llu %llu %llu)\n",
                          (unsigned long long)s.arc_collapses, (unsigned long long)s.patch_collapses,
                          (unsigned long long)s.block_collapses, (unsigned long long)s.patch_bisections,
                          (unsigned long long)s.block_bisections, md.mesh.n_tets(), (unsigned long long)s.shift.edge_splits,
                          (unsigned long long)s.shift.face_splits, (unsigned long long)s.shift.tet_splits,
                          (unsigned long long)s.shift.by_rule[0], (unsigned long long)s.shift.by_rule[1],
                          (unsigned long long)s.shift.by_rule[2], (unsigned long long)s.shift.by_rule[3],
-                         (unsigned long long)s.shift.collapses);
+                         (unsigned long long)s.shift.collapses, (unsigned long long)s.shift.node_merges,
+                         (unsigned long long)s.shift.merge_refused[0], (unsigned long long)s.shift.merge_refused[1],
+                         (unsigned long long)s.shift.merge_refused[2], (unsigned long long)s.shift.merge_refused[3],
+                         (unsigned long long)s.shift.merge_refused[4]);
         };
     const collapse::CollapseResult r = collapse::collapse_zeros(md.cx, opt.dry_run ? nullptr : &md.mesh,
                                                                 opt.dry_run ? nullptr : &md.emb, col, cs);

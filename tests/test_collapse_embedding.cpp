@@ -380,12 +380,11 @@ TEST_CASE("node_merge/refusals change nothing") {
     ShiftStats st;
     const HalfArc up = halfarc_between(*md, centre, top);
     const Edge e_centre = up.reversed() ? md->emb.arc_last(up.arc()) : md->emb.arc_first(up.arc());
-    // a feature or singular arc at the node is a curve the collapse would bend
-    const Arc other = md->cx.node_halfarcs[centre.v][0].arc() == up.arc() ? md->cx.node_halfarcs[centre.v][1].arc()
-                                                                         : md->cx.node_halfarcs[centre.v][0].arc();
-    md->cx.arc_flags[other.v] |= flag_feature;
+    // a feature arc is a curve the collapse would move: the collapsing arc itself refuses both directions
+    md->cx.arc_flags[up.arc().v] |= flag_feature;
     CHECK(node_merge(md->mesh, md->emb, centre, e_centre, st) == ShiftRefusal::fixed_cell);
-    md->cx.arc_flags[other.v] &= static_cast<std::uint8_t>(~flag_feature);
+    md->cx.arc_flags[up.arc().v] &= static_cast<std::uint8_t>(~flag_feature);
+    CHECK(st.merge_refused[static_cast<int>(NodeMergeRefusal::curve)] == 1);
     // a boundary node moves only where the boundary around it stays flat: top (centre of the domain's top
     // face) along its arc towards +x, after lifting a neighbour off the top plane
     const Vert vt = md->emb.node_vert(top), w = vert_at(*md, 4, 3, 6), lifted = vert_at(*md, 4, 4, 6);
@@ -397,18 +396,43 @@ TEST_CASE("node_merge/refusals change nothing") {
     REQUIRE(md->mesh.find_edge(vt, lifted).valid());
     md->mesh.vert_pos[lifted.v].z() += 0.1;
     CHECK(node_merge(md->mesh, md->emb, top, e_top, st) == ShiftRefusal::fixed_cell);
+    CHECK(st.merge_refused[static_cast<int>(NodeMergeRefusal::not_flat)] == 2);  // both directions touch the lifted vertex
     // an edge that is not the end edge of one of the node's arcs
     CHECK(node_merge(md->mesh, md->emb, top, e_centre, st) == ShiftRefusal::not_incident);
     CHECK(md->mesh.n_tets() == tets);
     CHECK(md->mesh.n_verts() == verts);
     CHECK(st.node_merges == 0);
     CHECK(violations(*md).empty());
-    // and the plain case is taken: the centre moves up by one edge
+    // the plain case is taken: the centre moves up by one edge
     CHECK(node_merge(md->mesh, md->emb, centre, e_centre, st) == ShiftRefusal::none);
     CHECK(st.node_merges == 1);
     CHECK(md->mesh.n_verts() == verts - 1);
     CHECK(md->emb.node_vert(centre) == vert_at(*md, 3, 3, 4));
     CHECK(violations(*md).empty());
+}
+
+TEST_CASE("node_merge/with a feature arc at the node, the arc's next vertex comes to the node instead") {
+    auto md = cells(2, 2, 2, 3);
+    const Node centre = node_at(*md, 3, 3, 3), top = node_at(*md, 3, 3, 6);
+    const HalfArc up = halfarc_between(*md, centre, top);
+    REQUIRE(up.valid());
+    const Edge e = up.reversed() ? md->emb.arc_last(up.arc()) : md->emb.arc_first(up.arc());
+    const Arc other = md->cx.node_halfarcs[centre.v][0].arc() == up.arc() ? md->cx.node_halfarcs[centre.v][1].arc()
+                                                                         : md->cx.node_halfarcs[centre.v][0].arc();
+    md->cx.arc_flags[other.v] |= flag_feature;  // the centre may not move: its feature arc would bend
+    const Vert v = md->emb.node_vert(centre);
+    const Vec3 at = md->mesh.pos(v);
+    ShiftStats st;
+    REQUIRE(node_merge(md->mesh, md->emb, centre, e, st) == ShiftRefusal::none);
+    CHECK(st.merge_refused[static_cast<int>(NodeMergeRefusal::curve)] == 1);  // v onto w refused first
+    CHECK(md->emb.node_vert(centre) == v);
+    CHECK(md->mesh.pos(v) == at);
+    CHECK_FALSE(vert_at(*md, 3, 3, 4).valid());  // w is gone
+    const Edge e2 = up.reversed() ? md->emb.arc_last(up.arc()) : md->emb.arc_first(up.arc());
+    REQUIRE(e2.valid());
+    CHECK((md->mesh.edge_v(e2, 0) == v || md->mesh.edge_v(e2, 1) == v));
+    const std::string why = violations(*md);
+    CHECK_MESSAGE(why.empty(), why);
 }
 
 namespace {

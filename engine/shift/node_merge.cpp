@@ -15,6 +15,12 @@ using shift_detail::StarCorners;
 
 namespace {
 
+/// Counts a refusal by its reason (ShiftStats::merge_refused) and returns `why`.
+ShiftRefusal refused(ShiftStats& st, NodeMergeRefusal r, ShiftRefusal why) {
+    ++st.merge_refused[static_cast<int>(r)];
+    return why;
+}
+
 /// The arcs, patches and blocks whose images touch vertex x, each sorted and unique.
 struct CellsAt {
     std::vector<std::uint32_t> arcs, patches, blocks;
@@ -68,6 +74,63 @@ bool kept_faces_stay_flat(const TetMesh& m, const Embedding& emb, const std::vec
     return true;
 }
 
+/// The merge rules of node_merge (shift.hpp) for collapsing e = (from, to), arc a0's edge, from onto
+/// `to`; `kept` is the node at `from`, if any. none, or the refusal (counted in st).
+/// The domain and the features must keep their shape: kept curves (features, singularities, critical
+/// links) at `from` never move, and every boundary or feature-surface face at `from` must stay in its
+/// plane (`to` in it, up to rounding). No pinch: a cell whose closure holds both ends must contain e (else
+/// they merge inside it without an edge between them); the cells at e are a0, the patches of faces at e,
+/// the blocks of its ring. No sliver: from's star moved onto `to` no worse than a quarter of min(now, the
+/// de-refinement floor).
+ShiftRefusal check_merge(const TetMesh& m, const Embedding& emb, Edge e, Arc a0, Vert from, Vert to, Node kept,
+                         ShiftStats& st) {
+    (void)e;
+    const Complex& cx = emb.complex();
+    constexpr std::uint8_t kCurve = flag_feature | flag_singular | flag_critical;
+    if (kept.valid() && (cx.node_flags[kept.v] & kCurve)) return refused(st, NodeMergeRefusal::curve, ShiftRefusal::fixed_cell);
+    std::vector<Tet> star_from, star_to;
+    m.vert_star(from, star_from);
+    m.vert_star(to, star_to);
+    CellsAt at_from, at_to, at_e;
+    at_from.gather(m, emb, star_from, from);
+    for (const std::uint32_t a : at_from.arcs)
+        if (cx.arc_flags[a] & kCurve) return refused(st, NodeMergeRefusal::curve, ShiftRefusal::fixed_cell);
+    for (const std::uint32_t p : at_from.patches)  // critical patches (boundary, feature): the flatness test
+        if (cx.patch_flags[p] & flag_singular) return refused(st, NodeMergeRefusal::curve, ShiftRefusal::fixed_cell);
+    if (!kept_faces_stay_flat(m, emb, star_from, from, to))
+        return refused(st, NodeMergeRefusal::not_flat, ShiftRefusal::fixed_cell);
+    at_to.gather(m, emb, star_to, to);
+    at_e.arcs.assign(1, a0.v);
+    for (const Tet t : star_from) {
+        const int lf = m.local_vert(t, from), lt = m.local_vert(t, to);
+        if (lt < 0) continue;
+        if (emb.block_of(t).valid()) at_e.blocks.push_back(emb.block_of(t).v);
+        for (int i = 0; i < 4; ++i)
+            if (i != lf && i != lt && emb.patch_of(hf(t, i)).valid()) at_e.patches.push_back(emb.patch_of(hf(t, i)).v);
+    }
+    for (auto* x : {&at_e.patches, &at_e.blocks}) {
+        std::sort(x->begin(), x->end());
+        x->erase(std::unique(x->begin(), x->end()), x->end());
+    }
+    if (!common_within(at_from.arcs, at_to.arcs, at_e.arcs) || !common_within(at_from.patches, at_to.patches, at_e.patches) ||
+        !common_within(at_from.blocks, at_to.blocks, at_e.blocks))
+        return refused(st, NodeMergeRefusal::pinch, ShiftRefusal::overlap);
+    StarCorners sc;
+    sc.gather(m, star_from, from);
+    const double floor_q = std::min(star_quality(m, sc, Vert{}), 1e-2) / 4;
+    if (star_quality(m, sc, to, floor_q) < floor_q) return refused(st, NodeMergeRefusal::sliver, ShiftRefusal::overlap);
+    return ShiftRefusal::none;
+}
+
+/// Collapses e from `from` onto `to` under the embedding's node-merge permission; the node tags are the
+/// caller's. Whether the mesh took it (a refusal changes nothing).
+bool collapse_merging(TetMesh& m, Embedding& emb, Edge e, Vert from) {
+    emb.permit_node_merge(e, from);
+    const bool ok = collapse_edge(m, e, from).ok();
+    emb.clear_node_merge();
+    return ok;
+}
+
 }  // namespace
 
 ShiftRefusal node_merge(TetMesh& m, Embedding& emb, Node n, Edge e, ShiftStats& st) {
@@ -85,68 +148,36 @@ ShiftRefusal node_merge(TetMesh& m, Embedding& emb, Node n, Edge e, ShiftStats& 
     const Node other = emb.node_of(w);
     const bool onto = other.valid();
     if (onto && cx.arc_node[a0.v][1 - end0] != other) return ShiftRefusal::not_supported;
-    // the collapse moves v onto w: the domain and the features must keep their shape, so curves that are
-    // kept (features, singularities, critical links) never move, and every boundary or feature-surface
-    // face at v must stay in its plane (w in it, up to rounding: the shape changes by < 1e-10 relative)
     constexpr std::uint8_t kCurve = flag_feature | flag_singular | flag_critical;
-    if (cx.node_flags[n.v] & kCurve) return ShiftRefusal::fixed_cell;
-    if (cx.arc_flags[a0.v] & kCurve) return ShiftRefusal::fixed_cell;
-    std::vector<Tet> star_v, star_w;
-    m.vert_star(v, star_v);
-    m.vert_star(w, star_w);
-    CellsAt at_v, at_w, at_e;
-    at_v.gather(m, emb, star_v, v);
-    for (const std::uint32_t a : at_v.arcs)
-        if (cx.arc_flags[a] & kCurve) return ShiftRefusal::fixed_cell;
-    for (const std::uint32_t p : at_v.patches)
-        if (cx.patch_flags[p] & flag_singular) return ShiftRefusal::fixed_cell;  // critical ones: flatness below
-    if (!kept_faces_stay_flat(m, emb, star_v, v, w)) return ShiftRefusal::fixed_cell;
-    // no pinch: a cell whose closure holds both v and w must contain e (else v and w merge inside it
-    // without an edge between them); the cells at e are a0, the patches of faces at e, the blocks of its ring
-    at_w.gather(m, emb, star_w, w);
-    at_e.arcs.assign(1, a0.v);
-    for (const Tet t : star_v) {
-        const int lv = m.local_vert(t, v), lw = m.local_vert(t, w);
-        if (lw < 0) continue;
-        if (emb.block_of(t).valid()) at_e.blocks.push_back(emb.block_of(t).v);
-        for (int i = 0; i < 4; ++i)
-            if (i != lv && i != lw && emb.patch_of(hf(t, i)).valid()) at_e.patches.push_back(emb.patch_of(hf(t, i)).v);
-    }
-    for (auto* s : {&at_e.patches, &at_e.blocks}) {
-        std::sort(s->begin(), s->end());
-        s->erase(std::unique(s->begin(), s->end()), s->end());
-    }
-    if (!common_within(at_v.arcs, at_w.arcs, at_e.arcs) || !common_within(at_v.patches, at_w.patches, at_e.patches) ||
-        !common_within(at_v.blocks, at_w.blocks, at_e.blocks))
-        return ShiftRefusal::overlap;
-    // no sliver: the star after the move no worse than min(now, the de-refinement's floor)
-    StarCorners sc;
-    sc.gather(m, star_v, v);
-    const double floor_q = std::min(star_quality(m, sc, Vert{}), 1e-2) / 4;
-    if (star_quality(m, sc, w, floor_q) < floor_q) return ShiftRefusal::overlap;
-
-    // the node goes to w first, so the collapse's anchor repairs find n's arcs in star(w)
-    if (onto) {
-        emb.tags().vert[v.v] = NONE;
-        emb.set_node_vert(n, w);
-    } else {
-        emb.move_node(n, w);
-    }
-    emb.permit_node_merge(e, v);
-    const CollapseEdgeResult r = collapse_edge(m, e, v);
-    emb.clear_node_merge();
-    if (!r.ok()) {
+    if (cx.arc_flags[a0.v] & kCurve) return refused(st, NodeMergeRefusal::curve, ShiftRefusal::fixed_cell);
+    auto done = [&] {
+        if (onto) emb.set_arc_ends(a0, Edge{}, Edge{});
+        else emb.refresh_arc_ends(m, a0);
+        ++st.node_merges;
+        return ShiftRefusal::none;
+    };
+    // v onto w: the node moves. It goes to w first, so the collapse's anchor repairs find n's arcs in star(w).
+    ShiftRefusal why = check_merge(m, emb, e, a0, v, w, n, st);
+    if (why == ShiftRefusal::none) {
+        if (onto) emb.tags().vert[v.v] = NONE, emb.set_node_vert(n, w);
+        else emb.move_node(n, w);
+        if (collapse_merging(m, emb, e, v)) {
+            if (onto) emb.set_node_vert(n, Vert{});  // the connectivity update merges n into `other`
+            return done();
+        }
         emb.move_node(n, v);  // w's tag: cleared if it was n's, else (onto) the other node's stays
-        return ShiftRefusal::overlap;
+        why = refused(st, NodeMergeRefusal::mesh, ShiftRefusal::overlap);
     }
-    if (onto) {
-        emb.set_arc_ends(a0, Edge{}, Edge{});
-        emb.set_node_vert(n, Vert{});  // the connectivity update merges n into `other`
-    } else {
-        emb.refresh_arc_ends(m, a0);
+    // w onto v: the arc vertex (onto: the other node) comes to the node, which stays
+    const ShiftRefusal back = check_merge(m, emb, e, a0, w, v, other, st);
+    if (back != ShiftRefusal::none) return why;
+    if (onto) emb.tags().vert[w.v] = NONE, emb.set_node_vert(other, v);
+    if (collapse_merging(m, emb, e, w)) {
+        if (onto) emb.tags().vert[v.v] = other.v, emb.set_node_vert(n, Vert{});
+        return done();
     }
-    ++st.node_merges;
-    return ShiftRefusal::none;
+    if (onto) emb.tags().vert[w.v] = other.v, emb.set_node_vert(other, w);
+    return refused(st, NodeMergeRefusal::mesh, ShiftRefusal::overlap);
 }
 
 }  // namespace hexc

@@ -59,6 +59,11 @@ struct DirtyVerts {
     [[nodiscard]] bool empty() const { return verts.empty(); }
 };
 
+/// Why node_merge refused after its preconditions held (ShiftStats::merge_refused): a kept curve or a
+/// singular patch at the node, a boundary or feature face that would leave its plane, a cell pinched, a
+/// sliver, the mesh collapse refused (link condition, inversion, the embedding's no-merge rules).
+enum class NodeMergeRefusal : std::uint8_t { curve, not_flat, pinch, sliver, mesh };
+
 /// What the operators did, for stats.
 struct ShiftStats {
     std::uint64_t node_shifts = 0, arc_shifts = 0, patch_shifts = 0;  ///< base operator toggles
@@ -66,6 +71,7 @@ struct ShiftStats {
     std::uint64_t tet_splits = 0, face_splits = 0, edge_splits = 0;
     std::uint64_t collapses = 0;  ///< de-refinement edge collapses
     std::uint64_t node_merges = 0;  ///< node_merge: nodes moved by an edge collapse instead of NODEARCPATCHSHIFT
+    std::array<std::uint64_t, 5> merge_refused{};  ///< node_merge refusals by NodeMergeRefusal
     /// Splits by the refinement rule of App. A.2 that asked for them (index 0..3 = rules I..IV); the dome
     /// of NODEARCPATCHSHIFT counts its spoke splits as I, face splits as II, tet splits as IV.
     std::array<std::uint64_t, 4> by_rule{};
@@ -196,19 +202,23 @@ struct NodeArcPatchShiftResult {
 NodeArcPatchShiftResult node_arc_patch_shift(TetMesh& m, Embedding& emb, Node n, Edge e, ShiftStats& st,
                                              DirtyVerts& dirty, Arc last = {});
 
-/// NODEMERGE (not in the paper; the arc collapse tries it before each NODEARCPATCHSHIFT): node n moves
-/// along e = (v, w), the end edge of its arc a0, by collapsing e in the tet mesh (v onto w) — no shifts,
-/// no refinement. Only where that keeps the embedding valid on its own:
-///   - v is interior, and n and every arc and patch at v carry no flag (boundary, feature, singular,
-///     critical): their geometry stays where the input put it;
+/// NODEMERGE (not in the paper; the arc collapse tries it before each NODEARCPATCHSHIFT): arc a0 loses
+/// its end edge e = (v, w) at node n by a collapse of e in the tet mesh — v onto w (n moves to w), else
+/// w onto v (n stays; w is a0's next vertex, or on a0's last edge the other node, which then comes to v)
+/// — no shifts, no refinement. Only where that keeps the embedding valid on its own (the moving end is
+/// `from`, the other `to`):
+///   - a0 and every arc at `from` (and its node) on no kept curve (feature, singular, critical), no
+///     singular patch at `from`, and every boundary and feature-surface face at `from` keeping `to` in
+///     its plane (relative 1e-10): the domain and the features keep their shape;
 ///   - no pinch: every arc, patch and block whose image touches both v and w contains e;
-///   - w is no node, or a0's other end node (`onto`: a0's last edge; the two nodes then share w);
-///   - the star of v moved onto w is no worse than min(its shape now, de-refinement's sliver floor), and
-///     the mesh collapse is allowed: link condition, no inverted tet, no two elements of the complex
-///     merged (Embedding::allow_collapse under permit_node_merge).
-/// Post on success: v is gone; n is at w (onto: w keeps the other node and n has no vertex — the
-/// connectivity update merges them); a0 lost e; n's other arcs end at w. Every refusal (fixed_cell,
-/// overlap, not_supported, ...) changes nothing. Cost O(|star(v)| + |star(w)|).
+///   - w is no node, or a0's other end node (`onto`: a0's last edge; the two nodes then share a vertex);
+///   - the star of `from` moved onto `to` is no worse than a quarter of min(its shape now, de-refinement's
+///     sliver floor), and the mesh collapse is allowed: link condition, no inverted tet, no two elements
+///     of the complex merged (Embedding::allow_collapse under permit_node_merge).
+/// Post on success: a0 lost e and n's arcs end at n's vertex (w or v); onto: the other node has the
+/// surviving vertex and n none (the connectivity update merges them). Every refusal (fixed_cell,
+/// overlap, not_supported, ...) changes nothing; st.merge_refused counts the reasons per direction tried.
+/// Cost O(|star(v)| + |star(w)|).
 ShiftRefusal node_merge(TetMesh& m, Embedding& emb, Node n, Edge e, ShiftStats& st);
 
 // ---- de-refinement (A.2, last paragraph) ------------------------------------------------------------

@@ -244,8 +244,10 @@ void print_collapse_report(const CollapseReport& r, std::ostream& out) {
         << "complex after  |B| " << r.after.blocks << "  |P| " << r.after.patches << "  |A| " << r.after.arcs << "  |N| "
         << r.after.nodes << "\n"
         << "refinement     edge splits " << st.shift.edge_splits << "  face splits " << st.shift.face_splits
-        << "  tet splits " << st.shift.tet_splits << "  edge collapses " << st.shift.collapses << "  node merges "
-        << st.shift.node_merges << "\n"
+        << "  tet splits " << st.shift.tet_splits << "  edge collapses " << st.shift.collapses << "\n"
+        << "node merges    " << st.shift.node_merges << "  refused: curve " << st.shift.merge_refused[0] << "  not flat "
+        << st.shift.merge_refused[1] << "  pinch " << st.shift.merge_refused[2] << "  sliver " << st.shift.merge_refused[3]
+        << "  mesh " << st.shift.merge_refused[4] << "\n"
         << "tets after     " << r.tets_after << "\n"
         << "zero left      " << r.zero_left << "\n"
         << "checks run     " << st.checks_run << " (" << collapse::to_string(r.check)
