@@ -19,6 +19,10 @@
 /// star_to / val_from / val_to (collapse: tets around, and edges at, the moved and the kept vertex).
 /// Items are operations; the cycle counts input tets.
 ///
+/// BM_decide_<op> (split_tet, split_face, split_edge, collapse_edge): the same cases with only the
+/// predicate can_<op> timed (the decide phase's reads, no write), which splits an operation's time into
+/// decide and commit.
+///
 /// Every case checks the mesh once at its end, outside the timing: counts back to the start and
 /// check_topology clean, or the case reports an error.
 #include <benchmark/benchmark.h>
@@ -252,8 +256,15 @@ void report(benchmark::State& state, const Totals& t) {
 
 // ---------------------------------------------------------------------------------------------------
 
+// Each split/collapse case also runs as BM_decide_<op> (Decide = true): the same meshes, targets and
+// batches, but only the operation's predicate (can_<op>: every read of the decide phase, no write, no
+// allocation) is timed; the operation and its undo follow untimed, so every timed batch starts from the
+// same store and cache history as the operation's own case. The difference to the operation's case is
+// the commit (gathering the rows, allocating, writing children, anchors and neighbours).
+
 /// 1:4 split at the barycentre of every tet in turn; range(1): id order instead of shuffled.
-void BM_split_tet(benchmark::State& state) {
+template <bool Decide>
+void split_tet_case(benchmark::State& state) {
     const TetMesh* base = cached_box(state, static_cast<std::uint32_t>(state.range(0)));
     if (!base) return;
     TetMesh m = *base;
@@ -264,8 +275,14 @@ void BM_split_tet(benchmark::State& state) {
     std::uint64_t refused = 0;
     const Totals t = run_batches(state, win, [&](std::size_t p) {
         const double t0 = now_seconds();
-        for (std::size_t i = 0; i < win.batch; ++i) res[i] = split_tet(m, targets[p + i], bary);
+        if constexpr (Decide) {
+            for (std::size_t i = 0; i < win.batch; ++i) refused += can_split_tet(m, targets[p + i], bary) != Refusal::none;
+        } else {
+            for (std::size_t i = 0; i < win.batch; ++i) res[i] = split_tet(m, targets[p + i], bary);
+        }
         const BatchTime b{since(t0)};
+        if constexpr (Decide)
+            for (std::size_t i = 0; i < win.batch; ++i) res[i] = split_tet(m, targets[p + i], bary);
         // undo: the centre onto corner 0 gives the parent back under its own id (child 0 survives);
         // child 1 holds that edge as its local edge (0, 1)
         for (std::size_t i = 0; i < win.batch; ++i)
@@ -278,7 +295,8 @@ void BM_split_tet(benchmark::State& state) {
 }
 
 /// 1:3 split of interior faces at their centroid (two tets become six); range(1): id order.
-void BM_split_face(benchmark::State& state) {
+template <bool Decide>
+void split_face_case(benchmark::State& state) {
     const TetMesh* base = cached_box(state, static_cast<std::uint32_t>(state.range(0)));
     if (!base) return;
     TetMesh m = *base;
@@ -291,8 +309,14 @@ void BM_split_face(benchmark::State& state) {
     const Totals t = run_batches(state, win, [&](std::size_t p) {
         for (std::size_t i = 0; i < win.batch; ++i) corner[i] = m.hf_verts(targets[p + i])[0];
         const double t0 = now_seconds();
-        for (std::size_t i = 0; i < win.batch; ++i) res[i] = split_face(m, targets[p + i], bary);
+        if constexpr (Decide) {
+            for (std::size_t i = 0; i < win.batch; ++i) refused += can_split_face(m, targets[p + i], bary) != Refusal::none;
+        } else {
+            for (std::size_t i = 0; i < win.batch; ++i) res[i] = split_face(m, targets[p + i], bary);
+        }
         const BatchTime b{since(t0), 2 * win.batch};
+        if constexpr (Decide)
+            for (std::size_t i = 0; i < win.batch; ++i) res[i] = split_face(m, targets[p + i], bary);
         // undo: v onto face corner 0 gives both parents back under their ids, so the half-face stays valid
         for (std::size_t i = 0; i < win.batch; ++i)
             if (!res[i].ok() || !collapse_edge(m, m.find_edge(res[i].v, corner[i]), res[i].v).ok()) ++refused;
@@ -305,7 +329,8 @@ void BM_split_face(benchmark::State& state) {
 }
 
 /// Interior edges with ring size range(1) (0: any), split at the midpoint; range(2): id order.
-void BM_split_edge(benchmark::State& state) {
+template <bool Decide>
+void split_edge_case(benchmark::State& state) {
     const TetMesh* base = cached_box(state, static_cast<std::uint32_t>(state.range(0)));
     if (!base) return;
     TetMesh m = *base;
@@ -319,12 +344,19 @@ void BM_split_edge(benchmark::State& state) {
     const Totals t = run_batches(state, win, [&](std::size_t p) {
         std::uint64_t ring_tets = 0;
         const double t0 = now_seconds();
+        if constexpr (Decide) {
+            for (std::size_t i = 0; i < win.batch; ++i) {
+                refused += can_split_edge(m, targets[p + i], 0.5) != Refusal::none;
+                ring_tets += m.scratch().ring.size();  // the predicate's ring
+            }
+        }
+        const double t1 = now_seconds();
         for (std::size_t i = 0; i < win.batch; ++i) {
             res[i] = split_edge(m, targets[p + i], 0.5);
             upper[i] = res[i].upper;
-            ring_tets += res[i].new_tets.size();  // new_tets is only valid until the next operation
+            if constexpr (!Decide) ring_tets += res[i].new_tets.size();  // only valid until the next operation
         }
-        const BatchTime b{since(t0), ring_tets};
+        const BatchTime b{Decide ? t1 - t0 : since(t1), ring_tets};
         // undo: v onto b along `upper` frees the children containing b; the ring tets and e (now (a, b)
         // again) keep their ids
         for (std::size_t i = 0; i < win.batch; ++i)
@@ -340,7 +372,8 @@ void BM_split_edge(benchmark::State& state) {
 
 /// Collapse of vertices inserted on interior edges (a, b) of ring size range(1) (0: any) onto b, the
 /// exact inverse of split_edge; range(2): id order. The vertices are inserted untimed before each batch.
-void BM_collapse_edge(benchmark::State& state) {
+template <bool Decide>
+void collapse_edge_case(benchmark::State& state) {
     const TetMesh* base = cached_box(state, static_cast<std::uint32_t>(state.range(0)));
     if (!base) return;
     TetMesh m = *base;
@@ -369,8 +402,11 @@ void BM_collapse_edge(benchmark::State& state) {
             upper[i] = r.upper;
         }
         const double t0 = now_seconds();
+        if constexpr (Decide)
+            for (std::size_t i = 0; i < win.batch; ++i) refused += can_collapse_edge(m, upper[i], inserted[i]) != Refusal::none;
+        const double t1 = now_seconds();
         for (std::size_t i = 0; i < win.batch; ++i) refused += !collapse_edge(m, upper[i], inserted[i]).ok();
-        return BatchTime{since(t0)};
+        return BatchTime{Decide ? t1 - t0 : since(t1)};
     });
     if (!verify_restored(state, m, *base, refused)) return;
     report(state, t);
@@ -380,6 +416,15 @@ void BM_collapse_edge(benchmark::State& state) {
     state.counters["star_to"] = star_to / n_t;
     state.counters["val_to"] = val_to / n_t;
 }
+
+void BM_split_tet(benchmark::State& state) { split_tet_case<false>(state); }
+void BM_decide_split_tet(benchmark::State& state) { split_tet_case<true>(state); }
+void BM_split_face(benchmark::State& state) { split_face_case<false>(state); }
+void BM_decide_split_face(benchmark::State& state) { split_face_case<true>(state); }
+void BM_split_edge(benchmark::State& state) { split_edge_case<false>(state); }
+void BM_decide_split_edge(benchmark::State& state) { split_edge_case<true>(state); }
+void BM_collapse_edge(benchmark::State& state) { collapse_edge_case<false>(state); }
+void BM_decide_collapse_edge(benchmark::State& state) { collapse_edge_case<true>(state); }
 
 /// remove_vertex of split_tet centres (valence 4, star 4), the de-refinement step of the cycle but with
 /// the neighbours unsplit; range(1): id order. NB: the surviving child is not the parent's id, so the
@@ -490,28 +535,30 @@ void BM_refine_derefine_cycle(benchmark::State& state) {
 // Sizes: ~2.8k tets (store ~0.5 MB, fits L2), ~12k (~2.3 MB) and ~10^5 (~18 MB, DRAM on this VM).
 constexpr std::int64_t k3 = 2000, k4 = 10000, k5 = kOpMeshTets;
 
-BENCHMARK(BM_split_tet)
-    ->ArgNames({"tets", "seq"})
-    ->ArgsProduct({{k3, k4, k5}, {0, 1}})
-    ->UseManualTime()
-    ->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_split_face)
-    ->ArgNames({"tets", "seq"})
-    ->ArgsProduct({{k3, k4, k5}, {0, 1}})
-    ->UseManualTime()
-    ->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_split_edge)
-    ->ArgNames({"tets", "ring", "seq"})
-    ->ArgsProduct({{k3, k4, k5}, {0}, {0, 1}})
-    ->ArgsProduct({{k5}, {3, 4, 5, 6, 7, 8}, {0}})
-    ->UseManualTime()
-    ->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_collapse_edge)
-    ->ArgNames({"tets", "ring", "seq"})
-    ->ArgsProduct({{k3, k4, k5}, {0}, {0, 1}})
-    ->ArgsProduct({{k5}, {3, 4, 5, 6, 7, 8}, {0}})
-    ->UseManualTime()
-    ->Unit(benchmark::kMicrosecond);
+/// Arguments of the single-operation cases: (tets, seq) for tet and face targets, (tets, ring 0, seq) for
+/// edge targets; the operations' own edge cases add the ring sizes 3..8 at 99k.
+void tet_targets_args(benchmark::internal::Benchmark* b) {
+    b->ArgNames({"tets", "seq"})->ArgsProduct({{k3, k4, k5}, {0, 1}})->UseManualTime()->Unit(benchmark::kMicrosecond);
+}
+void edge_targets_args(benchmark::internal::Benchmark* b) {
+    b->ArgNames({"tets", "ring", "seq"})
+        ->ArgsProduct({{k3, k4, k5}, {0}, {0, 1}})
+        ->UseManualTime()
+        ->Unit(benchmark::kMicrosecond);
+}
+void edge_targets_ring_args(benchmark::internal::Benchmark* b) {
+    edge_targets_args(b);
+    b->ArgsProduct({{k5}, {3, 4, 5, 6, 7, 8}, {0}});
+}
+
+BENCHMARK(BM_split_tet)->Apply(tet_targets_args);
+BENCHMARK(BM_split_face)->Apply(tet_targets_args);
+BENCHMARK(BM_split_edge)->Apply(edge_targets_ring_args);
+BENCHMARK(BM_collapse_edge)->Apply(edge_targets_ring_args);
+BENCHMARK(BM_decide_split_tet)->Apply(tet_targets_args);
+BENCHMARK(BM_decide_split_face)->Apply(tet_targets_args);
+BENCHMARK(BM_decide_split_edge)->Apply(edge_targets_args);
+BENCHMARK(BM_decide_collapse_edge)->Apply(edge_targets_args);
 BENCHMARK(BM_remove_vertex_split_tet)
     ->ArgNames({"tets", "seq"})
     ->ArgsProduct({{k3, k4, k5}, {0, 1}})
