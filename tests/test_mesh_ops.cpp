@@ -179,6 +179,26 @@ TEST_CASE("collapse_edge/post counts for an interior edge: V-1 E-(k+1) F-2k T-k"
     CHECK(done == 30);
 }
 
+TEST_CASE("collapse_edge/charts_positive refuses a collapse that inverts a tet in its chart") {
+    // a chart that mirrors space: every moved tet is negative there, so the asked-for test refuses the
+    // collapse (bit-identical mesh) while the plain collapse, which checks space only, goes through
+    TetMesh m = fixtures::tetgen_ball(1500);
+    for (std::uint32_t t = 0; t < m.tet_capacity(); ++t)
+        for (int i = 0; i < 4; ++i) {
+            const Vec3 p = m.pos(m.vert(Tet{t}, i));
+            m.tet_uvw[4 * t + i] = Vec3(-p.x(), p.y(), p.z());
+        }
+    Edge e;
+    for (std::uint32_t i = 0; i < m.edge_capacity() && !e.valid(); ++i)
+        if (m.alive(Edge{i}) && !m.is_boundary(Edge{i}) && can_collapse_edge(m, Edge{i}, m.edge_v(Edge{i}, 0)) == Refusal::none)
+            e = Edge{i};
+    REQUIRE(e.valid());
+    const TetMesh before = m;
+    CHECK(collapse_edge(m, e, m.edge_v(e, 0), true).why == Refusal::chart_inverted);
+    CHECK(identical(m, before));
+    CHECK(collapse_edge(m, e, m.edge_v(e, 0)).ok());
+}
+
 TEST_CASE("refused operations leave the mesh bit-identical") {
     TetMesh m = fixtures::tetgen_ball(1500);
     const TetMesh before = m;

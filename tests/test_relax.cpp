@@ -166,13 +166,16 @@ struct CollapsedRun {
     collapse::CollapseStats st;
 };
 
-/// A 27-block grid with zeros (seeded), collapsed with the geometry pass on.
+/// A 27-block grid with zeros (seeded), collapsed with the geometry pass on. NODEARCPATCHSHIFT
+/// everywhere: its fans bend the arcs the pass straightens (with node merges, 2026-12-22, seed 1's arcs
+/// come out straight: 0 arc shifts, 12 patch shifts).
 CollapsedRun collapse_and_relax(std::uint64_t seed, collapse::CheckMode check) {
     CollapsedRun run{grid(27, seed, 0.4), {}, {}};
     Model& md = *run.g.model;
     collapse::CollapseOptions opt;
     opt.check = check;
     opt.relax = true;
+    opt.node_merge = false;
     run.r = collapse::collapse_zeros(md.cx, &md.mesh, &md.emb, opt, run.st);
     return run;
 }

@@ -66,7 +66,12 @@ synth::GeneratedTMesh collapsed_model(synth::Domain d, std::uint32_t blocks, std
     synth::GeneratedTMesh g = synth::generate_tmesh(o);
     synth::random_quantization(g.info, g.model->cx, seed, 0.4);
     collapse::CollapseStats cs;
-    const auto r = collapse::collapse_zeros(g.model->cx, &g.model->mesh, &g.model->emb, {}, cs);
+    // NODEARCPATCHSHIFT everywhere: the slivers its refinement leaves are what the remesher is tested on
+    // (with node merges, 2026-12-22, L seed 5 comes out with 115 tets below 10° and 150 remesh operations
+    // end at 119 — relocations trade a few; issue 10)
+    collapse::CollapseOptions opt;
+    opt.node_merge = false;
+    const auto r = collapse::collapse_zeros(g.model->cx, &g.model->mesh, &g.model->emb, opt, cs);
     REQUIRE_MESSAGE(r.ok, r.error);
     return g;
 }

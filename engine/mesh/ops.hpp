@@ -26,6 +26,7 @@ enum class Refusal : std::uint8_t {
     vetoed,                ///< the listener (e.g. the embedding) forbade it
     not_flippable,         ///< a flip's configuration is absent (boundary face/edge, ring size, existing edge or face)
     chart_mismatch,        ///< a flip's tets do not share one chart
+    chart_inverted,        ///< a collapse asked to keep the charts positive would invert a tet there
 };
 [[nodiscard]] const char* to_string(Refusal r);
 
@@ -82,7 +83,10 @@ struct CollapseEdgeResult {
 };
 /// Post on success (interior edge, k ring tets): V-1, E-(k+1), F-2k, T-k. Cost O(|star(from)| + |star(to)|).
 [[nodiscard]] Refusal can_collapse_edge(const TetMesh& m, Edge e, Vert from);
-[[nodiscard]] CollapseEdgeResult collapse_edge(TetMesh& m, Edge e, Vert from);
+/// `charts_positive`: also refuse (chart_inverted) when a moved tet would not be strictly positive in
+/// its chart with `to`'s transported coordinates (exact test) — node merges move a vertex a whole arc
+/// edge in the parametrization, de-refinement only back over its own refinement.
+[[nodiscard]] CollapseEdgeResult collapse_edge(TetMesh& m, Edge e, Vert from, bool charts_positive = false);
 
 /// Whether two chart coordinates of one vertex (in two tets) are the same point of one chart up to
 /// rounding: |a - b|_inf <= 1e-9 (1 + |a|_inf). The flips and engine/remesh act only on tets that agree so.

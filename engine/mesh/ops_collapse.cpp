@@ -335,7 +335,7 @@ Refusal can_collapse_edge(const TetMesh& m, Edge e, Vert from) {
     return decide(m, e, from, g);
 }
 
-CollapseEdgeResult collapse_edge(TetMesh& m, Edge e, Vert from) {
+CollapseEdgeResult collapse_edge(TetMesh& m, Edge e, Vert from, bool charts_positive) {
     CollapseEdgeResult res;
     CollapseGather g;
     if ((res.why = decide(m, e, from, g)) != Refusal::none) return res;
@@ -350,6 +350,13 @@ CollapseEdgeResult collapse_edge(TetMesh& m, Edge e, Vert from) {
     chart_of_to(m, a, ring, g.k, slot_b);
     const auto& star = sc.star;
     const auto& uvw_b = sc.uvw;
+    if (charts_positive)
+        for (std::size_t i = g.k; i < star.size(); ++i) {
+            Vec3 u[4];
+            for (int c = 0; c < 4; ++c) u[c] = m.tet_uvw[4 * star[i].t.v + c];
+            u[star[i].lv] = uvw_b[i];
+            if (orient3d(u[0], u[1], u[2], u[3]) <= 0) return res.why = Refusal::chart_inverted, res;
+        }
     // edge (a, c) -> edge (b, c) for every link vertex c
     auto& merged = sc.merged;  // (removed, kept); k or k + 1 entries, so lookups are linear
     merged.clear();

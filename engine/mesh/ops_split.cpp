@@ -23,6 +23,7 @@ const char* to_string(Refusal r) {
         case Refusal::vetoed: return "vetoed by listener";
         case Refusal::not_flippable: return "not flippable";
         case Refusal::chart_mismatch: return "charts differ";
+        case Refusal::chart_inverted: return "a tet would invert in its chart";
     }
     return "?";
 }

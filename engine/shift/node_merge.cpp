@@ -126,7 +126,7 @@ ShiftRefusal check_merge(const TetMesh& m, const Embedding& emb, Edge e, Arc a0,
 /// caller's. Whether the mesh took it (a refusal changes nothing).
 bool collapse_merging(TetMesh& m, Embedding& emb, Edge e, Vert from) {
     emb.permit_node_merge(e, from);
-    const bool ok = collapse_edge(m, e, from).ok();
+    const bool ok = collapse_edge(m, e, from, /*charts_positive=*/true).ok();
     emb.clear_node_merge();
     return ok;
 }

@@ -213,7 +213,8 @@ NodeArcPatchShiftResult node_arc_patch_shift(TetMesh& m, Embedding& emb, Node n,
 ///   - no pinch: every arc, patch and block whose image touches both v and w contains e;
 ///   - w is no node, or a0's other end node (`onto`: a0's last edge; the two nodes then share a vertex);
 ///   - the star of `from` moved onto `to` is no worse than a quarter of min(its shape now, de-refinement's
-///     sliver floor), and the mesh collapse is allowed: link condition, no inverted tet, no two elements
+///     sliver floor), and the mesh collapse is allowed: link condition, no inverted tet (in space and in
+///     its chart: collapse_edge's charts_positive), no two elements
 ///     of the complex merged (Embedding::allow_collapse under permit_node_merge).
 /// Post on success: a0 lost e and n's arcs end at n's vertex (w or v); onto: the other node has the
 /// surviving vertex and n none (the connectivity update merges them). Every refusal (fixed_cell,
