@@ -5,6 +5,7 @@
 #include <cmath>
 #include <exception>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <thread>
 
@@ -178,7 +179,7 @@ PatchMap map_patch(const TetMesh& m, const Complex& cx, const std::vector<ArcMap
     std::uint32_t n_free = 0;
     for (std::size_t i = 0; i < n; ++i)
         if (!fixed[i]) unknown[i] = n_free++;
-    if (n_free > 0) {
+    auto solve = [&](bool mean_value) {
         std::vector<Trip> trips;
         Eigen::MatrixX2d rhs = Eigen::MatrixX2d::Zero(n_free, 2);
         auto add = [&](std::uint32_t i, std::uint32_t j, double w) {
@@ -193,8 +194,8 @@ PatchMap map_patch(const TetMesh& m, const Complex& cx, const std::vector<ArcMap
         for (const auto& t : pm.tris)
             for (int c = 0; c < 3; ++c) {
                 const std::uint32_t i = t[c], j = t[(c + 1) % 3], k = t[(c + 2) % 3];
-                double wj = 0, wk = 0;
-                mean_value_corner(ref[i], ref[j], ref[k], wj, wk);
+                double wj = 1, wk = 1;
+                if (mean_value) mean_value_corner(ref[i], ref[j], ref[k], wj, wk);
                 add(i, j, wj);
                 add(i, k, wk);
             }
@@ -207,6 +208,24 @@ PatchMap map_patch(const TetMesh& m, const Complex& cx, const std::vector<ArcMap
         const Eigen::MatrixX2d x = lu.solve(rhs);
         for (std::size_t i = 0; i < n; ++i)
             if (unknown[i] != NONE) pm.st[i] = x.row(unknown[i]).transpose();
+    };
+    auto inverted = [&] {
+        std::uint32_t k = 0;
+        for (const auto& t : pm.tris) k += orient2d(pm.st[t[0]], pm.st[t[1]], pm.st[t[2]]) > 0 ? 0 : 1;
+        return k;
+    };
+    if (n_free > 0) {
+        solve(true);
+        // Positive weights make the map injective in exact arithmetic (Floater), but after a collapse the
+        // chart triangles lie orders of magnitude apart (the blocks' chart tets span 1e-19 to 2e-2 in
+        // volume on s09c_bridge) and the double solve folds the small ones (its patch 34: 105 of 639
+        // triangles). Uniform weights are as positive and fold none there: keep the map that folds fewer.
+        if (const std::uint32_t mv = inverted(); mv > 0) {
+            std::vector<Vec2> mean_value = std::move(pm.st);
+            pm.st = mean_value;
+            solve(false);
+            if (inverted() >= mv) pm.st = std::move(mean_value);
+        }
     }
     for (const auto& t : pm.tris) pm.inverted += orient2d(pm.st[t[0]], pm.st[t[1]], pm.st[t[2]]) > 0 ? 0 : 1;
     return pm;
@@ -414,6 +433,21 @@ Degeneracies find_degeneracies(const TetMesh& m, const Embedding& emb, const Com
                     (block_side_mask(bm, bm.igm[i]) & block_side_mask(bm, bm.igm[j])) != 0)
                     d.edges.push_back(e);
             }
+            // an interior face with its three corners fixed on one side plane: the tets on its two sides
+            // need their apexes on opposite sides of that plane, one outside the cuboid. Its edges off the
+            // patches are split above; a face whose three edges lie on patches needs its own split.
+            for (int lf = 0; lf < 4; ++lf) {
+                const auto& fv = local::face_vert[lf];
+                if (emb.halfpatch_of(hf(tets[ti], lf)).valid()) continue;
+                if (!bm.fixed[q[fv[0]]] || !bm.fixed[q[fv[1]]] || !bm.fixed[q[fv[2]]]) continue;
+                if ((block_side_mask(bm, bm.igm[q[fv[0]]]) & block_side_mask(bm, bm.igm[q[fv[1]]]) &
+                     block_side_mask(bm, bm.igm[q[fv[2]]])) == 0) continue;
+                bool edges_on_patches = true;
+                for (int k = 0; k < 6; ++k)
+                    if (local::edge_vert[k][0] != lf && local::edge_vert[k][1] != lf && !emb.on_patch(m.edge(tets[ti], k)))
+                        edges_on_patches = false;
+                if (edges_on_patches) d.faces.push_back(hf(tets[ti], lf));
+            }
             if (bm.fixed[q[0]] && bm.fixed[q[1]] && bm.fixed[q[2]] && bm.fixed[q[3]] &&
                 orient3d(bm.igm[q[0]], bm.igm[q[1]], bm.igm[q[2]], bm.igm[q[3]]) <= 0) {
                 // split the longest interior edge (its midpoint becomes free), else the tet itself
@@ -434,6 +468,7 @@ Degeneracies find_degeneracies(const TetMesh& m, const Embedding& emb, const Com
     }
     std::sort(d.edges.begin(), d.edges.end());
     d.edges.erase(std::unique(d.edges.begin(), d.edges.end()), d.edges.end());
+    std::sort(d.faces.begin(), d.faces.end());
     std::sort(d.tets.begin(), d.tets.end());
     return d;
 }
@@ -623,6 +658,18 @@ public:
         for (std::size_t i = 0; i < x_.size(); ++i)
             if (var_[i] != NONE) x_[i] = X.segment<3>(3 * var_[i]);
     }
+    /// Tets whose det J at X is not positive (floating point: the cheap progress measure between rounds).
+    std::uint32_t nonpositive(const Eigen::VectorXd& X) const {
+        std::uint32_t k = 0;
+        for (const auto& q : tets_) {
+            std::array<Vec3, 4> p;
+            for (int i = 0; i < 4; ++i) p[i] = var_[q[i]] != NONE ? Vec3(X.segment<3>(3 * var_[q[i]])) : x_[q[i]];
+            Eigen::Matrix3d D;
+            D << p[1] - p[0], p[2] - p[0], p[3] - p[0];
+            k += D.determinant() > 0 ? 0 : 1;
+        }
+        return k;
+    }
     /// Energy at X (and its gradient into G when given); detmin receives the least det J.
     double eval(const Eigen::VectorXd& X, double eps, Eigen::VectorXd* G, double& detmin) const {
         if (G) G->setZero(X.size());
@@ -737,10 +784,23 @@ std::uint32_t untangle(std::vector<Vec3>& x, const std::vector<std::array<std::u
     u.eval(X, 1, nullptr, detmin);
     double eps = std::sqrt(1e-6 + 0.04 * std::pow(std::min(detmin, 0.0), 2));
     std::uint32_t round = 0;
+    Eigen::VectorXd best = X;
+    std::uint32_t best_bad = u.nonpositive(X), best_round = 0;
+    const std::uint32_t start_bad = best_bad;
     for (; round < opt.max_rounds; ++round) {
         const double E_prev = u.eval(X, eps, nullptr, detmin);
         lbfgs(u, X, eps, opt.max_lbfgs);
         const double E = u.eval(X, eps, nullptr, detmin);
+        if (const std::uint32_t bad = u.nonpositive(X); bad < best_bad || bad == 0) {
+            best = X, best_bad = bad, best_round = round;
+        } else if (round - best_round >= (best_bad < start_bad ? 2 * opt.stall_rounds : opt.stall_rounds)) {
+            // no progress: stop. A block that has made progress gets twice the rounds (cutsphere coarsest:
+            // 18/20 blocks bijective with 5, 19/20 with 10); one that never did is stuck where Tutte left it
+            // (s09c_bridge's blocks around the collapse, whose inverted tets are ~1e-30 in volume), and 10
+            // rounds for those too cost s09c > 150 s
+            ++round;
+            break;
+        }
         const double sigma = std::max(1 - E / E_prev, 0.1);
         const double mu = (1 - sigma) * chi(eps, detmin);
         eps = detmin < mu ? 2 * std::sqrt(mu * (mu - detmin)) : 1e-13;
@@ -749,7 +809,7 @@ std::uint32_t untangle(std::vector<Vec3>& x, const std::vector<std::array<std::u
             break;
         }
     }
-    u.unpack(X);
+    u.unpack(best);
     return round;
 }
 
@@ -835,6 +895,13 @@ std::uint32_t apply_splits(Work& w, const Degeneracies& d) {
     return n;
 }
 
+/// Inverted tets (after untangling) of the given blocks.
+std::uint64_t inverted_in(const Prepared& pr, const std::vector<std::size_t>& blocks) {
+    std::uint64_t n = 0;
+    for (const std::size_t b : blocks) n += pr.blocks[b].inverted_final;
+    return n;
+}
+
 }  // namespace
 
 IntegerGridMap compute_igm(const TetMesh& m, const Embedding& emb, const Complex& cx, const IgmOptions& opt) {
@@ -862,16 +929,36 @@ IntegerGridMap compute_igm(const TetMesh& m, const Embedding& emb, const Complex
     const unsigned threads = opt.threads ? opt.threads : std::max(1u, std::thread::hardware_concurrency());
     std::vector<std::size_t> todo(pr.blocks.size());
     for (std::size_t b = 0; b < todo.size(); ++b) todo[b] = b;
+    // The state before a refinement round, restored when the round leaves its blocks more inverted tets.
+    struct Snapshot {
+        Prepared pr;
+        std::unique_ptr<Work> work;
+        std::uint32_t splits = 0;
+        std::uint64_t inverted = 0;
+    };
+    std::optional<Snapshot> before;
     for (std::uint32_t attempt = 0;; ++attempt) {
         parallel_for(todo.size(), threads, [&](std::size_t i) {
             const std::size_t b = todo[i];
             map_block(*mp, pr.block_tets[b], pr.blocks[b], Block{static_cast<std::uint32_t>(b)}, opt);
             pr.blocks[b].refinements = attempt;
         });
+        if (before && inverted_in(pr, todo) >= before->inverted) {
+            // the refinement did not pay (s09c_bridge coarsest: the blocks around the collapse doubled their
+            // inverted tets with every round): back to the maps and the mesh before it
+            pr = std::move(before->pr);
+            work = std::move(before->work);
+            mp = work ? &work->mesh : &m;
+            ep = work ? &work->emb : &emb;
+            out.splits = before->splits;
+            break;
+        }
         std::vector<std::size_t> bad;
         for (const std::size_t b : todo)
             if (!pr.blocks[b].bijective()) bad.push_back(b);
         if (bad.empty() || attempt == opt.max_refinements) break;
+        before = Snapshot{pr, work ? std::make_unique<Work>(work->mesh, work->emb) : nullptr, out.splits,
+                          inverted_in(pr, bad)};
         // refine where the map stayed inverted and map those blocks again; the other blocks' tets are
         // untouched by splits inside these blocks (interior elements), so their maps stay valid
         const Degeneracies d = refinement_for_inverted(*mp, *ep, pr, bad);

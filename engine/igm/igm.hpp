@@ -5,7 +5,8 @@
 ///
 ///   1. refine_forced_degeneracies: split the mesh edges that boundary conditions would force flat — an
 ///      edge off the arcs whose two ends lie on one patch side, an edge off the patches whose two ends lie
-///      on one block side plane, an interior edge of a tet whose four (fixed) corners would map inverted
+///      on one block side plane, an interior face whose three edges lie on patches and whose corners lie on
+///      one block side plane, an interior edge of a tet whose four (fixed) corners would map inverted
 ///      or flat. Done on a copy of the mesh (the caller's model is untouched); none occur on seamless
 ///      inputs without zero elements, so there is usually no copy.
 ///   2. nodes: per block, integer positions by a BFS over the halfarcs of its patches (corner 0 at the
@@ -18,7 +19,9 @@
 ///      2D Tutte embedding with mean-value weights (positive) taken from the patch's chart shape scaled onto
 ///      the rectangle (its normal coordinate kept, so faces of absorbed zero patches do not project flat), so the map is exactly that shape where the quantization keeps proportions. One map per patch; each incident
 ///      block reads it through the integer affine map (origin, e_s, e_t) of its own frame, so both blocks
-///      see the same patch map and the blockwise maps stitch.
+///      see the same patch map and the blockwise maps stitch. Where the mean-value map folds triangles
+///      (double precision, chart triangles orders of magnitude apart after a collapse) it is solved again with uniform
+///      weights, kept if it folds fewer.
 ///   5. blocks (in parallel, one block per task, deterministic): interior vertices by a 3D Tutte embedding
 ///      (uniform weights, SimplicialLDLT); then the foldover-free untangling of Garanzha et al. 2021:
 ///      minimise Σ vol_ref · [(1-θ)‖J‖²/χ^{2/3} + θ(det J² + 1)/χ], χ(D, ε) = (D + √(ε² + D²))/2, over the
@@ -27,10 +30,14 @@
 ///      A block left inverted is untangled once more with equal weights (every reference the regular tet of
 ///      the mean volume): the chart-volume weights all but ignore the tiny tets a collapse's refinement
 ///      leaves; the result is kept only where it has fewer inverted tets.
+///      The untangler returns its best round (fewest non-positive tets, the start included) and stops
+///      after IgmOptions::stall_rounds rounds without progress (twice that once it has made some), so it
+///      never leaves a block worse than Tutte.
 ///      Bijectivity (every tet positive, exact orient3d) is recorded after Tutte and after untangling.
 ///   6. a block still inverted is refined at its inverted tets (edges off the patches between fixed
 ///      vertices, else such faces, else the longest interior edge, else the tet; on the copy) and mapped
-///      again, up to max_refinements times; the other blocks keep their maps.
+///      again, up to max_refinements times; the other blocks keep their maps. A round that leaves those
+///      blocks more inverted tets in total is undone (mesh and maps as before it) and the refinement stops.
 #include <array>
 #include <cstdint>
 #include <string>
@@ -94,6 +101,10 @@ struct IgmOptions {
     std::uint32_t max_rounds = 40;  ///< outer ε rounds of the untangler
     std::uint32_t max_lbfgs = 1000; ///< L-BFGS iterations per round
     double theta = 0.1;             ///< shape vs volume weight of the Garanzha energy
+    /// Rounds without fewer non-positive tets after which the untangler stops (twice as many once it has
+    /// made progress) and returns the best round's positions: a block stuck where Tutte left it otherwise
+    /// spends every round and ends worse.
+    std::uint32_t stall_rounds = 5;
     /// Times a block that stays inverted is refined at its inverted tets and mapped again.
     std::uint32_t max_refinements = 4;
 };
@@ -135,7 +146,8 @@ struct Degeneracies {
 
 /// Garanzha et al.'s untangler on one tet mesh with fixed vertices: positions `x` (in/out), reference
 /// shapes `ref` (4 corners per tet, positive), `fixed[v]` nonzero for fixed vertices. Returns the rounds
-/// run. Post: x changed only at free vertices.
+/// run. Post: x changed only at free vertices; x is the round's result with the fewest tets of det J <= 0
+/// (floating point), the start counting as round -1, so the untangler never returns more of them.
 std::uint32_t untangle(std::vector<Vec3>& x, const std::vector<std::array<std::uint32_t, 4>>& tets,
                        const std::vector<std::array<Vec3, 4>>& ref, const std::vector<std::uint8_t>& fixed,
                        const IgmOptions& opt);
