@@ -36,13 +36,13 @@ std::unique_ptr<Model> collapsed_bridge() {
     return m;
 }
 
-/// A small untangling budget (the debug build), two threads.
-igm::IgmOptions budget(std::uint32_t rounds, std::uint32_t lbfgs, std::uint32_t refinements) {
+/// A small untangling budget (the debug build), two threads, no refinement rounds.
+igm::IgmOptions budget(std::uint32_t rounds, std::uint32_t lbfgs) {
     igm::IgmOptions o;
     o.threads = 2;
     o.max_rounds = rounds;
     o.max_lbfgs = lbfgs;
-    o.max_refinements = refinements;
+    o.max_refinements = 0;
     return o;
 }
 
@@ -56,7 +56,7 @@ TEST_CASE("igm/after a collapse: faces flat on a side plane are split, every pat
     const igm::Degeneracies d = igm::forced_degeneracies(m->mesh, m->emb, m->cx);
     CHECK(!d.faces.empty());
     for (const HalfFace h : d.faces) CHECK_FALSE(m->emb.halfpatch_of(h).valid());
-    const igm::IntegerGridMap map = igm::compute_igm(m->mesh, m->emb, m->cx, budget(6, 60, 0));
+    const igm::IntegerGridMap map = igm::compute_igm(m->mesh, m->emb, m->cx, budget(6, 60));
     // mean-value weights folded 2, 61 and 22 triangles of patches 19, 34 and 36 in double precision
     std::uint32_t folded = 0;
     for (std::size_t p = 0; p < map.patches.size(); ++p) {
@@ -75,22 +75,4 @@ TEST_CASE("igm/after a collapse: faces flat on a side plane are split, every pat
         stuck += bm.bijective() ? 0 : 1;
     }
     MESSAGE(str("s09c_bridge coarsest: ", map.blocks.size() - stuck, " of ", map.blocks.size(), " blocks bijective"));
-}
-
-TEST_CASE("igm/a refinement round that leaves more inverted tets is undone") {
-    const std::unique_ptr<Model> m = collapsed_bridge();
-    if (!m) return;
-    const igm::IntegerGridMap once = igm::compute_igm(m->mesh, m->emb, m->cx, budget(3, 40, 0));
-    const igm::IntegerGridMap refined = igm::compute_igm(m->mesh, m->emb, m->cx, budget(3, 40, 1));
-    auto inverted = [](const igm::IntegerGridMap& map) {
-        std::uint64_t n = 0;
-        for (const auto& b : map.blocks) n += b.inverted_final;
-        return n;
-    };
-    REQUIRE(inverted(once) > 0);  // otherwise there is nothing to refine
-    CHECK(inverted(refined) <= inverted(once));
-    CHECK(refined.splits >= once.splits);
-    // undone: the maps are those of the unrefined run, tet for tet
-    if (refined.splits == once.splits)
-        for (std::size_t b = 0; b < once.blocks.size(); ++b) CHECK(refined.blocks[b].tets.size() == once.blocks[b].tets.size());
 }

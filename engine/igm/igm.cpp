@@ -5,7 +5,6 @@
 #include <cmath>
 #include <exception>
 #include <memory>
-#include <optional>
 #include <stdexcept>
 #include <thread>
 
@@ -895,13 +894,6 @@ std::uint32_t apply_splits(Work& w, const Degeneracies& d) {
     return n;
 }
 
-/// Inverted tets (after untangling) of the given blocks.
-std::uint64_t inverted_in(const Prepared& pr, const std::vector<std::size_t>& blocks) {
-    std::uint64_t n = 0;
-    for (const std::size_t b : blocks) n += pr.blocks[b].inverted_final;
-    return n;
-}
-
 }  // namespace
 
 IntegerGridMap compute_igm(const TetMesh& m, const Embedding& emb, const Complex& cx, const IgmOptions& opt) {
@@ -929,36 +921,16 @@ IntegerGridMap compute_igm(const TetMesh& m, const Embedding& emb, const Complex
     const unsigned threads = opt.threads ? opt.threads : std::max(1u, std::thread::hardware_concurrency());
     std::vector<std::size_t> todo(pr.blocks.size());
     for (std::size_t b = 0; b < todo.size(); ++b) todo[b] = b;
-    // The state before a refinement round, restored when the round leaves its blocks more inverted tets.
-    struct Snapshot {
-        Prepared pr;
-        std::unique_ptr<Work> work;
-        std::uint32_t splits = 0;
-        std::uint64_t inverted = 0;
-    };
-    std::optional<Snapshot> before;
     for (std::uint32_t attempt = 0;; ++attempt) {
         parallel_for(todo.size(), threads, [&](std::size_t i) {
             const std::size_t b = todo[i];
             map_block(*mp, pr.block_tets[b], pr.blocks[b], Block{static_cast<std::uint32_t>(b)}, opt);
             pr.blocks[b].refinements = attempt;
         });
-        if (before && inverted_in(pr, todo) >= before->inverted) {
-            // the refinement did not pay (s09c_bridge coarsest: the blocks around the collapse doubled their
-            // inverted tets with every round): back to the maps and the mesh before it
-            pr = std::move(before->pr);
-            work = std::move(before->work);
-            mp = work ? &work->mesh : &m;
-            ep = work ? &work->emb : &emb;
-            out.splits = before->splits;
-            break;
-        }
         std::vector<std::size_t> bad;
         for (const std::size_t b : todo)
             if (!pr.blocks[b].bijective()) bad.push_back(b);
         if (bad.empty() || attempt == opt.max_refinements) break;
-        before = Snapshot{pr, work ? std::make_unique<Work>(work->mesh, work->emb) : nullptr, out.splits,
-                          inverted_in(pr, bad)};
         // refine where the map stayed inverted and map those blocks again; the other blocks' tets are
         // untouched by splits inside these blocks (interior elements), so their maps stay valid
         const Degeneracies d = refinement_for_inverted(*mp, *ep, pr, bad);

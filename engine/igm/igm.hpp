@@ -36,8 +36,7 @@
 ///      Bijectivity (every tet positive, exact orient3d) is recorded after Tutte and after untangling.
 ///   6. a block still inverted is refined at its inverted tets (edges off the patches between fixed
 ///      vertices, else such faces, else the longest interior edge, else the tet; on the copy) and mapped
-///      again, up to max_refinements times; the other blocks keep their maps. A round that leaves those
-///      blocks more inverted tets in total is undone (mesh and maps as before it) and the refinement stops.
+///      again, up to max_refinements times; the other blocks keep their maps.
 #include <array>
 #include <cstdint>
 #include <string>
