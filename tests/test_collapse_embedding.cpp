@@ -11,6 +11,7 @@
 #include "collapse/embedded.hpp"
 #include "core/str.hpp"
 #include "embedded_grid.hpp"
+#include "fixtures.hpp"
 #include "shift/collapse_embedding.hpp"
 #include "shift/shift.hpp"
 #include "shift/wheel.hpp"
@@ -435,21 +436,6 @@ TEST_CASE("node_merge/with a feature arc at the node, the arc's next vertex come
     CHECK_MESSAGE(why.empty(), why);
 }
 
-namespace {
-
-/// The sum of the tets' volumes.
-double mesh_volume(const TetMesh& m) {
-    double vol = 0;
-    for (std::uint32_t t = 0; t < m.tet_capacity(); ++t) {
-        if (!m.alive(Tet{t})) continue;
-        const Vec3 a = m.pos(m.vert(Tet{t}, 0)), b = m.pos(m.vert(Tet{t}, 1)), c = m.pos(m.vert(Tet{t}, 2)),
-                   d = m.pos(m.vert(Tet{t}, 3));
-        vol += (b - a).cross(c - a).dot(d - a) / 6.0;
-    }
-    return vol;
-}
-
-}  // namespace
 
 TEST_CASE("node_merge/a boundary node moves inside its flat face and the domain keeps its shape") {
     // top (centre of the top face) along its top-face arc towards +x: the boundary faces at top stay in
@@ -461,11 +447,11 @@ TEST_CASE("node_merge/a boundary node moves inside its flat face and the domain 
     const Edge e = md->mesh.find_edge(md->emb.node_vert(top), w);
     REQUIRE(e.valid());
     REQUIRE(md->emb.arc_of(e).valid());
-    const double vol = mesh_volume(md->mesh);
+    const double vol = fixtures::total_volume6(md->mesh);
     ShiftStats st;
     REQUIRE(node_merge(md->mesh, md->emb, top, e, st) == ShiftRefusal::none);
     CHECK(md->emb.node_vert(top) == w);
-    CHECK(mesh_volume(md->mesh) == doctest::Approx(vol).epsilon(1e-12));
+    CHECK(fixtures::total_volume6(md->mesh) == doctest::Approx(vol).epsilon(1e-12));
     for (std::uint32_t v = 0; v < md->mesh.vert_capacity(); ++v)
         if (md->mesh.alive(Vert{v}) && md->mesh.is_boundary(Vert{v})) {
             const Vec3 p = md->mesh.pos(Vert{v});

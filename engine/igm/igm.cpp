@@ -220,13 +220,12 @@ PatchMap map_patch(const TetMesh& m, const Complex& cx, const std::vector<ArcMap
         // volume on s09c_bridge) and the double solve folds the small ones (its patch 34: 105 of 639
         // triangles). Uniform weights are as positive and fold none there: keep the map that folds fewer.
         if (const std::uint32_t mv = inverted(); mv > 0) {
-            std::vector<Vec2> mean_value = std::move(pm.st);
-            pm.st = mean_value;
+            std::vector<Vec2> mean_value = pm.st;
             solve(false);
             if (inverted() >= mv) pm.st = std::move(mean_value);
         }
     }
-    for (const auto& t : pm.tris) pm.inverted += orient2d(pm.st[t[0]], pm.st[t[1]], pm.st[t[2]]) > 0 ? 0 : 1;
+    pm.inverted = inverted();
     return pm;
 }
 

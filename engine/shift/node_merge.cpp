@@ -15,6 +15,9 @@ using shift_detail::StarCorners;
 
 namespace {
 
+/// Curves whose geometry a merge must not move (features, singularities, critical links).
+constexpr std::uint8_t kCurve = flag_feature | flag_singular | flag_critical;
+
 /// Counts a refusal by its reason (ShiftStats::merge_refused) and returns `why`.
 ShiftRefusal refused(ShiftStats& st, NodeMergeRefusal r, ShiftRefusal why) {
     ++st.merge_refused[static_cast<int>(r)];
@@ -74,7 +77,7 @@ bool kept_faces_stay_flat(const TetMesh& m, const Embedding& emb, const std::vec
     return true;
 }
 
-/// The merge rules of node_merge (shift.hpp) for collapsing e = (from, to), arc a0's edge, from onto
+/// The merge rules of node_merge (shift.hpp) for collapsing arc a0's edge (from, to), from onto
 /// `to`; `kept` is the node at `from`, if any. none, or the refusal (counted in st).
 /// The domain and the features must keep their shape: kept curves (features, singularities, critical
 /// links) at `from` never move, and every boundary or feature-surface face at `from` must stay in its
@@ -82,11 +85,8 @@ bool kept_faces_stay_flat(const TetMesh& m, const Embedding& emb, const std::vec
 /// they merge inside it without an edge between them); the cells at e are a0, the patches of faces at e,
 /// the blocks of its ring. No sliver: from's star moved onto `to` no worse than a quarter of min(now, the
 /// de-refinement floor).
-ShiftRefusal check_merge(const TetMesh& m, const Embedding& emb, Edge e, Arc a0, Vert from, Vert to, Node kept,
-                         ShiftStats& st) {
-    (void)e;
+ShiftRefusal check_merge(const TetMesh& m, const Embedding& emb, Arc a0, Vert from, Vert to, Node kept, ShiftStats& st) {
     const Complex& cx = emb.complex();
-    constexpr std::uint8_t kCurve = flag_feature | flag_singular | flag_critical;
     if (kept.valid() && (cx.node_flags[kept.v] & kCurve)) return refused(st, NodeMergeRefusal::curve, ShiftRefusal::fixed_cell);
     std::vector<Tet> star_from, star_to;
     m.vert_star(from, star_from);
@@ -148,7 +148,6 @@ ShiftRefusal node_merge(TetMesh& m, Embedding& emb, Node n, Edge e, ShiftStats& 
     const Node other = emb.node_of(w);
     const bool onto = other.valid();
     if (onto && cx.arc_node[a0.v][1 - end0] != other) return ShiftRefusal::not_supported;
-    constexpr std::uint8_t kCurve = flag_feature | flag_singular | flag_critical;
     if (cx.arc_flags[a0.v] & kCurve) return refused(st, NodeMergeRefusal::curve, ShiftRefusal::fixed_cell);
     auto done = [&] {
         if (onto) emb.set_arc_ends(a0, Edge{}, Edge{});
@@ -157,7 +156,7 @@ ShiftRefusal node_merge(TetMesh& m, Embedding& emb, Node n, Edge e, ShiftStats& 
         return ShiftRefusal::none;
     };
     // v onto w: the node moves. It goes to w first, so the collapse's anchor repairs find n's arcs in star(w).
-    ShiftRefusal why = check_merge(m, emb, e, a0, v, w, n, st);
+    ShiftRefusal why = check_merge(m, emb, a0, v, w, n, st);
     if (why == ShiftRefusal::none) {
         if (onto) emb.tags().vert[v.v] = NONE, emb.set_node_vert(n, w);
         else emb.move_node(n, w);
@@ -169,7 +168,7 @@ ShiftRefusal node_merge(TetMesh& m, Embedding& emb, Node n, Edge e, ShiftStats& 
         why = refused(st, NodeMergeRefusal::mesh, ShiftRefusal::overlap);
     }
     // w onto v: the arc vertex (onto: the other node) comes to the node, which stays
-    const ShiftRefusal back = check_merge(m, emb, e, a0, w, v, other, st);
+    const ShiftRefusal back = check_merge(m, emb, a0, w, v, other, st);
     if (back != ShiftRefusal::none) return why;
     if (onto) emb.tags().vert[w.v] = NONE, emb.set_node_vert(other, v);
     if (collapse_merging(m, emb, e, w)) {
