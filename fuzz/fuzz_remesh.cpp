@@ -8,7 +8,8 @@
 /// the model (engine/synth/tmesh_gen), collapses its zero elements (collapse::collapse_zeros; a case whose
 /// collapse stops is skipped: fuzz_collapse owns those) and remeshes it with a decoded target (5..20°) and
 /// operation mix and an operation budget (40..200), running check_topology and check_embedding after every remeshing operation. Outcomes:
-///   passed   every check passed, the minimum dihedral angle did not drop, no tet is inverted in its
+///   passed   every check passed, neither the minimum dihedral angle nor the minimum face angle (below the
+///            target) dropped, no tet is inverted in its
 ///            chart, and the hex count (the quantization's volume) is unchanged;
 ///   skipped  the collapse stopped (not this driver's subject);
 ///   failed   anything else. A failure prints the case and the error and exits 1.
@@ -111,6 +112,11 @@ Outcome run_case(Case c, Stats& st) {
     }
     if (rs.after.min_dihedral < rs.before.min_dihedral) {
         st.message = str("the minimum dihedral angle dropped from ", rs.before.min_dihedral, " to ", rs.after.min_dihedral);
+        return Outcome::failed;
+    }
+    if (c.rm.keep_face_angle &&
+        rs.after.min_face_angle < std::min(rs.before.min_face_angle, c.rm.target_min_dihedral) - 1e-9) {
+        st.message = str("the minimum face angle dropped from ", rs.before.min_face_angle, " to ", rs.after.min_face_angle);
         return Outcome::failed;
     }
     for (std::uint32_t t = 0; t < md.mesh.tet_capacity(); ++t) {

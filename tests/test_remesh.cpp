@@ -201,44 +201,52 @@ TEST_CASE("flip_32/a ring triangle that does not separate the edge's ends is ref
     CHECK(identical(m, before));
 }
 
-TEST_CASE("remesh/a collapsed generated model: fewer tets below 10 degrees, the minimum never drops, both checkers pass after every operation") {
-    for (const auto& [d, seed] : {std::pair{synth::Domain::box, 3}, std::pair{synth::Domain::L, 5}}) {
-        CAPTURE(synth::to_string(d));
-        auto g = collapsed_model(d, 8, seed);
-        Model& md = *g.model;
-        REQUIRE(first_violation(check_embedding(md.mesh, md.emb)) == "");
-        const std::uint64_t hexes = hex_count(md.cx);
-        const std::uint32_t slivers = below(md.mesh, 10);
-        remesh::RemeshOptions opt;
-        opt.max_ops = 150;  // both checkers after every operation cost O(mesh) each: keep the test cheap
-        std::uint64_t checked = 0;
-        std::string failure;
-        opt.after_op = [&](const char* what) {
-            ++checked;
-            if (!failure.empty()) return;
-            auto v = check_topology(md.mesh);
-            if (v.empty()) v = check_embedding(md.mesh, md.emb);
-            if (!v.empty()) failure = str("after ", what, " #", checked, ": ", first_violation(v));
-        };
-        const auto st = remesh::remesh(md.mesh, md.emb, opt);
-        CHECK(failure == "");
-        CHECK(checked == st.ops());
-        CHECK(st.ops() > 0);
-        // the worst tet may be locked by the cells around it (all corners on patches, arcs and nodes), so the
-        // minimum need not rise; it must not drop, and the tets below the target must become fewer
-        CHECK(st.after.min_dihedral >= st.before.min_dihedral);
-        CHECK(below(md.mesh, 10) < slivers);
-        CHECK(hex_count(md.cx) == hexes);
-        for (std::uint32_t t = 0; t < md.mesh.tet_capacity(); ++t) {
-            if (!md.mesh.alive(Tet{t})) continue;
-            const Vec3* u = &md.mesh.tet_uvw[4 * t];
-            REQUIRE(orient3d(u[0], u[1], u[2], u[3]) > 0);
+TEST_CASE("remesh/a collapsed generated model: the minimum never drops, both checkers pass after every operation, fewer tets below 10 degrees without splits") {
+    for (const auto& [d, seed] : {std::pair{synth::Domain::box, 3}, std::pair{synth::Domain::L, 5}})
+        for (const bool split : {false, true}) {
+            CAPTURE(synth::to_string(d));
+            CAPTURE(split);
+            auto g = collapsed_model(d, 8, seed);
+            Model& md = *g.model;
+            REQUIRE(first_violation(check_embedding(md.mesh, md.emb)) == "");
+            const std::uint64_t hexes = hex_count(md.cx);
+            const std::uint32_t slivers = below(md.mesh, 10);
+            remesh::RemeshOptions opt;
+            opt.target_min_dihedral = 10;
+            opt.split = split;
+            opt.max_ops = 150;  // both checkers after every operation cost O(mesh) each: keep the test cheap
+            std::uint64_t checked = 0;
+            std::string failure;
+            opt.after_op = [&](const char* what) {
+                ++checked;
+                if (!failure.empty()) return;
+                auto v = check_topology(md.mesh);
+                if (v.empty()) v = check_embedding(md.mesh, md.emb);
+                if (!v.empty()) failure = str("after ", what, " #", checked, ": ", first_violation(v));
+            };
+            const auto st = remesh::remesh(md.mesh, md.emb, opt);
+            CHECK(failure == "");
+            // a split that moves its new vertex off the midpoint reports two operations (split, relocate)
+            CHECK(checked == st.ops());
+            CHECK(st.ops() > 0);
+            // the worst tet may be locked by the cells around it (all corners on patches, arcs and nodes), so the
+            // minimum need not rise; it must not drop, nor the minimum face angle
+            CHECK(st.after.min_dihedral >= st.before.min_dihedral);
+            CHECK(st.after.min_face_angle >= std::min(st.before.min_face_angle, opt.target_min_dihedral));
+            // relocations, flips and collapses leave fewer tets below the target; a split may trade one tet for
+            // several better ones still below it (the worst angle is what it raises)
+            if (!split) CHECK(below(md.mesh, 10) < slivers);
+            CHECK(hex_count(md.cx) == hexes);
+            for (std::uint32_t t = 0; t < md.mesh.tet_capacity(); ++t) {
+                if (!md.mesh.alive(Tet{t})) continue;
+                const Vec3* u = &md.mesh.tet_uvw[4 * t];
+                REQUIRE(orient3d(u[0], u[1], u[2], u[3]) > 0);
+            }
+            MESSAGE(str(synth::to_string(d), split ? " with" : " without", " splits: min dihedral ", st.before.min_dihedral,
+                        " -> ", st.after.min_dihedral, ", ", st.relocations, " relocations, ", st.flips_23, "+", st.flips_32,
+                        " flips, ", st.collapses, " collapses, ", st.splits, " splits (", st.split_moves, " moved); tets ",
+                        st.before.tets, " -> ", st.after.tets, "; below 10° ", slivers, " -> ", below(md.mesh, 10)));
         }
-        MESSAGE(str(synth::to_string(d), ": min dihedral ", st.before.min_dihedral, " -> ", st.after.min_dihedral, ", ",
-                    st.relocations, " relocations, ", st.flips_23, "+", st.flips_32, " flips, ", st.collapses,
-                    " collapses, ", st.splits, " splits; tets ", st.before.tets, " -> ", st.after.tets, "; below 10° ",
-                    slivers, " -> ", below(md.mesh, 10)));
-    }
 }
 
 TEST_CASE("remesh/relocation keeps a patch vertex on its patch's iso-plane and an arc vertex on its arc") {
@@ -253,6 +261,7 @@ TEST_CASE("remesh/relocation keeps a patch vertex on its patch's iso-plane and a
     for (std::uint32_t v = 0; v < m.vert_capacity(); ++v)
         if (m.alive(Vert{v})) pos0[v] = m.pos(Vert{v});
     remesh::RemeshOptions opt;
+    opt.target_min_dihedral = 10;
     opt.flip = opt.collapse = opt.split = false;
     const auto st = remesh::remesh(m, md.emb, opt);
     REQUIRE(st.relocations > 0);

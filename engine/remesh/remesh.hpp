@@ -4,21 +4,29 @@
 /// After collapsing, the tet mesh carries the refinement of tracing and of the shift operators: tets with
 /// tiny angles, which make the blockwise maps badly conditioned. remesh() improves the worst tets greedily:
 /// a priority queue holds tets below the target minimum dihedral angle, worst first, keyed (quality, id,
-/// generation); each popped tet gets the first operation that raises the minimum dihedral angle over the
-/// tets it touches (strictly):
-///   1. vertex relocation of one of its corners: an interior vertex anywhere inside its star, a patch
-///      vertex on its patch (onto a point of its old patch fan, so the patch's iso-coordinate in the chart
-///      is kept), an arc vertex along one of its two arc edges; nodes never move. On the boundary, a patch
-///      vertex moves only where its fan is planar and an arc vertex only where its arc is straight, so the
-///      domain keeps its shape;
+/// generation); each popped tet (at most max_tries times) gets the first operation that raises the
+/// minimum dihedral angle over the tets it touches by a real margin (2% of it, at most 0.1°) without
+/// making a face angle smaller than the smallest it replaces (below the target):
+///   1. vertex relocation of one of its corners, steepest first: the neighbour average, then a few
+///      steps of gradient ascent on the star's worst dihedral angle with backtracking, each point snapped
+///      into the vertex's cell: an interior vertex anywhere inside its old star, a patch vertex onto its
+///      old patch fan (the patch's iso-coordinate in the chart kept), an arc vertex along its two old arc
+///      edges; nodes never move, and a corner whose star holds a worse tet than the popped one is skipped
+///      (that tet was worked on before and stayed). On the boundary, a patch vertex moves only where its
+///      fan is planar and an arc vertex only where its arc is straight, so the domain keeps its shape;
 ///   2. face swap (flip_23) and edge removal (flip_32), vetoed by the embedding unless the cavity lies in
 ///      one block (Embedding::allow_flip);
-///   3. edge collapse (collapse_edge, vetoed by the embedding unless it stays inside one cell's closure);
-///   4. edge split of the tet's longest edge at its midpoint.
+///   3. edge collapse of one of its short edges (collapse_edge, vetoed by the embedding unless it stays
+///      inside one cell's closure);
+///   4. split-then-relocate of one of its two longest edges: the new vertex is placed by the same ascent,
+///      inside the edge's cell (along the edge on an arc or the boundary), planned on the children before
+///      anything is committed; a split must raise the worst angle by a quarter (it adds tets).
 /// Every operation keeps every tet strictly positive in XYZ and in its chart (exact orient3d). Charts: an
 /// operation runs only where all tets it touches agree on the chart coordinates of every shared vertex
 /// (one chart up to rounding, mesh/ops.hpp same_chart_point), so new coordinates are interpolated in that
-/// chart and no transition has to be applied; near a cut or a singularity the mesh is left as it is. Cost O(local) per operation; deterministic.
+/// chart and no transition has to be applied; near a cut or a singularity the mesh is left as it is.
+/// Cost O(local) per operation (candidates are evaluated worst tet first with an early out, in cosines,
+/// the fixed face of each moving tet computed once); deterministic.
 #include <cstdint>
 #include <functional>
 
@@ -41,16 +49,23 @@ struct Quality {
 
 struct RemeshOptions {
     /// Tets whose smallest dihedral angle is below this (degrees) are worked on; remeshing stops when none
-    /// is left or none can be improved. 10° rather than the 5°: the tets between 5° and 10° are
-    /// improved too (they are most of the tets a collapse's refinement leaves behind; s07c_notch: 1192
-    /// relocations instead of 286) for 3.8x the time (0.37 s instead of 0.10 s there), while the worst,
-    /// locked tets end the same (0.82°). 20° costs 9x more again (README, Remeshing).
-    double target_min_dihedral = 10;
+    /// is left or none can be improved. The 5°: the time grows with the target more than the worst
+    /// angle does (release, s15c_cylinder: 5° 0.11 s, 2159 tets worked on, worst 0.039° -> 0.055°; 10°
+    /// 0.24 s, 4505, the same worst; 20° 0.46 s; s07c_notch 5° 0.026 s -> 2.69°, 10° 0.029 s -> 2.48°).
+    double target_min_dihedral = 5;
     /// Budget of committed operations (0: 4 per tet of the input) and of wall time (0: none). The time
     /// budget makes the result depend on the machine; the operation budget does not.
     std::uint64_t max_ops = 0;
     double max_seconds = 0;
     bool relocate = true, flip = true, collapse = true, split = true;
+    /// How often one tet (slot and generation) is worked on: a tet that no operation improved is retried
+    /// only when its neighbourhood changed, and at most this often in all.
+    std::uint32_t max_tries = 2;
+    /// Gradient steps of one relocation (each with backtracking) after the neighbour average.
+    int ascent_steps = 4;
+    /// No operation makes a face angle smaller than the smallest one it replaces, unless it stays at or
+    /// above the target: the minimum face angle never drops below min(its old value, the target).
+    bool keep_face_angle = true;
     /// Called after every committed operation with its name (fuzz driver and tests run the checkers).
     std::function<void(const char*)> after_op;
 };
@@ -58,7 +73,8 @@ struct RemeshOptions {
 struct RemeshStats {
     Quality before, after;
     std::uint64_t relocations = 0, flips_23 = 0, flips_32 = 0, collapses = 0, splits = 0;
-    std::uint64_t pops = 0;
+    std::uint64_t split_moves = 0;  ///< relocations (counted there too) of a split's new vertex off the midpoint
+    std::uint64_t pops = 0;  ///< tets worked on (popped, alive, current, within max_tries)
     std::uint64_t chart_refusals = 0;  ///< candidate operations skipped because their tets' charts differ
     bool budget_hit = false;
     double seconds = 0;

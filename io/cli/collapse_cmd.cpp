@@ -145,7 +145,8 @@ void print_remesh_report(const remesh::RemeshStats& st, std::ostream& out) {
         << st.before.avg_dihedral << " -> " << st.after.avg_dihedral << "  min face angle " << st.before.min_face_angle
         << " -> " << st.after.min_face_angle << "  tets " << st.before.tets << " -> " << st.after.tets << "\n"
         << "remesh ops     relocations " << st.relocations << "  flips 2-3 " << st.flips_23 << "  3-2 " << st.flips_32
-        << "  collapses " << st.collapses << "  splits " << st.splits << (st.budget_hit ? "  (budget hit)" : "")
+        << "  collapses " << st.collapses << "  splits " << st.splits << " (" << st.split_moves << " moved)  tets worked on "
+        << st.pops << (st.budget_hit ? "  (budget hit)" : "")
         << "  seconds " << st.seconds << "\n";
 }
 
@@ -225,7 +226,7 @@ std::string collapse_usage() {
            "  --remesh              after the collapse, remesh the tet mesh keeping the embedding (paper App. A.3:\n"
            "                        relocation, 2-3/3-2 flips, edge collapses and splits on the worst tets) and\n"
            "                        print the min/avg dihedral angle, tets and time before and after\n"
-           "  --remesh-target DEG   remesh until every tet's smallest dihedral angle is >= DEG (default 10)\n"
+           "  --remesh-target DEG   remesh until every tet's smallest dihedral angle is >= DEG (default 5)\n"
            "  -h, --help            print this help and exit\n"
            "\n"
            "Exit status: 0 every zero element collapsed and valid, 1 the collapse stopped (the element and the\n"

@@ -191,7 +191,7 @@ std::string mesh_usage() {
            "                          default: it costs 25-100x the collapse and has not yet raised the share\n"
            "                          of bijective block maps)\n"
            "  --no-remesh             never remesh (the default)\n"
-           "  --remesh-target DEG     remesh until every tet's smallest dihedral angle is >= DEG (default 10)\n"
+           "  --remesh-target DEG     remesh until every tet's smallest dihedral angle is >= DEG (default 5)\n"
            "  --threads N             threads mapping blocks (default: all cores; results do not depend on it)\n"
            "  --quiet                 print nothing on success\n"
            "  --progress              print each stage, and the operator counts after every collapse operator,\n"
