@@ -302,3 +302,47 @@ TEST_CASE("remesh/deterministic") {
     CHECK(a.model->mesh.tet_vert == b.model->mesh.tet_vert);
 }
 
+
+TEST_CASE("remesh/split-then-relocate: the new vertices move off the midpoint inside their cells, both checkers pass, the minimum never drops") {
+    auto g = collapsed_model(synth::Domain::L, 8, 5);
+    Model& md = *g.model;
+    TetMesh& m = md.mesh;
+    const std::vector<std::uint32_t> gen0 = m.vert_gen;  // a split may reuse a freed slot: new = other generation
+    remesh::RemeshOptions opt;
+    opt.target_min_dihedral = 10;
+    opt.flip = opt.collapse = false;  // relocations and splits only
+    opt.max_ops = 120;
+    std::string failure;
+    opt.after_op = [&](const char* what) {
+        if (!failure.empty()) return;
+        auto v = check_topology(m);
+        if (v.empty()) v = check_embedding(m, md.emb);
+        if (!v.empty()) failure = str("after ", what, ": ", first_violation(v));
+    };
+    const auto st = remesh::remesh(m, md.emb, opt);
+    CHECK(failure == "");
+    REQUIRE(st.split_moves > 0);
+    CHECK(st.split_moves <= st.splits);
+    CHECK(st.after.min_dihedral >= st.before.min_dihedral);
+    CHECK(st.after.min_face_angle >= std::min(st.before.min_face_angle, opt.target_min_dihedral));
+    // every new vertex is a split's (no flips or collapses ran), never a node, and strictly inside the
+    // chart-positive star it was planned in (every tet positive in XYZ and in its chart)
+    int fresh = 0, on_patch = 0, inside = 0;
+    std::vector<Tet> star;
+    for (std::uint32_t v = 0; v < m.vert_capacity(); ++v) {
+        const Vert x{v};
+        if (!m.alive(x) || (v < gen0.size() && gen0[v] == m.vert_gen[v])) continue;
+        ++fresh;
+        CHECK_FALSE(md.emb.node_of(x).valid());
+        (md.emb.on_patch(x) ? on_patch : inside) += 1;
+        m.vert_star(x, star);
+        for (const Tet t : star) {
+            const Vec3* u = &m.tet_uvw[4 * t.v];
+            CHECK(orient3d(m.pos(m.vert(t, 0)), m.pos(m.vert(t, 1)), m.pos(m.vert(t, 2)), m.pos(m.vert(t, 3))) > 0);
+            CHECK(orient3d(u[0], u[1], u[2], u[3]) > 0);
+        }
+    }
+    CHECK(fresh == int(st.splits));
+    MESSAGE(str(st.splits, " splits (", st.split_moves, " moved): new vertices ", on_patch, " on patches, ", inside,
+                " inside blocks; min dihedral ", st.before.min_dihedral, " -> ", st.after.min_dihedral));
+}

@@ -537,7 +537,8 @@ bool Remesher::ascend(const Vec3& p0, double q0, double cap, const Vec3& centre,
             if (!(gn > 0)) continue;
             // the step that would reach the target at the current slope, at most half the star's scale
             double s = std::min(0.5 * scale, (opt_.target_min_dihedral - q) / gn + 1e-3 * scale);
-            for (int b = 0; b < 6 && !stepped; ++b, s *= 0.5) stepped = accept(p + s * (g / gn));
+            // ten halvings: a sliver next to a node may improve only within 1e-3 of the first step
+            for (int b = 0; b < 10 && !stepped; ++b, s *= 0.5) stepped = accept(p + s * (g / gn));
             if (stepped) break;
         }
         if (!stepped) break;
