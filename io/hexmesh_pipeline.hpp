@@ -72,7 +72,7 @@ struct CollapseReport {
 enum class RemeshWhen {
     after_collapse,  ///< when a collapse ran (its refinement is what leaves tiny angles)
     always,          ///< also for zero-free quantizations (the tracing's refinement)
-    never,           ///< the default: remeshing costs 25-100x the collapse and has not yet paid in the map
+    never,           ///< the default: remeshing has not yet paid in the map (README, Remeshing)
 };
 
 /// What prepare_model does after reading.

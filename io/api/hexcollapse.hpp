@@ -103,10 +103,10 @@ struct CollapseSettings {
     Check check = Check::end;       ///< check_embedding + check_tmesh: never, at the end, after every operator
     /// After the collapse, remesh the tet mesh keeping the embedding (paper App. A.3; hexcollapse mesh
     /// --remesh) until every tet's smallest dihedral angle is at least remesh_target_degrees or nothing
-    /// improves. Off by default: it costs 25-100x the collapse and has not yet raised the share of
-    /// bijective block maps (README, Remeshing).
+    /// improves. Off by default: it costs less than the collapse on the samples now, but has not raised
+    /// the share of bijective block maps (README, Remeshing).
     bool remesh = false;
-    double remesh_target_degrees = 10;
+    double remesh_target_degrees = 5;
     /// After the collapses, the geometry pass (paper Sec. 6.2.2; hexcollapse mesh --relax, on there too):
     /// arcs shortened and patches shrunk in the parametric metric by shifts. On by default: it costs a few
     /// percent of the collapse and lowers the inverted tets of the block maps (README, Geometry pass).

@@ -188,7 +188,7 @@ std::string mesh_usage() {
            "                          features stay; a move is kept only if its hexes' worst scaled Jacobian\n"
            "                          does not drop; default 0)\n"
            "  --remesh                remesh the tet mesh before the map (paper App. A.3, engine/remesh; off by\n"
-           "                          default: it costs 25-100x the collapse and has not yet raised the share\n"
+           "                          default: cheaper than the collapse now, but it has not raised the share\n"
            "                          of bijective block maps)\n"
            "  --no-remesh             never remesh (the default)\n"
            "  --remesh-target DEG     remesh until every tet's smallest dihedral angle is >= DEG (default 5)\n"
