@@ -252,33 +252,35 @@ private:
     double qual(Tet t) {
         if (t.v >= qc_.size()) grow();
         fresh(t);
+        if (std::isnan(qc_[t.v])) qc_[t.v] = min_dihedral4(corners(m_, t));
         return qc_[t.v];
     }
-    /// The largest cosine of the tet's face angles, cached with qual().
+    /// The largest cosine of the tet's face angles, cached like qual() (computed only for tets an
+    /// operation touches: most tets are above the target and never asked).
     double face_cos(Tet t) {
         if (t.v >= qc_.size()) grow();
         fresh(t);
+        if (std::isnan(fc_[t.v])) fc_[t.v] = max_face_cos(corners(m_, t));
         return fc_[t.v];
     }
+    /// Forgets the cached values of a slot that was freed and reused since.
     void fresh(Tet t) {
-        if (qgen_[t.v] != m_.tet_gen[t.v] || std::isnan(qc_[t.v])) {
-            const auto x = corners(m_, t);
-            qc_[t.v] = min_dihedral4(x);
-            fc_[t.v] = max_face_cos(x);
+        if (qgen_[t.v] != m_.tet_gen[t.v]) {
+            qc_[t.v] = fc_[t.v] = std::nan("");
             qgen_[t.v] = m_.tet_gen[t.v];
         }
     }
     void grow() {
         if (qc_.size() < m_.tet_capacity()) {
             qc_.resize(m_.tet_capacity(), std::nan(""));
-            fc_.resize(m_.tet_capacity(), 1);
+            fc_.resize(m_.tet_capacity(), std::nan(""));
             qgen_.resize(m_.tet_capacity(), 0);
             tries_.resize(m_.tet_capacity(), 0);
             tries_gen_.resize(m_.tet_capacity(), 0);
         }
     }
     void invalidate(Tet t) {
-        if (t.v < qc_.size()) qc_[t.v] = std::nan("");
+        if (t.v < qc_.size()) qc_[t.v] = fc_[t.v] = std::nan("");
     }
     void push(Tet t) {
         const double q = qual(t);
@@ -910,7 +912,7 @@ double min_dihedral(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d) 
 
 Quality measure(const TetMesh& m) {
     Quality q;
-    double sum = 0;
+    double sum = 0, face_cos = -1;
     std::uint64_t n = 0;
     for (std::uint32_t i = 0; i < m.tet_capacity(); ++i) {
         const Tet t{i};
@@ -922,16 +924,9 @@ Quality measure(const TetMesh& m) {
             sum += a;
             ++n;
         });
-        for (int k = 0; k < 4; ++k) {
-            const auto& fv = local::face_vert[k];
-            for (int j = 0; j < 3; ++j) {
-                const Vec3 u = p[fv[(j + 1) % 3]] - p[fv[j]], w = p[fv[(j + 2) % 3]] - p[fv[j]];
-                const double nu = u.norm(), nw = w.norm();
-                const double a = nu > 0 && nw > 0 ? std::acos(std::clamp(u.dot(w) / (nu * nw), -1.0, 1.0)) * kDeg : 0;
-                q.min_face_angle = std::min(q.min_face_angle, a);
-            }
-        }
+        face_cos = std::max(face_cos, max_face_cos(p));  // the smallest face angle: one acos at the end
     }
+    if (q.tets) q.min_face_angle = std::acos(std::clamp(face_cos, -1.0, 1.0)) * kDeg;
     q.avg_dihedral = n ? sum / double(n) : 0;
     return q;
 }
