@@ -21,6 +21,8 @@ target_sources(hexcollapse_bench PRIVATE bench_quantize.cpp)
 target_link_libraries(hexcollapse_bench PRIVATE hexc_cli)
 # bench_igm: time per stage of read -> build -> igm -> hex extraction on the zero-free shared samples.
 target_sources(hexcollapse_bench PRIVATE bench_igm.cpp)
+# bench_remesh: engine/remesh on every shared sample after its collapse, against the collapse's time.
+target_sources(hexcollapse_bench PRIVATE bench_remesh.cpp)
 # ops_callgrind: a fixed workload of one mesh operation for callgrind instruction counts (README, Performance).
 add_executable(ops_callgrind ops_callgrind.cpp)
 target_link_libraries(ops_callgrind PRIVATE hexc_engine hexc_warnings)

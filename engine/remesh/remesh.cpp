@@ -324,9 +324,10 @@ private:
     /// The gradient (degrees per length) of mv_[i]'s smallest dihedral angle in its moving corner at p,
     /// projected onto the domain's directions (one per segment, or the patch's tangent plane).
     void directions(int i, const Vec3& p, std::vector<Vec3>& out) const;
-    /// Greedy ascent of the worst angle of mv_ from (p0, q0): the neighbour average, then a few steps
-    /// along the worst tet's gradient (the two worst tets' when they pull apart) with backtracking. Each
-    /// accepted point is snapped, strictly better and exactly positive. Returns the best found in (p, w, q).
+    /// Greedy ascent of the worst angle of mv_ from (p0, q0): the neighbour average (`centre`), then up to
+    /// opt.ascent_steps steps along the worst tet's gradient, each with ten halvings from a step of at
+    /// most scale / 2. Each accepted point is snapped, strictly better and exactly positive. Whether it
+    /// moved; the best point found in (p, w, q). Where two tets pull the vertex apart the ascent stops.
     bool ascend(const Vec3& p0, double q0, double cap, const Vec3& centre, double scale, Vec3& p, Vec3& w,
                 double& q);
     bool boundary_ok(const Vec3& p) const { return !mv_boundary_ || keeps_boundary(mv_vert_, p); }
