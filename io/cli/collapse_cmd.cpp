@@ -157,7 +157,8 @@ std::string remesh_json_member(const remesh::RemeshStats& st) {
     };
     return str("  \"remesh\": {\"before\": ", q(st.before), ", \"after\": ", q(st.after), ", \"relocations\": ",
                st.relocations, ", \"flips_23\": ", st.flips_23, ", \"flips_32\": ", st.flips_32, ", \"collapses\": ",
-               st.collapses, ", \"splits\": ", st.splits, ", \"budget_hit\": ", st.budget_hit ? "true" : "false",
+               st.collapses, ", \"splits\": ", st.splits, ", \"split_moves\": ", st.split_moves,
+               ", \"worked_on\": ", st.pops, ", \"budget_hit\": ", st.budget_hit ? "true" : "false",
                ", \"seconds\": ", st.seconds, "},\n");
 }
 
