@@ -98,10 +98,10 @@ void run(benchmark::State& state, bool with_mesh) {
 void BM_collapse_generated(benchmark::State& state) { run(state, true); }
 void BM_collapse_dry(benchmark::State& state) { run(state, false); }
 
-/// `node_merge`: CollapseOptions::node_merge (BM_collapse_real_shifts runs the paper's NODEARCPATCHSHIFT
-/// everywhere, for comparison).
-void BM_collapse_real(benchmark::State& state, const std::filesystem::path& file, bool node_merge) {
-    std::uint64_t ops = 0, splits = 0, merges = 0;
+/// `node_merge`, `patch_merge`: CollapseOptions' (BM_collapse_real_shifts runs the paper's
+/// NODEARCPATCHSHIFT and zipper everywhere, BM_collapse_real_nodemerge node merges only, for comparison).
+void BM_collapse_real(benchmark::State& state, const std::filesystem::path& file, bool node_merge, bool patch_merge) {
+    std::uint64_t ops = 0, splits = 0, merges = 0, pmerges = 0;
     std::array<std::uint64_t, 4> by_rule{};
     std::uint32_t tin = 0, tout = 0;
     double total_s = 0;
@@ -112,6 +112,7 @@ void BM_collapse_real(benchmark::State& state, const std::filesystem::path& file
         collapse::CollapseOptions opt;
         opt.check = collapse::CheckMode::off;
         opt.node_merge = node_merge;
+        opt.patch_merge = patch_merge;
         collapse::CollapseStats st;
         const double t0 = now_seconds();
         const auto r = collapse::collapse_zeros(md->cx, &md->mesh, &md->emb, opt, st);
@@ -126,11 +127,13 @@ void BM_collapse_real(benchmark::State& state, const std::filesystem::path& file
         splits = st.shift.edge_splits + st.shift.face_splits + st.shift.tet_splits;
         by_rule = st.shift.by_rule;
         merges = st.shift.node_merges;
+        pmerges = st.shift.patch_merges;
         tout = md->mesh.n_tets();
     }
     state.counters["ops"] = static_cast<double>(ops);
     state.counters["splits"] = static_cast<double>(splits);
     state.counters["node_merges"] = static_cast<double>(merges);
+    state.counters["patch_merges"] = static_cast<double>(pmerges);
     set_rule_counters(state, by_rule, 1);
     state.counters["tets_in"] = tin;
     state.counters["tets_out"] = tout;
@@ -139,9 +142,13 @@ void BM_collapse_real(benchmark::State& state, const std::filesystem::path& file
 [[maybe_unused]] const bool registered_real = [] {
     for (const auto& [name, file] : bench::samples()) {
         const std::filesystem::path f = file;
-        for (const bool merge : {true, false})
-            benchmark::RegisterBenchmark(str(merge ? "BM_collapse_real/" : "BM_collapse_real_shifts/", name).c_str(),
-                                         [f, merge](benchmark::State& s) { BM_collapse_real(s, f, merge); })
+        for (const int merges : {2, 1, 0})
+            benchmark::RegisterBenchmark(str(merges == 2   ? "BM_collapse_real/"
+                                             : merges == 1 ? "BM_collapse_real_nodemerge/"
+                                                           : "BM_collapse_real_shifts/",
+                                             name)
+                                             .c_str(),
+                                         [f, merges](benchmark::State& s) { BM_collapse_real(s, f, merges > 0, merges > 1); })
                 ->UseManualTime()
                 ->Unit(benchmark::kMillisecond)
                 ->Iterations(3);

@@ -299,7 +299,7 @@ void check_block_bisection_shape(const Complex& cx, Block b, const collapse::Blo
 /// whose embedding cannot be built (the new patch not pulled off the boundary: counted in `failed`)
 /// must leave the complex and the embedding valid, and ends that model's run.
 /// Models: the box and L domains with 12 and 16 blocks, seeds 1..n_seeds. `node_merge`: the arc
-/// collapses' CollapseOptions::node_merge.
+/// collapses' CollapseOptions::node_merge and the pillow-patch collapses' patch_merge.
 int drive_block_bisections(bool embedded, std::uint64_t n_seeds, int& finished, int& runs, int& failed,
                            std::map<std::string, int>* surfaces = nullptr, bool node_merge = true) {
     int block_bisections = 0;
@@ -321,6 +321,7 @@ int drive_block_bisections(bool embedded, std::uint64_t n_seeds, int& finished, 
                     collapse::CollapseStats st;
                     collapse::CollapseOptions opt = checking_every_step();
                     opt.node_merge = node_merge;
+                    opt.patch_merge = node_merge;
                     const collapse::CollapseResult r = collapse::collapse_zeros(md.cx, m, emb, opt, st);
                     if (r.ok) {
                         ++finished;

@@ -210,16 +210,18 @@ Vert vert_at(const Model& md, double x, double y, double z) {
 
 namespace {
 
-/// The pillow_column's wall p and its two arcs (via the corners (2,2,2) and (4,4,2)).
+/// The pillow_column(s)'s wall p (z = s, x, y in [s, 2s]) and its two arcs (via the corners (s,s,s) and
+/// (2s,2s,s)).
 struct Pillow {
     Patch p;
     Arc a, b;
 };
-Pillow find_pillow(const Model& md) {
+Pillow find_pillow(const Model& md, int s = 2) {
+    const double c = s;
     Pillow r;
-    r.p = patch_at(md, Vec3(2 + 2.0 / 3, 2 + 1.0 / 3, 2));
-    r.a = arc_on(md, vert_at(md, 2, 2, 2), vert_at(md, 3, 2, 2));
-    r.b = arc_on(md, vert_at(md, 4, 4, 2), vert_at(md, 3, 4, 2));
+    r.p = patch_at(md, Vec3(c + 2.0 / 3, c + 1.0 / 3, c));
+    r.a = arc_on(md, vert_at(md, c, c, c), vert_at(md, c + 1, c, c));
+    r.b = arc_on(md, vert_at(md, 2 * c, 2 * c, c), vert_at(md, 2 * c - 1, 2 * c, c));
     return r;
 }
 
@@ -270,11 +272,7 @@ TEST_CASE("collapse_pillow_patch_embedding/a finer pillow (s = 3) after random s
     for (const unsigned seed : {1u, 2u, 3u}) {
         CAPTURE(seed);
         auto md = pillow_column(3);
-        // fine coordinates: the wall is z = 3, x, y in [3, 6]; the arcs meet the corners (3,3) and (6,6)
-        Pillow pl;
-        pl.p = patch_at(*md, Vec3(3 + 2.0 / 3, 3 + 1.0 / 3, 3));
-        pl.a = arc_on(*md, vert_at(*md, 3, 3, 3), vert_at(*md, 4, 3, 3));
-        pl.b = arc_on(*md, vert_at(*md, 6, 6, 3), vert_at(*md, 5, 6, 3));
+        const Pillow pl = find_pillow(*md, 3);
         REQUIRE(pl.p.valid());
         REQUIRE(pl.a.valid());
         REQUIRE(pl.b.valid());
@@ -459,4 +457,81 @@ TEST_CASE("node_merge/a boundary node moves inside its flat face and the domain 
         }
     const std::string v = violations(*md);
     CHECK_MESSAGE(v.empty(), v);
+}
+
+namespace {
+
+/// p's faces, its interior vertices (on no arc, no node) and its boundary vertices (on its two arcs).
+struct PatchCensus {
+    std::size_t faces = 0, interior = 0, boundary = 0;
+};
+PatchCensus census(const Model& md, Patch p) {
+    std::vector<HalfFace> faces;
+    md.emb.patch_halffaces(md.mesh, p, faces);
+    std::vector<Vert> vs;
+    for (const HalfFace h : faces)
+        for (const Vert v : md.mesh.hf_verts(h)) vs.push_back(v);
+    std::sort(vs.begin(), vs.end());
+    vs.erase(std::unique(vs.begin(), vs.end()), vs.end());
+    PatchCensus c;
+    c.faces = faces.size();
+    for (const Vert v : vs) ++(md.emb.on_arc(v) ? c.boundary : c.interior);
+    return c;
+}
+
+}  // namespace
+
+TEST_CASE("shrink_pillow_patch/interior and moving-arc vertices merge away, the stationary arc stays, the zipper finishes") {
+    for (const bool move_a : {true, false}) {
+        CAPTURE(move_a);
+        auto md = pillow_column(3);
+        const Pillow pl = find_pillow(*md, 3);
+        REQUIRE(pl.p.valid());
+        REQUIRE(pl.a.valid());
+        REQUIRE(pl.b.valid());
+        const Arc moving = move_a ? pl.a : pl.b, stationary = move_a ? pl.b : pl.a;
+        const PatchCensus before = census(*md, pl.p);
+        REQUIRE(before.interior == 4);  // the 4x4 grid of the wall x, y in [3, 6]
+        REQUIRE(before.faces == 18);
+        std::vector<Edge> s_before, s_after, m_before, m_after;
+        std::vector<Vert> verts;
+        md->emb.arc_path(md->mesh, stationary, s_before, verts);
+        md->emb.arc_path(md->mesh, moving, m_before, verts);
+        const double vol = fixtures::total_volume6(md->mesh);
+        ShiftStats st;
+        const std::uint32_t merged = shrink_pillow_patch(md->mesh, md->emb, pl.p, moving, st);
+        CHECK(merged > 0);
+        CHECK(st.patch_merges == merged);
+        CHECK(st.edge_splits + st.face_splits + st.tet_splits == 0);
+        std::string v = violations(*md);
+        REQUIRE_MESSAGE(v.empty(), v);
+        // p is still a disk bounded by the two arcs: faces = 2 interior + boundary - 2, and every merge
+        // took one vertex off p's interior or the moving arc
+        const PatchCensus after = census(*md, pl.p);
+        CHECK(after.faces == 2 * after.interior + after.boundary - 2);
+        md->emb.arc_path(md->mesh, moving, m_after, verts);
+        CHECK(merged == (before.interior - after.interior) + (m_before.size() - m_after.size()));
+        CHECK(after.faces < before.faces);
+        md->emb.arc_path(md->mesh, stationary, s_after, verts);
+        CHECK(s_after == s_before);
+        CHECK(fixtures::total_volume6(md->mesh) == doctest::Approx(vol).epsilon(1e-12));  // interior moves only
+        // the zipper then crosses only what is left of p
+        DirtyVerts dirty;
+        zip_and_check(*md, pl.p, moving, st, dirty);
+        CHECK(st.arc_patch_shifts >= after.faces);
+        CHECK(st.arc_patch_shifts < before.faces);
+    }
+}
+
+TEST_CASE("shrink_pillow_patch/a fixed moving arc is left alone bit-identically") {
+    auto md = pillow_column(3);
+    const Pillow pl = find_pillow(*md, 3);
+    REQUIRE(pl.a.valid());
+    md->cx.arc_flags[pl.a.v] |= flag_feature;
+    const std::vector<Vec3> pos_before(md->mesh.vert_pos.begin(), md->mesh.vert_pos.end());
+    const std::uint32_t tets = md->mesh.n_tets();
+    ShiftStats st;
+    CHECK(shrink_pillow_patch(md->mesh, md->emb, pl.p, pl.a, st) == 0);
+    CHECK(md->mesh.n_tets() == tets);
+    CHECK(std::equal(pos_before.begin(), pos_before.end(), md->mesh.vert_pos.begin()));
 }

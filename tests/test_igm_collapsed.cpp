@@ -31,6 +31,7 @@ std::unique_ptr<Model> collapsed_bridge() {
     io::PrepareOptions po;  // coarsest
     po.collapse.relax = true;
     po.collapse.node_merge = false;
+    po.collapse.patch_merge = false;
     io::PrepSeconds prep;
     const auto rep = io::prepare_model(*m, file.string(), po, prep);
     REQUIRE(rep.has_value());

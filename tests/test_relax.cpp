@@ -176,6 +176,7 @@ CollapsedRun collapse_and_relax(std::uint64_t seed, collapse::CheckMode check) {
     opt.check = check;
     opt.relax = true;
     opt.node_merge = false;
+    opt.patch_merge = false;
     run.r = collapse::collapse_zeros(md.cx, &md.mesh, &md.emb, opt, run.st);
     return run;
 }

@@ -71,6 +71,7 @@ synth::GeneratedTMesh collapsed_model(synth::Domain d, std::uint32_t blocks, std
     // end at 119 — relocations trade a few; issue 10)
     collapse::CollapseOptions opt;
     opt.node_merge = false;
+    opt.patch_merge = false;
     const auto r = collapse::collapse_zeros(g.model->cx, &g.model->mesh, &g.model->emb, opt, cs);
     REQUIRE_MESSAGE(r.ok, r.error);
     return g;

@@ -424,7 +424,8 @@ private:
         last_op_ = str("the pillow-patch collapse of patch ", p.v, " (arc ", moving.v, " onto arc ", stay.v, ")");
         if (m_) {
             bool untouched = false;
-            const std::string why = embed_pillow_patch_collapse(*m_, *emb_, p, moving, st_.shift, dirty_, &untouched);
+            const std::string why =
+                embed_pillow_patch_collapse(*m_, *emb_, p, moving, st_.shift, dirty_, &untouched, opt_.patch_merge);
             if (!why.empty()) return untouched ? refused(why) : fail(err, why);
         }
         collapse_pillow_patch_connectivity(cx_, p, moving);

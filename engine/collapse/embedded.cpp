@@ -151,8 +151,8 @@ std::string embed_arc_collapse(TetMesh& m, Embedding& emb, HalfArc h, Arc last, 
 }
 
 std::string embed_pillow_patch_collapse(TetMesh& m, Embedding& emb, Patch p, Arc moving, ShiftStats& st,
-                                        DirtyVerts& dirty, bool* untouched) {
-    const CollapseEmbeddingResult r = collapse_pillow_patch_embedding(m, emb, p, moving, st, dirty);
+                                        DirtyVerts& dirty, bool* untouched, bool merge) {
+    const CollapseEmbeddingResult r = collapse_pillow_patch_embedding(m, emb, p, moving, st, dirty, merge);
     if (untouched) *untouched = !r.ok() && r.steps == 0 && r.why != ShiftRefusal::refinement_failed;
     if (r.ok()) return "";
     return str("pillow-patch zipper of patch ", p.v, " (moving arc ", moving.v, "): ", to_string(r.why),

@@ -36,8 +36,9 @@ namespace hexc::collapse {
 
 /// Pillow-patch collapse: the zipper of ARCPATCHSHIFTs of `moving` across p's faces until it lies on the
 /// other arc. Pre: collapse::can_collapse_pillow_patch(cx, p, moving) is "".
-/// `untouched` as for embed_arc_collapse (the zipper refused before its first shift).
+/// `untouched` as for embed_arc_collapse (the zipper refused before its first shift). `merge`: shrink p
+/// by edge collapses before the zipper (shrink_pillow_patch, shift.hpp).
 [[nodiscard]] std::string embed_pillow_patch_collapse(TetMesh& m, Embedding& emb, Patch p, Arc moving, ShiftStats& st,
-                                                      DirtyVerts& dirty, bool* untouched = nullptr);
+                                                      DirtyVerts& dirty, bool* untouched = nullptr, bool merge = true);
 
 }  // namespace hexc::collapse

@@ -36,7 +36,7 @@ FaceOnArc face_on_arc(const TetMesh& m, const Embedding& emb, HalfFace h, Arc a)
 }  // namespace
 
 CollapseEmbeddingResult collapse_pillow_patch_embedding(TetMesh& m, Embedding& emb, Patch p, Arc moving,
-                                                        ShiftStats& st, DirtyVerts& dirty) {
+                                                        ShiftStats& st, DirtyVerts& dirty, bool shrink) {
     CollapseEmbeddingResult res;
     auto refuse = [&](ShiftRefusal why, const char* because = nullptr) {
         res.why = why;
@@ -84,6 +84,7 @@ CollapseEmbeddingResult collapse_pillow_patch_embedding(TetMesh& m, Embedding& e
             return refuse(ShiftRefusal::fixed_cell, "a boundary patch at the moving arc would have to follow it inward");
     }
     if (others == 0) return refuse(ShiftRefusal::not_supported, "the moving arc bounds p only");
+    if (shrink) shrink_pillow_patch(m, emb, p, moving, st);  // fewer faces, fewer shifts
 
     // the moving curve as a vertex sequence from one node to the other: its edges are the moving arc's or,
     // where it already coincides, the stationary arc's; a shift that would visit a vertex twice waits

@@ -30,7 +30,8 @@ struct CollapseEmbeddingResult {
 /// `moving` on at least one patch besides p and every such patch movable (not_supported / fixed_cell).
 /// Post on success: see above; p has no faces and `moving` no edges (their anchors invalid).
 /// refinement_failed (with `stage`) leaves the embedding invalid. Cost O(|p|^2 + refinement).
+/// `shrink`: after the preconditions, shrink p by edge collapses first (shrink_pillow_patch, shift.hpp).
 CollapseEmbeddingResult collapse_pillow_patch_embedding(TetMesh& m, Embedding& emb, Patch p, Arc moving,
-                                                        ShiftStats& st, DirtyVerts& dirty);
+                                                        ShiftStats& st, DirtyVerts& dirty, bool shrink = false);
 
 }  // namespace hexc

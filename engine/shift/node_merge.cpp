@@ -77,31 +77,64 @@ bool kept_faces_stay_flat(const TetMesh& m, const Embedding& emb, const std::vec
     return true;
 }
 
-/// The merge rules of node_merge (shift.hpp) for collapsing arc a0's edge (from, to), from onto
-/// `to`; `kept` is the node at `from`, if any. none, or the refusal (counted in st).
-/// The domain and the features must keep their shape: kept curves (features, singularities, critical
-/// links) at `from` never move, and every boundary or feature-surface face at `from` must stay in its
-/// plane (`to` in it, up to rounding). No pinch: a cell whose closure holds both ends must contain e (else
-/// they merge inside it without an edge between them); the cells at e are a0, the patches of faces at e,
-/// the blocks of its ring. No sliver: from's star moved onto `to` no worse than a quarter of min(now, the
-/// de-refinement floor).
-ShiftRefusal check_merge(const TetMesh& m, const Embedding& emb, Arc a0, Vert from, Vert to, Node kept, ShiftStats& st) {
+/// The moving end of a merge, gathered once for every candidate target: its star, the cells at it, its
+/// star's corners and the sliver floor (a quarter of min(its shape now, the de-refinement floor)).
+struct MergeSource {
+    Vert from;
+    std::vector<Tet> star;
+    CellsAt at;
+    StarCorners sc;
+    double floor_q = 0;
+};
+
+/// The target-independent merge rules for moving `from` (node `kept` on it, if any): kept curves
+/// (features, singularities, critical links) and singular patches at `from` never move. none (and `src`
+/// filled), or the refusal (counted in st).
+/// The shape half alone (star, corners, floor): the cells are gathered by gather_source_cells.
+void gather_source_shape(const TetMesh& m, Vert from, MergeSource& src) {
+    src.from = from;
+    m.vert_star(from, src.star);
+    src.sc.gather(m, src.star, from);
+    src.floor_q = std::min(star_quality(m, src.sc, Vert{}), 1e-2) / 4;
+}
+
+/// The cell half: the cells at `from` and the kept-curve rules on them. Pre: gather_source_shape.
+ShiftRefusal gather_source_cells(const TetMesh& m, const Embedding& emb, ShiftStats& st, MergeSource& src) {
+    const Complex& cx = emb.complex();
+    src.at.gather(m, emb, src.star, src.from);
+    for (const std::uint32_t a : src.at.arcs)
+        if (cx.arc_flags[a] & kCurve) return refused(st, NodeMergeRefusal::curve, ShiftRefusal::fixed_cell);
+    for (const std::uint32_t p : src.at.patches)  // critical patches (boundary, feature): the flatness test
+        if (cx.patch_flags[p] & flag_singular) return refused(st, NodeMergeRefusal::curve, ShiftRefusal::fixed_cell);
+    return ShiftRefusal::none;
+}
+
+ShiftRefusal prepare_source(const TetMesh& m, const Embedding& emb, Vert from, Node kept, ShiftStats& st,
+                            MergeSource& src) {
     const Complex& cx = emb.complex();
     if (kept.valid() && (cx.node_flags[kept.v] & kCurve)) return refused(st, NodeMergeRefusal::curve, ShiftRefusal::fixed_cell);
-    std::vector<Tet> star_from, star_to;
-    m.vert_star(from, star_from);
-    m.vert_star(to, star_to);
-    CellsAt at_from, at_to, at_e;
-    at_from.gather(m, emb, star_from, from);
-    for (const std::uint32_t a : at_from.arcs)
-        if (cx.arc_flags[a] & kCurve) return refused(st, NodeMergeRefusal::curve, ShiftRefusal::fixed_cell);
-    for (const std::uint32_t p : at_from.patches)  // critical patches (boundary, feature): the flatness test
-        if (cx.patch_flags[p] & flag_singular) return refused(st, NodeMergeRefusal::curve, ShiftRefusal::fixed_cell);
-    if (!kept_faces_stay_flat(m, emb, star_from, from, to))
+    gather_source_shape(m, from, src);
+    return gather_source_cells(m, emb, st, src);
+}
+
+/// The rules of node_merge (shift.hpp) that depend on the target, for collapsing the edge (from, to) of
+/// arc a0 (invalid: an edge on no arc) from onto `to`. Every boundary or feature-surface face at `from`
+/// must stay in its plane (`to` in it, up to rounding). No pinch: a cell whose closure holds both ends must
+/// contain e (else they merge inside it without an edge between them); the cells at e are a0, the patches
+/// of faces at e, the blocks of its ring. No sliver: from's star moved onto `to` no worse than the floor,
+/// nor than `stop` (a better candidate's). none, or the refusal (counted in st); `quality` (optional)
+/// gets the worst shape of the moved star.
+ShiftRefusal check_target(const TetMesh& m, const Embedding& emb, const MergeSource& src, Arc a0, Vert to, ShiftStats& st,
+                          double stop = -1e300, double* quality = nullptr) {
+    const Vert from = src.from;
+    if (!kept_faces_stay_flat(m, emb, src.star, from, to))
         return refused(st, NodeMergeRefusal::not_flat, ShiftRefusal::fixed_cell);
+    std::vector<Tet> star_to;
+    m.vert_star(to, star_to);
+    CellsAt at_to, at_e;
     at_to.gather(m, emb, star_to, to);
-    at_e.arcs.assign(1, a0.v);
-    for (const Tet t : star_from) {
+    if (a0.valid()) at_e.arcs.push_back(a0.v);
+    for (const Tet t : src.star) {
         const int lf = m.local_vert(t, from), lt = m.local_vert(t, to);
         if (lt < 0) continue;
         if (emb.block_of(t).valid()) at_e.blocks.push_back(emb.block_of(t).v);
@@ -112,14 +145,21 @@ ShiftRefusal check_merge(const TetMesh& m, const Embedding& emb, Arc a0, Vert fr
         std::sort(x->begin(), x->end());
         x->erase(std::unique(x->begin(), x->end()), x->end());
     }
-    if (!common_within(at_from.arcs, at_to.arcs, at_e.arcs) || !common_within(at_from.patches, at_to.patches, at_e.patches) ||
-        !common_within(at_from.blocks, at_to.blocks, at_e.blocks))
+    if (!common_within(src.at.arcs, at_to.arcs, at_e.arcs) || !common_within(src.at.patches, at_to.patches, at_e.patches) ||
+        !common_within(src.at.blocks, at_to.blocks, at_e.blocks))
         return refused(st, NodeMergeRefusal::pinch, ShiftRefusal::overlap);
-    StarCorners sc;
-    sc.gather(m, star_from, from);
-    const double floor_q = std::min(star_quality(m, sc, Vert{}), 1e-2) / 4;
-    if (star_quality(m, sc, to, floor_q) < floor_q) return refused(st, NodeMergeRefusal::sliver, ShiftRefusal::overlap);
+    const double bar = std::max(src.floor_q, stop);
+    const double q = star_quality(m, src.sc, to, bar);
+    if (q < bar) return refused(st, NodeMergeRefusal::sliver, ShiftRefusal::overlap);
+    if (quality) *quality = q;
     return ShiftRefusal::none;
+}
+
+/// Both stages of the merge rules for moving `from` (node `kept` on it) onto `to` along a0's edge.
+ShiftRefusal check_merge(const TetMesh& m, const Embedding& emb, Arc a0, Vert from, Vert to, Node kept, ShiftStats& st) {
+    MergeSource src;
+    const ShiftRefusal why = prepare_source(m, emb, from, kept, st, src);
+    return why != ShiftRefusal::none ? why : check_target(m, emb, src, a0, to, st);
 }
 
 /// Collapses e from `from` onto `to` under the embedding's node-merge permission; the node tags are the
@@ -131,7 +171,87 @@ bool collapse_merging(TetMesh& m, Embedding& emb, Edge e, Vert from) {
     return ok;
 }
 
+/// Moves v (no node) onto the best of `to` (its neighbours; the first of equals) by a collapse that
+/// keeps the embedding valid on its own (check_merge's rules, the embedding's veto). Whether it did.
+bool merge_onto_best(TetMesh& m, const Embedding& emb, Vert v, const std::vector<Vert>& to, MergeSource& src,
+                     ShiftStats& scratch) {
+    gather_source_shape(m, v, src);
+    bool cells = false;
+    Vert best;
+    Edge best_e;
+    double best_q = -1e300;
+    for (const Vert w : to) {
+        // the shape first: it is what refuses nearly every candidate, and it is cheap on gathered corners
+        const double bar = std::max(src.floor_q, best_q);
+        if (star_quality(m, src.sc, w, bar) < bar) continue;
+        if (!cells && gather_source_cells(m, emb, scratch, src) != ShiftRefusal::none) return false;
+        cells = true;
+        const Edge e = m.find_edge(v, w);
+        double q = 0;
+        if (e.valid() && check_target(m, emb, src, emb.arc_of(e), w, scratch, best_q, &q) == ShiftRefusal::none &&
+            q > best_q)
+            best = w, best_e = e, best_q = q;
+    }
+    return best.valid() && collapse_edge(m, best_e, v, /*charts_positive=*/true).ok();
+}
+
 }  // namespace
+
+std::uint32_t shrink_pillow_patch(TetMesh& m, Embedding& emb, Patch p, Arc moving, ShiftStats& st) {
+    const Complex& cx = emb.complex();
+    if (!p.valid() || p.v >= cx.n_patches() || !moving.valid() || moving.v >= cx.n_arcs()) return 0;
+    if (cx.arc_flags[moving.v] & kCurve) return 0;
+    ShiftStats scratch;  // the shrink's refusals are no node-merge refusals
+    MergeSource src;
+    std::uint32_t merged = 0;
+    std::vector<HalfFace> faces;
+    std::vector<Vert> verts, to, path;
+    std::vector<Edge> edges;
+    std::vector<Tet> star;
+    // each pass takes p's interior vertices onto their neighbours in p, then the moving arc's inner
+    // vertices along it; every success removes faces of p, so the passes end
+    for (int pass = 0; pass < 3; ++pass) {
+        const std::uint32_t before = merged;
+        emb.patch_halffaces(m, p, faces);
+        verts.clear();
+        for (const HalfFace h : faces)
+            for (const Vert v : m.hf_verts(h)) verts.push_back(v);
+        std::sort(verts.begin(), verts.end());
+        verts.erase(std::unique(verts.begin(), verts.end()), verts.end());
+        for (const Vert v : verts) {
+            if (!m.alive(v) || emb.on_arc(v) || emb.node_of(v).valid()) continue;
+            // v's neighbours across p's faces (v is inside p: every patch face at v is p's)
+            m.vert_star(v, star);
+            to.clear();
+            for (const Tet t : star) {
+                const int lv = m.local_vert(t, v);
+                for (int lf = 0; lf < 4; ++lf) {
+                    if (lf == lv || !emb.patch_of(hf(t, lf)).valid()) continue;
+                    for (int i = 0; i < 4; ++i)
+                        if (i != lf && i != lv) to.push_back(m.vert(t, i));
+                }
+            }
+            std::sort(to.begin(), to.end());
+            to.erase(std::unique(to.begin(), to.end()), to.end());
+            if (merge_onto_best(m, emb, v, to, src, scratch)) ++merged;
+        }
+        // the moving arc: an inner vertex goes to one of its two neighbours along the arc (the path
+        // loses that vertex, the rest stays in order)
+        if (!emb.arc_path(m, moving, edges, path)) break;
+        for (std::size_t i = 1; i + 1 < path.size();) {
+            to.assign({path[i - 1], path[i + 1]});
+            if (merge_onto_best(m, emb, path[i], to, src, scratch)) {
+                ++merged;
+                path.erase(path.begin() + static_cast<std::ptrdiff_t>(i));
+            } else {
+                ++i;
+            }
+        }
+        if (merged == before) break;
+    }
+    st.patch_merges += merged;
+    return merged;
+}
 
 ShiftRefusal node_merge(TetMesh& m, Embedding& emb, Node n, Edge e, ShiftStats& st) {
     const Complex& cx = emb.complex();

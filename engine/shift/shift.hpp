@@ -72,6 +72,7 @@ struct ShiftStats {
     std::uint64_t collapses = 0;  ///< de-refinement edge collapses
     std::uint64_t node_merges = 0;  ///< node_merge: nodes moved by an edge collapse instead of NODEARCPATCHSHIFT
     std::array<std::uint64_t, 5> merge_refused{};  ///< node_merge refusals by NodeMergeRefusal
+    std::uint64_t patch_merges = 0;  ///< shrink_pillow_patch: vertices of a pillow patch merged away
     /// Splits by the refinement rule of App. A.2 that asked for them (index 0..3 = rules I..IV); the dome
     /// of NODEARCPATCHSHIFT counts its spoke splits as I, face splits as II, tet splits as IV.
     std::array<std::uint64_t, 4> by_rule{};
@@ -221,6 +222,17 @@ NodeArcPatchShiftResult node_arc_patch_shift(TetMesh& m, Embedding& emb, Node n,
 /// overlap, not_supported, ...) changes nothing; st.merge_refused counts the reasons per direction tried.
 /// Cost O(|star(v)| + |star(w)|).
 ShiftRefusal node_merge(TetMesh& m, Embedding& emb, Node n, Edge e, ShiftStats& st);
+
+/// PATCHMERGE (not in the paper; the pillow-patch collapse runs it before its zipper): shrinks pillow
+/// patch p by edge collapses in the tet mesh — p's interior vertices onto a neighbour in p, the moving
+/// arc's inner vertices onto a neighbour along it — each only where node_merge's rules hold (no kept
+/// curve moves, boundary and feature faces stay in their planes, no pinch, no sliver, the embedding's
+/// veto, no tet inverted in space or in its chart). Fewer faces of p: fewer zipper shifts, and no
+/// refinement for the ones saved. Nodes and the stationary arc stay. Pre: the zipper's preconditions
+/// (collapse_pillow_patch_embedding) hold. Post: the embedding is valid for the same complex; p is still a
+/// disk bounded by the two arcs. Returns the collapses (also in st.patch_merges). Cost O(passes · |p| ·
+/// star).
+std::uint32_t shrink_pillow_patch(TetMesh& m, Embedding& emb, Patch p, Arc moving, ShiftStats& st);
 
 // ---- de-refinement (A.2, last paragraph) ------------------------------------------------------------
 

@@ -310,6 +310,7 @@ CollapseSummary Pipeline::collapse(const CollapseSettings& settings, const Progr
         s.tet_splits = st.shift.tet_splits;
         s.edge_collapses = st.shift.collapses;
         s.node_merges = st.shift.node_merges;
+        s.patch_merges = st.shift.patch_merges;
         s.tets_after = rep.tets_after;
         s.seconds = rep.seconds_collapse;
         s.relax_arc_shifts = st.relax.arc_shifts;

@@ -119,6 +119,7 @@ struct CollapseSummary {
     std::uint64_t patch_bisections = 0, block_bisections = 0;
     std::uint64_t edge_splits = 0, face_splits = 0, tet_splits = 0, edge_collapses = 0;
     std::uint64_t node_merges = 0;  ///< arc-collapse steps done by a tet-mesh edge collapse (no refinement)
+    std::uint64_t patch_merges = 0;  ///< pillow-patch vertices merged away before the zipper (no refinement)
     std::uint32_t tets_before = 0, tets_after = 0;
     ComplexInfo after;
     double seconds = 0;

@@ -1,6 +1,9 @@
 #include "cli/collapse_cmd.hpp"
 
 #include <chrono>
+#include <functional>
+#include <iostream>
+#include <memory>
 #include <optional>
 #include <sstream>
 
@@ -33,6 +36,7 @@ struct CollapseCmdOptions {
     remesh::RemeshOptions rm;
     QuantizationSource quant;  ///< default: coarsest
     bool dry_run = false;
+    bool trace = false;  ///< --trace: one line per operator on stderr
 };
 
 std::optional<CollapseCmdOptions> parse_collapse(std::span<const std::string_view> args, std::ostream& out) {
@@ -55,9 +59,9 @@ std::optional<CollapseCmdOptions> parse_collapse(std::span<const std::string_vie
             file(name == "--before" ? opt.before : opt.output);
         } else if (name == "--stats") {
             file(opt.stats);
-        } else if (name == "--dry-run") {
+        } else if (name == "--dry-run" || name == "--trace") {
             r.no_value(name);
-            opt.dry_run = true;
+            (name == "--trace" ? opt.trace : opt.dry_run) = true;
         } else if (!name.starts_with("-")) {
             if (!opt.input.empty()) r.fail(str("unexpected argument '", name, "' (one input file)"));
             opt.input = std::string(name);
@@ -67,6 +71,33 @@ std::optional<CollapseCmdOptions> parse_collapse(std::span<const std::string_vie
     }
     if (opt.input.empty()) r.fail("an input file is required: hexcollapse collapse MODEL.hexex [--quantization Q.hexq]");
     return opt;
+}
+
+/// --trace: after every operator, which kind ran (from the counts that grew), the live tets and what
+/// this operator alone cost in refinement, node merges and wall time (stderr, so stdout keeps the report).
+std::function<void(const collapse::CollapseStats&)> operator_tracer(const TetMesh& m) {
+    auto prev = std::make_shared<collapse::CollapseStats>();
+    auto t_prev = std::make_shared<double>(now());
+    auto k = std::make_shared<std::uint64_t>(0);
+    return [&m, prev, t_prev, k](const collapse::CollapseStats& s) {
+        const collapse::CollapseStats& p = *prev;
+        const char* kind = s.arc_collapses > p.arc_collapses             ? "arc"
+                           : s.patch_collapses > p.patch_collapses       ? "patch"
+                           : s.block_collapses > p.block_collapses       ? "block"
+                           : s.patch_bisections > p.patch_bisections     ? "patch-bisection"
+                                                                         : "block-bisection";
+        std::uint64_t refused = 0;
+        for (std::size_t i = 0; i < std::size(s.shift.merge_refused); ++i)
+            refused += s.shift.merge_refused[i] - p.shift.merge_refused[i];
+        const double t = now();
+        std::cerr << "trace " << ++*k << " " << kind << "  tets " << m.n_tets() << "  edge splits +"
+                  << s.shift.edge_splits - p.shift.edge_splits << "  face splits +"
+                  << s.shift.face_splits - p.shift.face_splits << "  merges +"
+                  << s.shift.node_merges - p.shift.node_merges << " (refused +" << refused << ")  patch merges +"
+                  << s.shift.patch_merges - p.shift.patch_merges << "  ms "
+                  << 1e3 * (t - *t_prev) << "\n";
+        *prev = s, *t_prev = t;
+    };
 }
 
 std::string counts_json(const Counts& c) {
@@ -119,6 +150,9 @@ bool parse_collapse_option(ArgReader& r, std::string_view name, collapse::Collap
     } else if (name == "--node-merge" || name == "--no-node-merge") {
         r.no_value(name);
         c.node_merge = name == "--node-merge";
+    } else if (name == "--patch-merge" || name == "--no-patch-merge") {
+        r.no_value(name);
+        c.patch_merge = name == "--patch-merge";
     } else {
         return false;
     }
@@ -183,7 +217,7 @@ std::string collapse_json_members(const CollapseReport& r) {
                "  \"complex_after\": ", counts_json(r.after), ",\n",
                "  \"refinement\": {\"edge_splits\": ", st.shift.edge_splits, ", \"face_splits\": ", st.shift.face_splits,
                ", \"tet_splits\": ", st.shift.tet_splits, ", \"edge_collapses\": ", st.shift.collapses,
-               ", \"node_merges\": ", st.shift.node_merges, "},\n",
+               ", \"node_merges\": ", st.shift.node_merges, ", \"patch_merges\": ", st.shift.patch_merges, "},\n",
                "  \"tets_after\": ", r.tets_after, ",\n  \"zero_remaining\": ", r.zero_left, ",\n",
                "  \"checks_run\": ", st.checks_run, ",\n", relax_json_member(st.relax));
 }
@@ -192,7 +226,7 @@ std::string collapse_usage() {
     return "Usage: hexcollapse collapse MODEL.hexex [--quantization Q.hexq | --coarsest | --hexes N]\n"
            "                            [--order smallest|random|coordinated]\n"
            "                            [--seed S] [--check every|end|off] [--stats S.json] [--before B.vtu]\n"
-           "                            [-o OUT.vtu] [--dry-run] [--relax] [--remesh [--remesh-target DEG]]\n"
+           "                            [-o OUT.vtu] [--dry-run] [--trace] [--relax] [--no-node-merge] [--no-patch-merge] [--remesh [--remesh-target DEG]]\n"
            "\n"
            "Read a tet mesh with charts and walls, rebuild the embedded complex, quantize it (coarsest) or import\n"
            "a quantization, and collapse every zero element (paper Sec. 6.2): pillow-block, cigar-block and\n"
@@ -217,11 +251,15 @@ std::string collapse_usage() {
            "  --before B.vtu        write the complex before the collapse (atomically)\n"
            "  -o, --output OUT.vtu  write the collapsed complex (atomically; only when every zero is gone)\n"
            "  --dry-run             connectivity only: which collapses the quantization needs, no mesh updates\n"
+           "  --trace               after every operator, print its kind, the tets and what it cost (stderr)\n"
            "  --relax, --no-relax   after the collapses, shorten arcs and shrink patches in the parametric metric\n"
            "                        by shifts (paper Sec. 6.2.2, collapse/relax.hpp; default off here)\n"
            "  --node-merge, --no-node-merge  arc collapses move a node by collapsing the arc's edge in the tet\n"
            "                        mesh where that keeps the embedding valid (no refinement), NODEARCPATCHSHIFT\n"
            "                        elsewhere (default on); off: NODEARCPATCHSHIFT everywhere (paper Alg. 2)\n"
+           "  --patch-merge, --no-patch-merge  pillow-patch collapses first shrink the patch by edge collapses\n"
+           "                        in the tet mesh where that keeps the embedding valid, then zip the rest\n"
+           "                        (default on); off: the zipper across every face (paper Sec. 5.3)\n"
            "  --remesh              after the collapse, remesh the tet mesh keeping the embedding (paper App. A.3:\n"
            "                        relocation, 2-3/3-2 flips, edge collapses and splits on the worst tets) and\n"
            "                        print the min/avg dihedral angle, tets and time before and after\n"
@@ -248,6 +286,7 @@ void print_collapse_report(const CollapseReport& r, std::ostream& out) {
         << "node merges    " << st.shift.node_merges << "  refused: curve " << st.shift.merge_refused[0] << "  not flat "
         << st.shift.merge_refused[1] << "  pinch " << st.shift.merge_refused[2] << "  sliver " << st.shift.merge_refused[3]
         << "  mesh " << st.shift.merge_refused[4] << "\n"
+        << "patch merges   " << st.shift.patch_merges << "\n"
         << "tets after     " << r.tets_after << "\n"
         << "zero left      " << r.zero_left << "\n"
         << "checks run     " << st.checks_run << " (" << collapse::to_string(r.check)
@@ -336,7 +375,9 @@ int run_collapse_command(std::span<const std::string_view> args, std::ostream& o
     const std::unique_ptr<Model> md = read_model(opt.input, &read_s, &build_s);
     Model& m = *md;
     const double quantize_s = quantize_or_import(m, opt.quant);
-    const CollapseReport rep = collapse_model(m, opt.input, opt.c, opt.dry_run, opt.before);
+    collapse::CollapseOptions copt = opt.c;
+    if (opt.trace) copt.on_operator = operator_tracer(m.mesh);
+    const CollapseReport rep = collapse_model(m, opt.input, copt, opt.dry_run, opt.before);
     std::optional<remesh::RemeshStats> rs;
     if (opt.remesh == io::RemeshWhen::always && rep.result.ok && !opt.dry_run) rs = remesh::remesh(m.mesh, m.emb, opt.rm);
     const double total_s = now() - t_start;
