@@ -283,8 +283,8 @@ bool remove_refinement_vertex(TetMesh& m, Vert v, std::vector<Tet>& star, StarCo
     }
     // stable on ties: star order decides, so the result is deterministic
     std::stable_sort(ranked.begin(), ranked.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
-    for (const auto& [q, e] : ranked)
-        if (can_collapse_edge(m, e, v) == Refusal::none) return collapse_edge(m, e, v).ok();
+    for (const auto& [q, e] : ranked)  // collapse_edge checks first and refuses changing nothing
+        if (collapse_edge(m, e, v).ok()) return true;
     return false;
 }
 
