@@ -10,11 +10,16 @@
 
 #include "build/build_complex.hpp"
 #include "build/split_blocks.hpp"
+#include "cli_run.hpp"
 #include "check/check_embedding.hpp"
 #include "check/check_tmesh.hpp"
+#include "check/check_topology.hpp"
+#include "core/str.hpp"
 #include "grid_fixture.hpp"
 #include "io/build_model.hpp"
 #include "io/hexex.hpp"
+#include "param/charts.hpp"
+#include "param/rotation.hpp"
 #include "test_files.hpp"
 #include "synth/ring.hpp"
 
@@ -123,6 +128,135 @@ TEST_CASE("split/ring: a self-adjacent block (one wall across the ring) is cut o
     CHECK(st.walls_added == 8);
     REQUIRE(st.splits.size() == 1);
     CHECK(st.splits[0].find("v = 4,") != std::string::npos);
+}
+
+namespace {
+
+/// The ring built with its walls, splitting on; the three checkers must pass.
+std::unique_ptr<Model> build_ring(const synth::RingModel& r, BuildStats& st) {
+    BuildInput in;
+    in.walls = r.walls;
+    auto md = build_complex(r.mesh, in, {.stats = &st});
+    CHECK(first_violation(check_topology(md->mesh)) == "");
+    check_valid(*md);
+    return md;
+}
+
+/// Quarter turns about V of rotation r, folded to 0..2 (a turn and its inverse alike); -1 if r moves V.
+int turns_about_v(RotId r) {
+    const int q = rot_quarter_turns(r, 1, false);
+    return q < 0 ? -1 : std::min(q, 4 - q);
+}
+
+/// The cuts a build made, "toroidal self-adjacent vertex-only edges-split walls-added" (one string, so a
+/// failure prints both sides whole).
+std::string cuts(const BuildStats& st) {
+    return str(st.toroidal_splits, ' ', st.self_adjacent_splits, ' ', st.vertex_contact_splits, ' ', st.edges_split, ' ',
+               st.walls_added);
+}
+
+}  // namespace
+
+TEST_CASE("split/ring with a screw seam: the holonomy turns about the loop axis, the block is cut twice") {
+    for (const std::uint32_t q : {1u, 2u, 3u}) {
+        CAPTURE(q);
+        const synth::RingModel r = synth::ring_model({.twist = q});
+        // the input: the 8 seam faces (2 x 2 cells, 2 triangles each) carry q quarter turns about v plus the period
+        const FaceTransitions tr = face_transitions(r.mesh, exact_charts(r.mesh));
+        REQUIRE(tr.n_faces() == 8);
+        for (const HalfFace h : tr.faces()) {
+            CHECK(turns_about_v(tr.at(h).rot) == std::min(q, 4 - q));
+            CHECK(abs(tr.at(h).shift[1]) == 12);
+        }
+        BuildInput in;
+        in.walls = r.walls;
+        CHECK_THROWS_WITH_AS(build_complex(r.mesh, in, {.split_blocks = false}),
+                             doctest::Contains("toroidal block 0: its chart does not close up"), BuildError);
+        BuildStats st;
+        const auto md = build_ring(r, st);
+        // one lap, as the untwisted ring: cut at the seam, then across the cut-open block's middle, each
+        // cut through the cross-section's 2 x 2 cells x 2 triangles
+        CHECK(cuts(st) == "1 1 0 0 16");
+        check_counts(md->cx, 2, 10, 16, 8);
+        // the turn survives as the rotation of the patch at the seam; the one at v = 6 is the identity
+        int rotated = 0;
+        for (std::uint32_t p = 0; p < md->cx.n_patches(); ++p)
+            if (md->cx.patch_rotation[p] != kRotIdentity) {
+                ++rotated;
+                CHECK(turns_about_v(md->cx.patch_rotation[p]) == std::min(q, 4 - q));
+            }
+        CHECK(rotated == 1);
+    }
+}
+
+TEST_CASE("split/blocks touching themselves along an arc or at a node only are cut between the two parts") {
+    // Cross walls cut the 2 x 2 cross-section into quadrant tubes and the wall at angle 0 ends each tube
+    // there; the seam's turn sends a tube's end to another quadrant's place. A quarter turn ends tube A
+    // beside its start in the adjacent quadrant (they share the radial edge from the centre line: an
+    // arc), a half turn in the opposite quadrant (they share the centre vertex: a node); no wall face
+    // has a tube on both sides. Each tube is cut once, in its middle (v = 6), into two half laps: 8
+    // blocks, the 2 x 2 x 2 grid of the cross-section's cells and two half rings (N - A + P - B = 0).
+    for (const std::uint32_t q : {1u, 2u}) {
+        CAPTURE(q);
+        const synth::RingModel r = synth::ring_model({.self_adjacent = true, .twist = q, .cross_walls = true});
+        BuildInput in;
+        in.walls = r.walls;
+        CHECK_THROWS_WITH_AS(build_complex(r.mesh, in, {.split_blocks = false}), doctest::Contains("(the block touches itself at the vertex)"),
+                             BuildError);
+        BuildStats st;
+        const auto md = build_ring(r, st);
+        CHECK(cuts(st) == "0 4 4 0 8");  // 4 cuts x one cell of the cross-section x 2 triangles
+        REQUIRE(st.splits.size() == 4);
+        for (const std::string& line : st.splits) {
+            CHECK(line.find("(touching itself at vertices only): v = 6,") != std::string::npos);
+        }
+        check_counts(md->cx, 8, 32, 42, 18);
+    }
+}
+
+TEST_CASE("split/a screw ring with cross walls: tubes of several laps, cut until none touches itself") {
+    // Without the wall at angle 0 the quadrant tubes join round the seam: a half turn makes 2 tubes of 2
+    // laps (each toroidal, period 24), a quarter turn one tube of 4 laps (period 48) touching itself across
+    // the cross walls. A piece of a lap or more touches itself (across a cross wall, along the centre line
+    // or at its end's edge or vertex), so the cuts go on to half laps: the same 8 blocks as above, from 8
+    // cut surfaces in all (a solid torus cut by k discs is k pieces).
+    struct Case {
+        std::uint32_t q, toroidal, self_adjacent;
+        const char* period;
+    };
+    for (const Case& k : {Case{2, 2, 6, "mod 24"}, Case{1, 1, 7, "mod 48"}, Case{3, 1, 7, "mod 48"}}) {
+        CAPTURE(k.q);
+        BuildStats st;
+        const auto md = build_ring(synth::ring_model({.twist = k.q, .cross_walls = true}), st);
+        CHECK(st.toroidal_splits == k.toroidal);
+        CHECK(st.self_adjacent_splits == k.self_adjacent);
+        CHECK(st.edges_split == 0);
+        REQUIRE(!st.splits.empty());
+        CHECK(st.splits[0].find(k.period) != std::string::npos);
+        // half turn: the two-lap tubes are cut at the seam and across their middle; each one-lap piece then
+        // touches itself only at the centre vertex (its end is in the opposite quadrant)
+        if (k.q == 2) CHECK(st.vertex_contact_splits == 4);
+        check_counts(md->cx, 8, 32, 42, 18);
+    }
+}
+
+TEST_CASE("split/ring options: the screw and the cross walls need a square, even cross-section") {
+    CHECK_THROWS_AS((void)synth::ring_model({.radial = 2, .layers = 3, .twist = 1}), std::invalid_argument);
+    CHECK_THROWS_AS((void)synth::ring_model({.twist = 4}), std::invalid_argument);
+    CHECK_THROWS_AS((void)synth::ring_model({.radial = 3, .layers = 3, .cross_walls = true}), std::invalid_argument);
+    CHECK_THROWS_AS((void)synth::ring_model({.r0 = 0.1, .r1 = 2.0, .twist = 2}), std::invalid_argument);  // corners reach the axis
+    // generate --shape ring with the new options, then info: the cuts say what touched itself
+    test_files::TempDir d;
+    const std::string model = (d.path / "ring.hexex").string();
+    std::string out, err;
+    REQUIRE(test_files::run({"generate", "--shape", "ring", "--twist", "2", "--cross-walls", "--self-adjacent", "-o", model}, out, err) == 0);
+    CHECK(out.find("twisted by 2 quarter turns, cross walls") != std::string::npos);
+    REQUIRE(test_files::run({"info", model}, out, err) == 0);
+    CHECK(out.find("split          0 toroidal, 4 self-adjacent (0 edges split, 8 wall faces added)") != std::string::npos);
+    CHECK(out.find("(touching itself at vertices only): v = 6") != std::string::npos);
+    CHECK(out.find("|B| 8  |P| 32  |A| 42  |N| 18") != std::string::npos);
+    CHECK(out.find("check_tmesh     valid") != std::string::npos);
+    CHECK(test_files::run({"generate", "--shape", "ring", "--twist", "4", "-o", model}, out, err) == 2);
 }
 
 TEST_CASE("split/an iso-value between vertex layers splits the crossed edges exactly") {

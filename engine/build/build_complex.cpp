@@ -84,6 +84,7 @@ int orient_exact(const Vec3Q* q, const Vec3* d) {
 struct SplitRequest : BuildError {
     using BuildError::BuildError;
     bool toroidal = false;
+    bool vertex_only = false;  ///< self-adjacent only at vertices (arcs, nodes): no wall has the block on both sides
     Block block;
     std::vector<Tet> tets;
     SplitPlan plan;
@@ -474,7 +475,8 @@ private:
         }
         if (ax < 0 || ax > 2)
             fail(str(what, ": it cannot be split by iso-surfaces (the holonomy is no translation along one axis that its "
-                           "rotation fixes)"));
+                           "rotation fixes: the loop turns in the chart, or shifts along two axes, so no family of "
+                           "iso-planes of one axis is carried onto itself round the loop)"));
         if (!split_) fail(str(what, ": toroidal blocks are split only with BuildOptions::split_blocks"));
         SplitRequest r(what);
         r.toroidal = true;
@@ -504,7 +506,7 @@ private:
                     int ax = 0;
                     for (int k = 1; k < 3; ++k)
                         if (abs(x[k] - y[k]) > abs(x[ax] - y[ax])) ax = k;
-                    report_self_adjacent(Block{b},
+                    report_self_adjacent(Block{b}, true,
                                          str("block ", b, ": vertex ", v.v, " has uvw ", uvw_str(x), " in tet ", f.v, " but ",
                                              uvw_str(y), " in tet ", t.v, " of the block chart (the block touches itself at the vertex)"),
                                          ax, x[ax], y[ax]);
@@ -513,29 +515,68 @@ private:
 
     /// Post: every interior wall separates two different blocks. A block on both sides is a wall ending
     /// inside the block, or a block touching itself through a patch: neither has a cuboid chart here.
+    /// The cut goes along the axis where the face's corners, seen from the two sides in the block chart,
+    /// are farthest apart (a plane strictly between them separates the sides); the face's normal axis is
+    /// not always one, e.g. a screw-shaped block touching itself across a wall along its loop axis,
+    /// where the turn about the centre line keeps the normal coordinate of the corners on that line.
     void check_wall_sides() const {
         for (std::uint32_t b = 0; b < cx_.n_blocks(); ++b)
             for (const HalfFace h : block_walls_[b]) {
                 const HalfFace o = m_.opp(h);
                 if (!o.valid() || tet_block_[tet_of(o).v] != Block{b}) continue;
                 const std::string what = str("wall ", face_str(m_, h), ": block ", b, " on both sides");
-                const int ax = face_normal_axis(h);
-                const Tet t = tet_of(h), u = tet_of(o);
-                const mpq_class* x = ax < 0 ? nullptr : &uvw_[4 * t.v + local::face_vert[lf_of(h)][0]][ax];
-                const mpq_class* y = ax < 0 ? nullptr : &uvw_at(u, m_.vert(t, local::face_vert[lf_of(h)][0]))[ax];
-                if (!x || *x == *y)
+                const auto gap = separating_gap(h);
+                if (!gap && same_face_uvw(m_, uvw_, h, tet_of(h), tet_of(o)))
                     fail(str(what, ", with the same block chart on both (the block wraps round without its chart shifting: "
                              "it is no cuboid, and no iso-surface separates the two sides)"));
-                report_self_adjacent(Block{b}, what, ax, *x, *y);
+                if (!gap)
+                    fail(str(what, ": the two sides' corners overlap along every axis of the block chart (no iso-plane "
+                             "separates them)"));
+                report_self_adjacent(Block{b}, false, what, gap->axis, gap->lo, gap->hi);
             }
+    }
+
+    /// An open interval (lo, hi) along `axis` between the two sides of a face.
+    struct Gap {
+        int axis = -1;
+        mpq_class lo, hi;
+    };
+
+    /// The widest gap between the corner values of interior face h seen from h's tet and from the tet
+    /// across (both block charts), over the three axes; ties to the face's normal axis, then the lower
+    /// axis. None when the two sides' ranges overlap along every axis. O(1).
+    [[nodiscard]] std::optional<Gap> separating_gap(HalfFace h) const {
+        const Tet t = tet_of(h), u = tet_of(m_.opp(h));
+        const auto& fv = local::face_vert[lf_of(h)];
+        const int normal = face_normal_axis(h);
+        std::optional<Gap> best;
+        for (int step = 0; step < 4; ++step) {
+            const int k = step == 0 ? normal : step - 1;
+            if (k < 0 || (step > 0 && k == normal)) continue;
+            std::array<mpq_class, 3> a, c;
+            for (int i = 0; i < 3; ++i) {
+                a[i] = block_uvw(t, fv[i])[k];
+                c[i] = uvw_at(u, m_.vert(t, fv[i]))[k];
+            }
+            const auto [alo, ahi] = std::minmax_element(a.begin(), a.end());
+            const auto [clo, chi] = std::minmax_element(c.begin(), c.end());
+            Gap g{k, *ahi, *clo};
+            if (*chi < *alo) g = Gap{k, *chi, *alo};
+            else if (!(*ahi < *clo)) continue;
+            if (!best || g.hi - g.lo > best->hi - best->lo) best = g;
+        }
+        return best;
     }
 
     /// A self-adjacent block b, whose chart puts the same place at x and at y along axis ax: throws the
     /// split request (cut at an iso-value strictly between them), or BuildError when splitting is off.
-    [[noreturn]] void report_self_adjacent(Block b, const std::string& what, int ax, const mpq_class& x, const mpq_class& y) const {
+    /// `vertex_only`: found by check_vertex_charts (every wall separates two blocks).
+    [[noreturn]] void report_self_adjacent(Block b, bool vertex_only, const std::string& what, int ax, const mpq_class& x,
+                                           const mpq_class& y) const {
         if (!split_) fail(str(what, ": a self-adjacent block, split only with BuildOptions::split_blocks"));
         SplitRequest r(what);
         r.toroidal = false;
+        r.vertex_only = vertex_only;
         r.block = b;
         r.tets = block_tets_[b.v];
         r.plan.axis = ax;
@@ -724,8 +765,11 @@ private:
     }
 
     // ---------------------------------------------------------------- step 7: self-adjacency
-    /// Post: around every arc edge, each block occupies one sector between walls. A block in two sectors
-    /// touches itself through the arc (self-adjacent): not supported yet.
+    /// Post: around every arc edge, each block occupies one sector between walls. A block touching itself
+    /// along an arc with two chart values there was cut already (check_vertex_charts: its vertices have
+    /// two uvw); what reaches here has one chart value in both sectors, so the block's chart is not
+    /// injective and no iso-plane separates the sectors. A cuboid block (classify_block passed) with
+    /// positive tets cannot do that (its chart covers its box once), so this is a guard, refused by name.
     void check_arc_edge_sectors() {
         for (std::uint32_t e = 0; e < m_.edge_capacity(); ++e) {
             if (!edge_arc_mark_[e] || !m_.alive(Edge{e})) continue;
@@ -740,13 +784,14 @@ private:
             }
             if (const Block b = repeated(sector_blocks_); b.valid())
                 fail(str(edge_str(m_, Edge{e}), ": block ", b.v,
-                         " lies in two sectors around this arc edge (a block touching itself through an arc: self-adjacent "
-                         "blocks are not supported yet)"));
+                         " lies in two sectors around this arc edge with the same block chart in both (a block touching "
+                         "itself through an arc where no iso-plane separates the two sides: not supported)"));
         }
     }
 
     /// Post: at every node, each block occupies one sector of the vertex star (tets connected through
-    /// non-wall faces at the vertex). Otherwise the block touches itself through the node: not supported.
+    /// non-wall faces at the vertex). As for arcs: a block touching itself at a node with two chart values
+    /// there was cut already; one chart value in two sectors is refused (a guard, see above).
     void check_node_sectors() {
         std::vector<Tet> star;
         std::vector<int> comp;
@@ -775,8 +820,8 @@ private:
             }
             if (const Block b = repeated(sector_blocks_); b.valid())
                 fail(str("vertex ", v.v, " (node ", vert_node_[v.v].v, "): block ", b.v,
-                         " lies in two sectors around the node (a block touching itself through a node: self-adjacent "
-                         "blocks are not supported yet)"));
+                         " lies in two sectors around the node with the same block chart in both (a block touching itself "
+                         "through a node where no iso-plane separates the two sides: not supported)"));
         }
     }
 
@@ -1319,9 +1364,11 @@ std::unique_ptr<Model> build_complex(TetMesh mesh, std::vector<Vec3Q> exact_uvw,
                 throw BuildError(str(r.what(), ": splitting it failed: ", e.what()));
             }
             ++(r.toroidal ? stats.toroidal_splits : stats.self_adjacent_splits);
+            if (r.vertex_only) ++stats.vertex_contact_splits;
             stats.edges_split += res.edges_split;
             stats.walls_added += res.walls_added;
-            stats.splits.push_back(str(r.toroidal ? "toroidal" : "self-adjacent", " block ", r.block.v, ": ",
+            stats.splits.push_back(str(r.toroidal ? "toroidal" : "self-adjacent", " block ", r.block.v,
+                                       r.vertex_only ? " (touching itself at vertices only)" : "", ": ",
                                        "uvw"[r.plan.axis], " = ", res.iso, r.toroidal ? str(" mod ", r.plan.period) : std::string(),
                                        ", ", res.edges_split, " edges split, ", res.walls_added, " wall faces added"));
             from_arrays(a, round);

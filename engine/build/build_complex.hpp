@@ -33,10 +33,15 @@
 ///      smallest tet); each tet reached is re-expressed in the chart of the tet it was reached from, so the
 ///      block lives in its seed's chart; a non-wall face whose two sides then disagree means the chart does
 ///      not close up inside the block: a toroidal block ("toroidal block 3: ..."). A wall with one block on
-///      both sides, or a vertex with two uvw in one block chart, is a self-adjacent block. Both are cut
-///      (BuildOptions::split_blocks, split_blocks.hpp) and the build starts again on the cut model; a
-///      toroidal block whose holonomy is no translation along an axis its rotation fixes, and a block on
-///      both sides of a wall with the same chart on both, cannot be cut by iso-surfaces: refused
+///      both sides, or a vertex with two uvw in one block chart (a block touching itself along an arc or
+///      at a node only), is a self-adjacent block. Both are cut (BuildOptions::split_blocks,
+///      split_blocks.hpp) and the build starts again on the cut model: a toroidal block along the axis its
+///      holonomy translates and its rotation fixes (a screw's quarter or half turn about that axis
+///      included), a wall face across the axis where its two sides' corners are farthest apart, a vertex
+///      along the axis where its two values differ most. Refused, as no iso-plane family of one axis cuts
+///      them: a toroidal block whose holonomy is no translation along an axis its rotation fixes (the loop
+///      turns in the chart: a rotation about another axis, or a shift along two axes), and a block on
+///      both sides of a wall whose two sides overlap along every axis (e.g. the same chart on both)
 ///   5. per block: wall half-faces axis-aligned (normal of dimension 1), filed under ±U/±V/±W; every one on
 ///      its side of the block's UVW bounding box (the block is a cuboid); block edges where the
 ///      neighbouring wall half-face around an edge (rotating through the block) has another normal;
@@ -45,8 +50,9 @@
 ///      every feature edge and every singular edge must be one. Nodes = vertices with more than two arc
 ///      edges, plus feature vertices and singular vertices (not 0 or 2 interior singular edges); exactly
 ///      one arc edge is refused                                           "vertex 12: one arc edge ..."
-///   7. self-adjacency through arcs and nodes only (a block in two sectors around an arc edge or a node,
-///      with one chart there) is refused: not supported (REFERENCE-NOTES §2.4 tests (b), (c))
+///   7. a block in two sectors around an arc edge or a node with one chart value there (REFERENCE-NOTES
+///      §2.4 tests (b), (c)) is refused; with two values it was cut in step 4, and a cuboid block with
+///      positive tets covers its box once, so this is a guard that no valid input reaches
 ///   8. arcs = maximal chains of arc edges between nodes, numbered by their smallest edge; halfarc 0 runs
 ///      along that edge's edge_vert[0] -> edge_vert[1]
 ///   9. patches = floods of wall half-faces across non-arc edges on one side, numbered block by block
@@ -69,8 +75,8 @@
 /// iso-surface directly (every tet of the block is in one chart, the seam shifted by the period), so the
 /// cut is a plain edge-splitting pass on exact rationals followed by a rebuild. Each cut is one rebuild;
 /// blocks are cut one at a time, the first found (by the flood order) first. Not supported (refused with a
-/// BuildError): self-adjacency through arcs or nodes only, closed node-less arcs and annular patches that
-/// survive the cuts.
+/// BuildError): the toroidal and self-adjacent cases of step 4 that no iso-plane cuts, closed node-less
+/// arcs and annular patches that survive the cuts.
 #include <array>
 #include <vector>
 #include <memory>
@@ -109,6 +115,7 @@ struct BuildStats {
     std::uint32_t derived_feature_verts = 0;  ///< vertices made feature vertices by them
     std::uint32_t toroidal_splits = 0;        ///< iso-surface cuts of toroidal blocks
     std::uint32_t self_adjacent_splits = 0;   ///< cuts of self-adjacent blocks
+    std::uint32_t vertex_contact_splits = 0;  ///< of those, blocks touching themselves only at vertices (arcs, nodes)
     std::uint32_t edges_split = 0;            ///< mesh edges split by the cuts (new vertices)
     std::uint32_t walls_added = 0;            ///< wall faces the cuts added
     std::vector<std::string> splits;          ///< one line per cut, in order

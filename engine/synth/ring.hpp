@@ -9,8 +9,21 @@
 /// the translation (0, sectors, 0): walking once round the hole, the chart comes back shifted by
 /// L = sectors along v. Every tet is positive in XYZ and UVW (cylindrical coordinates are right-handed).
 ///
+/// Twist (a screw round the loop): with `twist` = q in 1..3 quarter turns the square cross-section
+/// (radial == layers == n, cells of side (r1 - r0)/n, `height` ignored) turns by q·90°/sectors per sector
+/// about its centre line, so the corner (i, sectors, k) of the last sector is the vertex (n - k, 0, i) of
+/// the first one (for q = 1; q times for q). The seam's transition is then the screw
+/// (u, v, w) -> (n - w, v - sectors, u) (q = 1): a quarter turn about the loop axis v plus the period
+/// along it. Geometry and charts twist together, so every tet stays positive.
+///
 /// Walls: the boundary faces; with `self_adjacent`, also the faces of the meridional plane at angle 0,
-/// so the block does not close up through the chart but touches itself across that wall.
+/// so the block does not close up through the chart but touches itself across that wall; with
+/// `cross_walls`, also the faces on the chart planes u = radial/2 and w = layers/2 (both even), which
+/// split the cross-section into 4 quadrant tubes. With twist q the seam sends each quadrant tube on to the
+/// one q quarter turns further, so the tubes join up: q = 0 four toroidal tubes of one lap; q odd one
+/// block of four laps (touching itself across the cross walls); q = 2 two blocks of two laps, each in
+/// two opposite quadrants round the centre line, so each touches itself along that line (an arc) and
+/// nowhere across a wall face.
 /// Expected complex after splitting (toroidal: cut twice; self-adjacent: cut once): 2 blocks, 10 patches,
 /// 16 arcs, 8 nodes.
 #include <cstdint>
@@ -26,6 +39,8 @@ struct RingOptions {
     std::uint32_t layers = 2;    ///< >= 1
     double r0 = 1.0, r1 = 2.0, height = 1.0;
     bool self_adjacent = false;  ///< one extra wall across the ring at angle 0
+    std::uint32_t twist = 0;     ///< quarter turns of the cross-section round the loop, 0..3 (> 0: radial == layers)
+    bool cross_walls = false;    ///< walls on u = radial/2 and w = layers/2 (both even)
 };
 
 struct RingModel {

@@ -82,6 +82,11 @@ std::optional<GenerateOptions> parse_generate(std::span<const std::string_view> 
         } else if (name == "--self-adjacent") {
             r.no_value(name);
             opt.ring_opt.self_adjacent = true;
+        } else if (name == "--twist") {
+            opt.ring_opt.twist = parse_int<std::uint32_t>(r, name, r.value(name), 0, 3);
+        } else if (name == "--cross-walls") {
+            r.no_value(name);
+            opt.ring_opt.cross_walls = true;
         } else if (name == "--zeros") {
             opt.zeros = parse_probability(r, name, r.value(name));
         } else if (name == "-o" || name == "--output") {
@@ -170,8 +175,10 @@ int run_generate_ring(const GenerateOptions& opt, std::ostream& out) {
     io::write_hexex(opt.output, hm);
     out << "generated      " << opt.output << "\n"
         << "shape          ring, " << opt.ring_opt.sectors << " sectors x " << opt.ring_opt.radial << " radial x "
-        << opt.ring_opt.layers << " layers" << (opt.ring_opt.self_adjacent ? ", one wall across it (self-adjacent block)" : " (one toroidal block)")
-        << "\n";
+        << opt.ring_opt.layers << " layers"
+        << (opt.ring_opt.twist ? str(", twisted by ", opt.ring_opt.twist, " quarter turns") : std::string())
+        << (opt.ring_opt.cross_walls ? ", cross walls" : "")
+        << (opt.ring_opt.self_adjacent ? ", one wall across it (self-adjacent block)" : "") << "\n";
     print_mesh_counts(out, hm.mesh);
     out << "walls          " << hm.walls.size() << "\n";
     return exit_ok;
@@ -327,6 +334,10 @@ std::string generate_usage() {
         "                          toroidal (walls: the boundary only; no .hexq); info splits it\n"
         "  --sectors N             ring: sectors around the hole, 6..10000 (default ", g.ring_opt.sectors, ")\n"
         "  --self-adjacent         ring: one wall across the ring, so the block touches itself instead\n"
+        "  --twist Q               ring: the cross-section turns by Q quarter turns round the ring, 0..3\n"
+        "                          (a screw: the seam's transition turns about the loop axis; default 0)\n"
+        "  --cross-walls           ring: walls on the two mid planes of the cross-section (4 quadrant\n"
+        "                          tubes; with --twist 2, two blocks each touching itself along an arc)\n"
         "  -o, --output FILE       the .hexex to write; the .hexq goes next to it (both atomically)\n"
         "  -h, --help              print this help and exit\n"
         "\n"
