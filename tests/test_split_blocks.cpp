@@ -240,11 +240,25 @@ TEST_CASE("split/a screw ring with cross walls: tubes of several laps, cut until
     }
 }
 
+TEST_CASE("split/a torus shell: one block with two loops, cut along both") {
+    // The block is T^2 x I: one cut per loop axis (w mod 6 across the whole shell, 2 x 12 cells x 2
+    // triangles; v mod 12, 2 x 6 x 2), then across the middle of each: w = 3 (48 faces) splits the block in
+    // two, and each half still touches itself across the v cut (2 x 12 faces). 4 blocks, each with an
+    // inner and an outer side: P = 8 + 8, A = 4 radial + 16 circles' halves, N = 8 (N - A + P - B = 0).
+    const synth::RingModel r = synth::ring_model({.layers = 6, .shell = true});
+    CHECK(r.mesh.n_tets() == 12 * 2 * 6 * 6);
+    BuildStats st;
+    const auto md = build_ring(r, st);
+    CHECK(cuts(st) == "2 3 0 0 144");
+    check_counts(md->cx, 4, 16, 20, 8);
+}
+
 TEST_CASE("split/ring options: the screw and the cross walls need a square, even cross-section") {
     CHECK_THROWS_AS((void)synth::ring_model({.radial = 2, .layers = 3, .twist = 1}), std::invalid_argument);
     CHECK_THROWS_AS((void)synth::ring_model({.twist = 4}), std::invalid_argument);
     CHECK_THROWS_AS((void)synth::ring_model({.radial = 3, .layers = 3, .cross_walls = true}), std::invalid_argument);
     CHECK_THROWS_AS((void)synth::ring_model({.r0 = 0.1, .r1 = 2.0, .twist = 2}), std::invalid_argument);  // corners reach the axis
+    CHECK_THROWS_AS((void)synth::ring_model({.layers = 4, .shell = true}), std::invalid_argument);
     // generate --shape ring with the new options, then info: the cuts say what touched itself
     test_files::TempDir d;
     const std::string model = (d.path / "ring.hexex").string();

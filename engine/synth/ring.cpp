@@ -17,6 +17,8 @@ void check_options(const RingOptions& opt) {
     if (opt.sectors < 6 || opt.radial < 1 || opt.layers < 1 || !(opt.r0 > 0 && opt.r1 > opt.r0 && opt.height > 0))
         throw std::invalid_argument(str("ring: needs sectors >= 6, radial >= 1, layers >= 1, 0 < r0 < r1, height > 0 (got ",
                                         opt.sectors, ' ', opt.radial, ' ', opt.layers, ')'));
+    if (opt.shell && (opt.layers < 6 || opt.twist > 0 || opt.self_adjacent || opt.cross_walls))
+        throw std::invalid_argument(str("ring: a shell needs layers >= 6 and no twist, cross or extra walls (got layers ", opt.layers, ')'));
     if (opt.twist > 3) throw std::invalid_argument(str("ring: twist is 0..3 quarter turns (got ", opt.twist, ')'));
     if (opt.twist > 0 && opt.radial != opt.layers)
         throw std::invalid_argument(str("ring: a twisted ring needs a square cross-section, radial == layers (got ", opt.radial,
@@ -36,11 +38,12 @@ std::array<std::uint32_t, 2> quarter_turn(std::array<std::uint32_t, 2> ik, std::
 
 RingModel ring_model(const RingOptions& opt) {
     check_options(opt);
-    const std::uint32_t ni = opt.radial + 1, nj = opt.sectors, nk = opt.layers + 1;
+    const std::uint32_t ni = opt.radial + 1, nj = opt.sectors, nk = opt.shell ? opt.layers : opt.layers + 1;
     auto vid = [&](std::uint32_t i, std::uint32_t j, std::uint32_t k) { return (i * nj + j) * nk + k; };
     // the vertex at chart corner (i, j, k), j <= sectors: at j = sectors the seam's vertex at angle 0,
     // whose cross-section index is (i, k) turned `twist` times
     auto corner = [&](std::uint32_t i, std::uint32_t j, std::uint32_t k) {
+        if (opt.shell) return vid(i, j % nj, k % nk);
         if (j < nj) return vid(i, j, k);
         std::array<std::uint32_t, 2> ik{i, k};
         for (std::uint32_t q = 0; q < opt.twist; ++q) ik = quarter_turn(ik, opt.radial);
@@ -53,6 +56,11 @@ RingModel ring_model(const RingOptions& opt) {
             for (std::uint32_t k = 0; k < nk; ++k) {
                 const double a = 2 * std::numbers::pi * j / opt.sectors;
                 double r = opt.r0 + (opt.r1 - opt.r0) * i / opt.radial, z = opt.height * k / opt.layers;
+                if (opt.shell) {  // i: distance r from the tube's centre circle (radius 2·r1), k: angle round the tube
+                    const double phi = 2 * std::numbers::pi * k / opt.layers;
+                    z = r * std::sin(phi);
+                    r = 2 * opt.r1 + r * std::cos(phi);
+                }
                 if (opt.twist > 0) {  // the square cross-section turned by twist·90°·j/sectors about its centre
                     const double phi = opt.twist * (std::numbers::pi / 2) * j / opt.sectors;
                     const double x = (i - opt.radial / 2.0) * side, y = (k - opt.layers / 2.0) * side;

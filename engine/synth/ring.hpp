@@ -24,6 +24,10 @@
 /// block of four laps (touching itself across the cross walls); q = 2 two blocks of two laps, each in
 /// two opposite quadrants round the centre line, so each touches itself along that line (an arc) and
 /// nowhere across a wall face.
+/// Shell: the layers wrap round a tube as the sectors wrap round the hole: vertex (i, j, k) sits at
+/// distance r0 + i·(r1 - r0)/radial from a centre circle of radius 2·r1, at angle 2πk/layers round it
+/// (height ignored); the last layer's corners take w = layers, so the one block has two loops, with the
+/// holonomies (0, sectors, 0) and (0, 0, layers). Walls: the inner and outer tube surfaces.
 /// Expected complex after splitting (toroidal: cut twice; self-adjacent: cut once): 2 blocks, 10 patches,
 /// 16 arcs, 8 nodes.
 #include <cstdint>
@@ -41,6 +45,7 @@ struct RingOptions {
     bool self_adjacent = false;  ///< one extra wall across the ring at angle 0
     std::uint32_t twist = 0;     ///< quarter turns of the cross-section round the loop, 0..3 (> 0: radial == layers)
     bool cross_walls = false;    ///< walls on u = radial/2 and w = layers/2 (both even)
+    bool shell = false;          ///< the layers wrap round a tube: a thick torus shell (layers >= 6, no other option)
 };
 
 struct RingModel {

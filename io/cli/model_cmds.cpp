@@ -87,6 +87,10 @@ std::optional<GenerateOptions> parse_generate(std::span<const std::string_view> 
         } else if (name == "--cross-walls") {
             r.no_value(name);
             opt.ring_opt.cross_walls = true;
+        } else if (name == "--shell") {
+            r.no_value(name);
+            opt.ring_opt.shell = true;
+            opt.ring_opt.layers = std::max(opt.ring_opt.layers, 6u);
         } else if (name == "--zeros") {
             opt.zeros = parse_probability(r, name, r.value(name));
         } else if (name == "-o" || name == "--output") {
@@ -177,7 +181,7 @@ int run_generate_ring(const GenerateOptions& opt, std::ostream& out) {
         << "shape          ring, " << opt.ring_opt.sectors << " sectors x " << opt.ring_opt.radial << " radial x "
         << opt.ring_opt.layers << " layers"
         << (opt.ring_opt.twist ? str(", twisted by ", opt.ring_opt.twist, " quarter turns") : std::string())
-        << (opt.ring_opt.cross_walls ? ", cross walls" : "")
+        << (opt.ring_opt.cross_walls ? ", cross walls" : "") << (opt.ring_opt.shell ? ", wrapped round a tube (shell)" : "")
         << (opt.ring_opt.self_adjacent ? ", one wall across it (self-adjacent block)" : "") << "\n";
     print_mesh_counts(out, hm.mesh);
     out << "walls          " << hm.walls.size() << "\n";
@@ -338,6 +342,8 @@ std::string generate_usage() {
         "                          (a screw: the seam's transition turns about the loop axis; default 0)\n"
         "  --cross-walls           ring: walls on the two mid planes of the cross-section (4 quadrant\n"
         "                          tubes; with --twist 2, two blocks each touching itself along an arc)\n"
+        "  --shell                 ring: the layers wrap round a tube too (a thick torus shell: one block\n"
+        "                          with two loops; at least 6 layers)\n"
         "  -o, --output FILE       the .hexex to write; the .hexq goes next to it (both atomically)\n"
         "  -h, --help              print this help and exit\n"
         "\n"
