@@ -253,6 +253,43 @@ TEST_CASE("split/a torus shell: one block with two loops, cut along both") {
     check_counts(md->cx, 4, 16, 20, 8);
 }
 
+TEST_CASE("split/a ring whose loop turns in the chart: refused without its concave edges' walls, built with them") {
+    // k sectors of 90° round a hole (grid_fixture.hpp): the chart turns by (4 - k)·90° round the loop, no
+    // axis is fixed and translated, so no family of iso-planes of one axis survives the loop: refused.
+    // The hole has k concave (270°) edges; a motorcycle from each, one wall piece extending a hole face
+    // (chart plane s = 1, t >= 1 of each sector), cuts the ring into k boxes, each of 3 cells, which the
+    // builder takes as they are: k blocks, a solid torus (N - A + P - B = 0).
+    for (const int k : {3, 5}) {
+        CAPTURE(k);
+        const fixtures::SectorRing r = fixtures::sector_ring(k, 2, 1, true);
+        CHECK_THROWS_WITH_AS(build_complex(r.mesh, {}), doctest::Contains("cannot be split by iso-surfaces"), BuildError);
+        std::vector<HalfFace> walls;
+        const TetMesh& m = r.mesh;
+        for (std::uint32_t h = 0; h < 4 * m.n_tets(); ++h) {
+            const HalfFace x{h};
+            if (!m.opp(x).valid() || m.opp(x).v < h) continue;
+            const auto& fv = local::face_vert[h % 4];
+            if (std::all_of(fv.begin(), fv.end(), [&](int i) {
+                    const Vec3& p = m.tet_uvw[4 * (h / 4) + i];
+                    return p[0] == 1 && p[1] >= 1;
+                }))
+                walls.push_back(x);
+        }
+        CHECK(walls.size() == 2 * static_cast<std::size_t>(k));  // one cell face, 2 triangles, per sector
+        BuildInput in;
+        in.walls = walls;
+        BuildStats st;
+        const auto md = build_complex(r.mesh, in, {.stats = &st});
+        CHECK(st.splits.empty());
+        const Complex& c = md->cx;
+        CHECK(c.n_blocks() == static_cast<std::uint32_t>(k));
+        CHECK(static_cast<int>(c.n_nodes()) - static_cast<int>(c.n_arcs()) + static_cast<int>(c.n_patches()) -
+                  static_cast<int>(c.n_blocks()) == 0);
+        CHECK(first_violation(check_topology(md->mesh)) == "");
+        check_valid(*md);
+    }
+}
+
 TEST_CASE("split/ring options: the screw and the cross walls need a square, even cross-section") {
     CHECK_THROWS_AS((void)synth::ring_model({.radial = 2, .layers = 3, .twist = 1}), std::invalid_argument);
     CHECK_THROWS_AS((void)synth::ring_model({.twist = 4}), std::invalid_argument);
