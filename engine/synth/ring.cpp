@@ -62,7 +62,9 @@ RingModel ring_model(const RingOptions& opt) {
                     r = 2 * opt.r1 + r * std::cos(phi);
                 }
                 if (opt.twist > 0) {  // the square cross-section turned by twist·90°·j/sectors about its centre
-                    const double phi = opt.twist * (std::numbers::pi / 2) * j / opt.sectors;
+                    // three quarter turns are one back: the same seam, with a third of the shear
+                    const double turns = opt.twist == 3 ? -1.0 : opt.twist;
+                    const double phi = turns * (std::numbers::pi / 2) * j / opt.sectors;
                     const double x = (i - opt.radial / 2.0) * side, y = (k - opt.layers / 2.0) * side;
                     r = (opt.r0 + opt.r1) / 2 + x * std::cos(phi) - y * std::sin(phi);
                     z = opt.radial * side / 2 + x * std::sin(phi) + y * std::cos(phi);

@@ -11,7 +11,7 @@
 ///
 /// Twist (a screw round the loop): with `twist` = q in 1..3 quarter turns the square cross-section
 /// (radial == layers == n, cells of side (r1 - r0)/n, `height` ignored) turns by q·90°/sectors per sector
-/// about its centre line, so the corner (i, sectors, k) of the last sector is the vertex (n - k, 0, i) of
+/// about its centre line (q = 3 by -90°/sectors: the same seam with less shear), so the corner (i, sectors, k) of the last sector is the vertex (n - k, 0, i) of
 /// the first one (for q = 1; q times for q). The seam's transition is then the screw
 /// (u, v, w) -> (n - w, v - sectors, u) (q = 1): a quarter turn about the loop axis v plus the period
 /// along it. Geometry and charts twist together, so every tet stays positive.
