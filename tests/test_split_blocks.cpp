@@ -290,6 +290,34 @@ TEST_CASE("split/a ring whose loop turns in the chart: refused without its conca
     }
 }
 
+TEST_CASE("split/ring variants: every sector count, cross-section, twist and wall option builds valid") {
+    // A finished piece is shorter than a lap (else it touches itself at its ends), so a tube of m laps
+    // takes at least m + 1 pieces. Where every cut's admissible interval is a whole lap or two (one-lap
+    // tubes; the half turn's two-lap tubes, cut at the seam, then in the middle) the cuts fall at the
+    // middles: 2 blocks without cross walls, 8 with them. The 4-lap tube (odd twist, no wall at angle 0)
+    // is cut also across cross walls, between laps, so its pieces vary with the sector count: at least 5.
+    // Always a solid torus.
+    for (const std::uint32_t sectors : {6u, 7u, 9u})
+        for (const std::uint32_t n : {2u, 4u})
+            for (std::uint32_t q = 0; q < 4; ++q)
+                for (const bool cross : {false, true})
+                    for (const bool self : {false, true}) {
+                        CAPTURE(sectors);
+                        CAPTURE(n);
+                        CAPTURE(q);
+                        CAPTURE(cross);
+                        CAPTURE(self);
+                        const synth::RingModel r = synth::ring_model(
+                            {.sectors = sectors, .radial = n, .layers = n, .self_adjacent = self, .twist = q, .cross_walls = cross});
+                        BuildStats st;
+                        const auto md = build_ring(r, st);
+                        const Complex& c = md->cx;
+                        if (cross && q % 2 == 1 && !self) CHECK(c.n_blocks() >= 5u);
+                        else CHECK(c.n_blocks() == (cross ? 8u : 2u));
+                        CHECK(static_cast<int>(c.n_nodes() + c.n_patches()) - static_cast<int>(c.n_arcs() + c.n_blocks()) == 0);
+                    }
+}
+
 TEST_CASE("split/ring options: the screw and the cross walls need a square, even cross-section") {
     CHECK_THROWS_AS((void)synth::ring_model({.radial = 2, .layers = 3, .twist = 1}), std::invalid_argument);
     CHECK_THROWS_AS((void)synth::ring_model({.twist = 4}), std::invalid_argument);
