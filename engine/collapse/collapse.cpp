@@ -197,13 +197,12 @@ private:
     }
     /// Refinement vertices that stayed needed through DirtyVerts::kMaxDerefineTries calls left the list;
     /// once every collapse is done many are free again: one more pass over all of the run's refinement
-    /// vertices that are still alive (each id once, newest first), repeated once if it removed any (the
-    /// third and fourth passes removed 1 and 0 of s09c's 77 at 15% of its collapse's instructions).
+    /// vertices that are still alive (each id once, newest first), repeated while it removes any.
     void final_derefine() {
         if (!m_ || !opt_.derefine) return;
         const auto t0 = std::chrono::steady_clock::now();
         refined_.insert(refined_.end(), dirty_.verts.begin(), dirty_.verts.end());
-        derefine_listed(*m_, refined_, st_.shift, 2);
+        derefine_listed(*m_, refined_, st_.shift, 4);
         refined_.clear();
         dirty_ = DirtyVerts{};
         st_.derefine_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
