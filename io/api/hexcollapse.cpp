@@ -87,6 +87,7 @@ hexc::collapse::CollapseOptions collapse_options(const CollapseSettings& s) {
               : s.check == Check::off ? hexc::collapse::CheckMode::off
                                       : hexc::collapse::CheckMode::end;
     o.relax = s.relax;
+    o.patch_merge = s.patch_merge;
     return o;
 }
 

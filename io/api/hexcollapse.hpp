@@ -111,6 +111,10 @@ struct CollapseSettings {
     /// arcs shortened and patches shrunk in the parametric metric by shifts. On by default: it costs a few
     /// percent of the collapse and lowers the inverted tets of the block maps (README, Geometry pass).
     bool relax = true;
+    /// Pillow-patch collapses first shrink the patch by edge collapses (hexcollapse collapse
+    /// --patch-merge). Off by default, as in hexcollapse mesh: on the samples compared, the block maps came
+    /// out bijective less often with it (README, Collapse: patch merges).
+    bool patch_merge = false;
 };
 
 /// What collapse() did (the paper's Tables 1-3 row).

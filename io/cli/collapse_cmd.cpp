@@ -333,6 +333,7 @@ int run_collapse_demo(std::uint32_t blocks, std::uint32_t tets, std::uint64_t se
     copt.check = check_every ? collapse::CheckMode::every : collapse::CheckMode::end;
     copt.seed = seed;
     copt.relax = true;  // as in `mesh`: the geometry pass before the maps (halves the demo's inverted map tets)
+    copt.patch_merge = false;  // as in `mesh` (mesh_cmd.cpp: kPatchMergeByDefault)
     const std::string before = prefix + "_before.vtu", after = prefix + "_after.vtu", hexes = prefix + "_hex.vtu";
     const CollapseReport rep = collapse_model(m, "generated", copt, false, before);
     out << "demo           a conforming T-mesh of " << blocks << " blocks (seed " << seed << ", zero steps " << zeros

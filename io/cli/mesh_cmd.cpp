@@ -35,10 +35,16 @@ struct MeshOptions {
 /// Whether `mesh` runs the geometry pass after the collapses (--relax / --no-relax; README, "Geometry pass",
 /// has the measurements behind the choice).
 constexpr bool kRelaxByDefault = true;
+/// Whether `mesh` shrinks pillow patches by edge collapses before their zippers (--patch-merge /
+/// --no-patch-merge). Off here, on in `collapse`: the merges move original vertices next to the collapsed
+/// patch, and on the two samples where the maps were compared with and without them, fewer blocks came
+/// out bijective (README, Collapse: patch merges).
+constexpr bool kPatchMergeByDefault = false;
 
 std::optional<MeshOptions> parse_mesh(std::span<const std::string_view> args, std::ostream& out) {
     MeshOptions opt;
     opt.c.relax = kRelaxByDefault;
+    opt.c.patch_merge = kPatchMergeByDefault;
     ArgReader r(args, "mesh");
     while (!r.done()) {
         const std::string_view name = r.next_option_or_positional();
@@ -161,7 +167,7 @@ std::string mesh_usage() {
            "                        [-o OUT.{mesh,vtu,ovm}] [--stats S.json] [--scale K] [--smooth R]\n"
            "                        [--threads N] [--quiet] [--progress] [--remesh | --no-remesh]\n"
            "                        [--remesh-target DEG] [--relax | --no-relax] [--no-node-merge]\n"
-           "                        [--no-patch-merge]\n"
+           "                        [--patch-merge]\n"
            "\n"
            "The whole pipeline: build the complex from the model's walls, quantize it (or import a quantization),\n"
            "collapse its zero elements when it has any (as hexcollapse collapse, paper Sec. 6.2), map every block\n"
@@ -178,8 +184,8 @@ std::string mesh_usage() {
            "  --order, --seed, --check  the collapse's options (hexcollapse collapse --help; default check: end)\n"
            "  --relax, --no-relax     after the collapses, shorten arcs and shrink patches in the parametric\n"
            "                          metric by shifts (paper Sec. 6.2.2; default: on)\n"
-           "  --node-merge, --no-node-merge, --patch-merge, --no-patch-merge  as hexcollapse collapse --help\n"
-           "                          (default: on)\n"
+           "  --node-merge, --no-node-merge  as hexcollapse collapse --help (default: on)\n"
+           "  --patch-merge, --no-patch-merge  as hexcollapse collapse --help (default here: off)\n"
            "  -o, --output OUT        write the hex mesh: Medit .mesh, VTK .vtu (block id, feature and boundary\n"
            "                          tags) or OpenVolumeMesh ASCII .ovm (atomically)\n"
            "  --stats S.json          write seconds per stage, the collapse's counts and the hex quality as JSON\n"
