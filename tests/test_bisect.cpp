@@ -2,6 +2,7 @@
 // collapsed what it can; dry runs (complex only) and embedded runs.
 #include <doctest/doctest.h>
 
+#include <array>
 #include <map>
 #include <tuple>
 
@@ -447,4 +448,73 @@ TEST_CASE("bisect/block: refusals name why (not quasi-pillow, zero arc, dead)") 
         }
     }
     CHECK(tried >= 1);
+}
+
+namespace {
+
+using AxisMaps = std::array<std::vector<std::int32_t>, 3>;
+
+/// Collapses the hand-made T-mesh of `boxes` under the quantization of the per-axis coordinate maps,
+/// with both checkers after every operator, dry (embedded = false) and then embedded, and checks the
+/// end state: no zero left, `blocks_after` blocks, the hex count kept, valid. Returns the stats of both
+/// runs, after checking they made the same operations (the embedding refused nothing).
+std::array<collapse::CollapseStats, 2> collapse_hand_made(const std::vector<std::array<std::int32_t, 6>>& boxes,
+                                                          const AxisMaps& maps, std::uint32_t zero_blocks,
+                                                          std::uint32_t blocks_after) {
+    std::array<collapse::CollapseStats, 2> out;
+    for (const bool embedded : {false, true}) {
+        CAPTURE(embedded);
+        synth::TMeshOptions o;
+        o.boxes = boxes;
+        o.target_tets = 1500;
+        auto g = synth::generate_tmesh(o);
+        Complex& cx = g.model->cx;
+        REQUIRE(cx.n_blocks() == boxes.size());
+        synth::quantization_from_maps(g.info, cx, maps);
+        REQUIRE(check_quantization(cx).empty());
+        CHECK(zero_counts(cx).blocks == zero_blocks);
+        const std::uint64_t hexes = hex_count(cx);
+        collapse::CollapseOptions opt;
+        opt.check = collapse::CheckMode::every;
+        collapse::CollapseStats& st = out[embedded ? 1 : 0];
+        const auto r = collapse::collapse_zeros(cx, embedded ? &g.model->mesh : nullptr, embedded ? &g.model->emb : nullptr,
+                                                opt, st);
+        MESSAGE("ops ", st.arc_collapses, "/", st.patch_collapses, "/", st.block_collapses, ", bisections ",
+                st.patch_bisections, " + ", st.block_bisections, ", checks ", st.checks_run);
+        REQUIRE_MESSAGE(r.ok, r.error);
+        CHECK(zero_counts(cx).arcs == 0);
+        CHECK(cx.n_blocks() == blocks_after);
+        CHECK(hex_count(cx) == hexes);
+        CHECK(check_tmesh(cx, {.after_collapse = true}).empty());
+        if (embedded) CHECK(check_embedding(g.model->mesh, g.model->emb).empty());
+    }
+    const auto ops = [](const collapse::CollapseStats& st) {
+        return std::tuple(st.arc_collapses, st.patch_collapses, st.block_collapses, st.patch_bisections, st.block_bisections);
+    };
+    CHECK(ops(out[0]) == ops(out[1]));
+    return out;
+}
+
+}  // namespace
+
+TEST_CASE("bisect/hand-made Fig. 13: a quasi-pillow patch with a T-node on each side is bisected twice, then collapses") {
+    // a bottom layer (z in [0, 1]) of a middle block B2 = [1, 2] x [0, 3] between a left column split at
+    // y = 1 and a right column split at y = 2, under one top block [0, 3] x [0, 3] x [1, 2]. With x in
+    // [1, 2] of zero length B2 is a zero block, and its top face (the patch between B2 and the top block)
+    // has, once its zero arcs collapse, two sides with one T-node each (at (1, 1, 1) from the left,
+    // (2, 2, 1) from the right): a quasi-pillow patch that takes two bisections (Fig. 13 c, f) before it
+    // is a pillow; B2's bottom face on the boundary likewise
+    const auto st = collapse_hand_made({{0, 0, 0, 1, 1, 1}, {0, 1, 0, 1, 3, 1}, {1, 0, 0, 2, 3, 1},
+                                        {2, 0, 0, 3, 2, 1}, {2, 2, 0, 3, 3, 1}, {0, 0, 1, 3, 3, 2}},
+                                       {std::vector<std::int32_t>{0, 2, 2, 4}, {0, 1, 2, 3}, {0, 1, 2}}, 1, 5);
+    CHECK(st[1].patch_bisections >= 4);  // measured: 6 patch and 2 block bisections
+}
+
+TEST_CASE("bisect/hand-made Fig. 14: a zero block with a T-arc on one side only is bisected, then collapses") {
+    // a zero slab B = [0, 2] x [0, 1] x [1, 2] (z of zero length) on a bottom layer split at x = 1 and under
+    // one top block: B's bottom side holds two patches (the T-arc at x = 1), its top side one; once B's
+    // zero arcs collapse it is a quasi-pillow block, which takes the T-arc extended round it (Fig. 14 a-d)
+    const auto st = collapse_hand_made({{0, 0, 0, 1, 1, 1}, {1, 0, 0, 2, 1, 1}, {0, 0, 1, 2, 1, 2}, {0, 0, 2, 2, 1, 3}},
+                                       {std::vector<std::int32_t>{0, 2, 4}, {0, 2}, {0, 2, 2, 4}}, 1, 3);
+    CHECK(st[1].block_bisections >= 1);  // measured: 1 block and 3 patch bisections
 }

@@ -916,20 +916,43 @@ const char* to_string(Domain d) {
     return "?";
 }
 
+namespace {
+
+/// The hand-made boxes of TMeshOptions::boxes, each non-empty on every axis.
+std::vector<IBox> explicit_boxes(const TMeshOptions& opt) {
+    std::vector<IBox> out;
+    for (const auto& b : opt.boxes) {
+        IBox x{{b[0], b[1], b[2]}, {b[3], b[4], b[5]}};
+        for (int k = 0; k < 3; ++k)
+            if (x.lo[k] >= x.hi[k]) throw std::invalid_argument(str("generate_tmesh: box ", out.size(), " is empty along axis ", k));
+        for (std::size_t j = 0; j < out.size(); ++j) {
+            bool apart = false;
+            for (int k = 0; k < 3; ++k) apart = apart || x.hi[k] <= out[j].lo[k] || out[j].hi[k] <= x.lo[k];
+            if (!apart) throw std::invalid_argument(str("generate_tmesh: boxes ", j, " and ", out.size(), " overlap"));
+        }
+        out.push_back(x);
+    }
+    return out;
+}
+
+}  // namespace
+
 GeneratedTMesh generate_tmesh(const TMeshOptions& opt) {
-    std::vector<IBox> cells = macro_cells(opt.domain);
-    if (opt.blocks < cells.size() || opt.blocks > 100000)
+    const bool hand_made = !opt.boxes.empty();
+    std::vector<IBox> cells = hand_made ? explicit_boxes(opt) : macro_cells(opt.domain);
+    if (!hand_made && (opt.blocks < cells.size() || opt.blocks > 100000))
         throw std::invalid_argument(str("generate_tmesh: blocks must be in [", cells.size(), ", 100000] for domain ",
                                         to_string(opt.domain), ", got ", opt.blocks));
     if (opt.target_tets < 1 || !(opt.radius_edge > 1.0))
         throw std::invalid_argument("generate_tmesh: target_tets must be >= 1 and radius_edge > 1");
-    const int level = grid_level(opt, cells.size());
+    const int level = hand_made ? 0 : grid_level(opt, cells.size());
     const double step = std::ldexp(1.0, -level);
     for (IBox& c : cells)
         for (int k = 0; k < 3; ++k) c.lo[k] <<= level, c.hi[k] <<= level;
     Rng split_rng(opt.seed, Stream::split);
-    const std::vector<IBox> boxes =
-        opt.conforming ? grid_boxes(cells, opt.blocks, split_rng) : split_boxes(std::move(cells), opt.blocks, split_rng);
+    const std::vector<IBox> boxes = hand_made        ? cells
+                                    : opt.conforming ? grid_boxes(cells, opt.blocks, split_rng)
+                                                     : split_boxes(std::move(cells), opt.blocks, split_rng);
 
     Complex cx;
     TMeshBuilder t(boxes, step);

@@ -59,6 +59,10 @@ struct TMeshOptions {
     /// Attach the embedding as the mesh's listener (as build_complex does), so later mesh operations keep
     /// it in sync.
     bool attach_embedding = true;
+    /// Hand-made T-meshes: when not empty, these boxes (lo x y z, hi x y z, integer coordinates, one
+    /// block each) are the blocks instead of the kd-split of `domain` (`blocks`, `conforming` unused).
+    /// Pre: their interiors are disjoint (checked) and their union is face-connected (the domain).
+    std::vector<std::array<std::int32_t, 6>> boxes{};
 };
 
 struct LeafBox {
