@@ -45,7 +45,8 @@ if(NOT HEXC_LIBFUZZER)
   add_test(NAME fuzz_collapse_seeded_dry COMMAND fuzz_collapse --seed 2 --cases 40 --dry-run)
   # the same cases with the geometry pass (collapse/relax.hpp) after the collapses, checked after every shift
   add_test(NAME fuzz_collapse_seeded_relax COMMAND fuzz_collapse --seed 1 --cases 4 --max-blocks 12 --max-tets 1000 --relax)
-  set_tests_properties(fuzz_collapse_seeded fuzz_collapse_seeded_dry fuzz_collapse_seeded_relax PROPERTIES TIMEOUT 600
+  add_test(NAME fuzz_collapse_seeded_merges COMMAND fuzz_collapse --seed 5 --cases 8 --max-blocks 12 --max-tets 1000 --mixed-merges)
+  set_tests_properties(fuzz_collapse_seeded fuzz_collapse_seeded_dry fuzz_collapse_seeded_relax fuzz_collapse_seeded_merges PROPERTIES TIMEOUT 600
                        PASS_REGULAR_EXPRESSION " 0 failed")
   add_test(NAME fuzz_remesh_seeded COMMAND fuzz_remesh --seed 1 --cases 3 --max-blocks 8 --max-tets 600)
   set_tests_properties(fuzz_remesh_seeded PROPERTIES TIMEOUT 600 PASS_REGULAR_EXPRESSION " 0 failed")

@@ -2,8 +2,11 @@
 /// driver:
 ///
 ///   fuzz_collapse --seed S --cases N [--max-blocks B] [--max-tets T] [--only K] [--trace] [--dry-run]
-///                 [--relax]
+///                 [--relax] [--mixed-merges]
 ///
+/// --mixed-merges: each case's node merges (3 in 4) and patch merges (1 in 2) on or off, drawn from bits of
+/// its generator seed (so the cases themselves stay those of the seed); default: both on, the collapse's
+/// defaults (the libFuzzer entry always mixes);
 /// --relax runs the geometry pass after the collapses (collapse/relax.hpp; checks after every shift too,
 /// and a rollback of the pass counts as a failure);
 /// --only K decodes cases 0..N-1 as usual but runs only case K (to replay one failure quickly);
@@ -45,7 +48,7 @@ using hexc::fuzz::ByteSource;
 struct Options {
     std::uint32_t max_blocks = 40, max_tets = 3000;
     std::uint64_t only = ~std::uint64_t{0};  ///< run only this case (all: ~0)
-    bool dry_run = false, trace = false, relax = false;
+    bool dry_run = false, trace = false, relax = false, mixed_merges = false;
 };
 
 struct Case {
@@ -56,7 +59,8 @@ struct Case {
     [[nodiscard]] std::string describe() const {
         return str("domain ", synth::to_string(gen.domain), ", blocks ", gen.blocks, ", tets ", gen.target_tets, ", seed ",
                    gen.seed, gen.conforming ? ", conforming" : ", T-mesh", gen.features ? ", features" : "", ", zeros ",
-                   zeros, ", quantization seed ", qseed, ", order ", collapse::to_string(col.order), " (seed ", col.seed, ")");
+                   zeros, ", quantization seed ", qseed, ", order ", collapse::to_string(col.order), " (seed ", col.seed, ")",
+                   col.node_merge ? "" : ", no node merges", col.patch_merge ? "" : ", no patch merges");
     }
 };
 
@@ -74,6 +78,10 @@ Case decode(ByteSource& in, const Options& opt) {
     c.col.order = static_cast<collapse::Order>(in.below(3));
     c.col.seed = in.u32();
     c.col.check = collapse::CheckMode::every;
+    if (opt.mixed_merges) {  // bits of the generator seed: the byte stream, hence later cases, stay as they are
+        c.col.node_merge = ((c.gen.seed >> 7) & 3u) != 0;
+        c.col.patch_merge = ((c.gen.seed >> 11) & 1u) != 0;
+    }
     return c;
 }
 
@@ -161,6 +169,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     Options opt;
     opt.max_blocks = 20;
     opt.max_tets = 1500;
+    opt.mixed_merges = true;
     const Case c = decode(in, opt);
     Stats st;
     if (run_case(c, opt, st, nullptr) == Outcome::failed) {
@@ -183,10 +192,16 @@ int main(int argc, char** argv) {
     Options opt;
     const int bad = hexc::fuzz::parse_driver_args(
         argc, argv, "fuzz_collapse",
-        "fuzz_collapse --seed S --cases N [--max-blocks B] [--max-tets T] [--only K] [--trace] [--dry-run] [--relax]",
+        "fuzz_collapse --seed S --cases N [--max-blocks B] [--max-tets T] [--only K] [--trace] [--dry-run] [--relax] "
+        "[--mixed-merges]",
         [&](std::string_view k) {
-            if (k != "--dry-run" && k != "--trace" && k != "--relax") return false;
-            (k == "--dry-run" ? opt.dry_run : k == "--trace" ? opt.trace : opt.relax) = true;
+            bool* flag = k == "--dry-run" ? &opt.dry_run
+                         : k == "--trace" ? &opt.trace
+                         : k == "--relax" ? &opt.relax
+                         : k == "--mixed-merges" ? &opt.mixed_merges
+                                                 : nullptr;
+            if (!flag) return false;
+            *flag = true;
             return true;
         },
         [&](std::string_view k, unsigned long long v) {
@@ -200,7 +215,8 @@ int main(int argc, char** argv) {
         });
     if (bad) return bad;
     std::cout << "fuzz_collapse: seed " << seed << ", " << cases << " cases (blocks <= " << opt.max_blocks
-              << ", tets <= " << opt.max_tets << (opt.dry_run ? ", dry run" : "") << (opt.relax ? ", geometry pass" : "") << ")" << std::endl;
+              << ", tets <= " << opt.max_tets << (opt.dry_run ? ", dry run" : "") << (opt.relax ? ", geometry pass" : "")
+              << (opt.mixed_merges ? ", mixed merges" : "") << ")" << std::endl;
     ByteSource in(seed);
     Stats st;
     const auto t0 = std::chrono::steady_clock::now();
