@@ -87,10 +87,7 @@ struct MergeSource {
     double floor_q = 0;
 };
 
-/// The target-independent merge rules for moving `from` (node `kept` on it, if any): kept curves
-/// (features, singularities, critical links) and singular patches at `from` never move. none (and `src`
-/// filled), or the refusal (counted in st).
-/// The shape half alone (star, corners, floor): the cells are gathered by gather_source_cells.
+/// The shape half of a merge source (star, corners, floor); the cells come from gather_source_cells.
 void gather_source_shape(const TetMesh& m, Vert from, MergeSource& src) {
     src.from = from;
     m.vert_star(from, src.star);
@@ -109,6 +106,9 @@ ShiftRefusal gather_source_cells(const TetMesh& m, const Embedding& emb, ShiftSt
     return ShiftRefusal::none;
 }
 
+/// The target-independent merge rules for moving `from` (node `kept` on it, if any): kept curves
+/// (features, singularities, critical links) and singular patches at `from` never move. none (and `src`
+/// filled), or the refusal (counted in st).
 ShiftRefusal prepare_source(const TetMesh& m, const Embedding& emb, Vert from, Node kept, ShiftStats& st,
                             MergeSource& src) {
     const Complex& cx = emb.complex();
