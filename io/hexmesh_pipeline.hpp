@@ -75,6 +75,17 @@ enum class RemeshWhen {
     never,           ///< the default: remeshing costs 25-100x the collapse and has not yet paid in the map
 };
 
+/// The collapse options the meshing pipeline starts from (hexcollapse mesh, the demo, the API's defaults,
+/// which a test keeps equal): CollapseOptions' defaults with the geometry pass on (it lowers the inverted
+/// tets of the block maps; README, Geometry pass) and patch merges off (the block maps came out bijective
+/// less often after them; README, Collapse: patch merges).
+[[nodiscard]] inline collapse::CollapseOptions pipeline_collapse_options() {
+    collapse::CollapseOptions o;
+    o.relax = true;
+    o.patch_merge = false;
+    return o;
+}
+
 /// What prepare_model does after reading.
 struct PrepareOptions {
     QuantizationSource quant;

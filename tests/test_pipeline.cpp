@@ -14,6 +14,7 @@
 #include "cli/quantize_cmd.hpp"
 #include "cli_run.hpp"
 #include "core/str.hpp"
+#include "io/api/hexcollapse.hpp"
 #include "io/hexmesh_pipeline.hpp"
 #include "quantize/check_quantization.hpp"
 #include "synth/tmesh_gen.hpp"
@@ -182,4 +183,14 @@ TEST_CASE("pipeline/s07c_notch coarsest end to end (shared data)") {
     REQUIRE_MESSAGE(rep.result.ok, rep.result.error);
     io::mesh_model(run, small_budget());
     check_mesh(run, hexes);
+}
+
+TEST_CASE("pipeline/the API's collapse defaults are the meshing pipeline's (hexcollapse mesh, the demo)") {
+    const hexcollapse::CollapseSettings api;
+    const collapse::CollapseOptions pipeline = io::pipeline_collapse_options();
+    CHECK(api.relax == pipeline.relax);
+    CHECK(api.patch_merge == pipeline.patch_merge);
+    CHECK(pipeline.relax);
+    CHECK_FALSE(pipeline.patch_merge);
+    CHECK(collapse::CollapseOptions{}.patch_merge);  // hexcollapse collapse keeps them on
 }

@@ -329,11 +329,9 @@ int run_collapse_demo(std::uint32_t blocks, std::uint32_t tets, std::uint64_t se
     const double gen_s = now() - t_start;
     if (const auto qv = check_quantization(m.cx); !qv.empty())
         throw std::runtime_error(str("the generated quantization is invalid: ", qv.front().rule, ": ", qv.front().detail));
-    collapse::CollapseOptions copt;
+    collapse::CollapseOptions copt = io::pipeline_collapse_options();  // as in `mesh`: the demo maps too
     copt.check = check_every ? collapse::CheckMode::every : collapse::CheckMode::end;
     copt.seed = seed;
-    copt.relax = true;  // as in `mesh`: the geometry pass before the maps (halves the demo's inverted map tets)
-    copt.patch_merge = false;  // as in `mesh` (mesh_cmd.cpp: kPatchMergeByDefault)
     const std::string before = prefix + "_before.vtu", after = prefix + "_after.vtu", hexes = prefix + "_hex.vtu";
     const CollapseReport rep = collapse_model(m, "generated", copt, false, before);
     out << "demo           a conforming T-mesh of " << blocks << " blocks (seed " << seed << ", zero steps " << zeros

@@ -32,19 +32,9 @@ struct MeshOptions {
     remesh::RemeshOptions rm;
 };
 
-/// Whether `mesh` runs the geometry pass after the collapses (--relax / --no-relax; README, "Geometry pass",
-/// has the measurements behind the choice).
-constexpr bool kRelaxByDefault = true;
-/// Whether `mesh` shrinks pillow patches by edge collapses before their zippers (--patch-merge /
-/// --no-patch-merge). Off here, on in `collapse`: the merges move original vertices next to the collapsed
-/// patch, and on the two samples where the maps were compared with and without them, fewer blocks came
-/// out bijective (README, Collapse: patch merges).
-constexpr bool kPatchMergeByDefault = false;
-
 std::optional<MeshOptions> parse_mesh(std::span<const std::string_view> args, std::ostream& out) {
     MeshOptions opt;
-    opt.c.relax = kRelaxByDefault;
-    opt.c.patch_merge = kPatchMergeByDefault;
+    opt.c = io::pipeline_collapse_options();
     ArgReader r(args, "mesh");
     while (!r.done()) {
         const std::string_view name = r.next_option_or_positional();
