@@ -111,6 +111,10 @@ struct CollapseSettings {
     /// arcs shortened and patches shrunk in the parametric metric by shifts. On by default: it costs a few
     /// percent of the collapse and lowers the inverted tets of the block maps (README, Geometry pass).
     bool relax = true;
+    /// Pillow-patch collapses first shrink the patch by edge collapses (hexcollapse collapse
+    /// --patch-merge). Off by default, as in hexcollapse mesh: on the samples compared, the block maps came
+    /// out bijective less often with it (README, Collapse: patch merges).
+    bool patch_merge = false;
 };
 
 /// What collapse() did (the paper's Tables 1-3 row).
@@ -119,6 +123,7 @@ struct CollapseSummary {
     std::uint64_t patch_bisections = 0, block_bisections = 0;
     std::uint64_t edge_splits = 0, face_splits = 0, tet_splits = 0, edge_collapses = 0;
     std::uint64_t node_merges = 0;  ///< arc-collapse steps done by a tet-mesh edge collapse (no refinement)
+    std::uint64_t patch_merges = 0;  ///< pillow-patch vertices merged away before the zipper (no refinement)
     std::uint32_t tets_before = 0, tets_after = 0;
     ComplexInfo after;
     double seconds = 0;
