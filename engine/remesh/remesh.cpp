@@ -288,7 +288,29 @@ private:
     }
     void push_star(Vert v) {
         m_.vert_star(v, star_);
-        for (const Tet t : star_) push(t);
+        for (const Tet t : star_) push_changed(t);
+    }
+    /// Queues t after an operation changed it, and marks its corners' stars as changed (stamp_): a
+    /// relocation that failed at a vertex is not tried again until its star changes.
+    void push_changed(Tet t) {
+        for (int i = 0; i < 4; ++i) {
+            const Vert v = m_.vert(t, i);
+            if (v.v >= stamp_.size()) stamp_.resize(m_.vert_capacity(), 0), failed_at_.resize(m_.vert_capacity(), 0);
+            ++stamp_[v.v];
+        }
+        push(t);
+    }
+    /// The stars of e's ends as they are now: a change to any tet around e changes it.
+    [[nodiscard]] std::array<std::uint32_t, 3> edge_key(Edge e) {
+        const Vert a = m_.edge_v(e, 0), b = m_.edge_v(e, 1);
+        if (std::max(a.v, b.v) >= stamp_.size()) stamp_.resize(m_.vert_capacity(), 0), failed_at_.resize(m_.vert_capacity(), 0);
+        return {a.v, b.v, stamp_[a.v] + stamp_[b.v] + 1};
+    }
+    /// Whether relocating v failed before and its star has not changed since.
+    bool failed_before(Vert v) const { return v.v < failed_at_.size() && failed_at_[v.v] == stamp_[v.v] + 1; }
+    void note_failure(Vert v) {
+        if (v.v >= stamp_.size()) stamp_.resize(m_.vert_capacity(), 0), failed_at_.resize(m_.vert_capacity(), 0);
+        failed_at_[v.v] = stamp_[v.v] + 1;
     }
     void committed(const char* what) {
         if (opt_.after_op) opt_.after_op(what);
@@ -306,6 +328,8 @@ private:
     bool try_flip_32(Edge e);
     bool try_collapse(Edge e, Vert from);
     bool try_split(Edge e);
+    /// try_split's work, without the cache of failures: plans the split and commits it when it pays.
+    bool plan_split(Edge e);
     /// Whether the tets of `tets` agree on the chart coordinates of every shared vertex.
     bool one_chart(const std::vector<Tet>& tets);
     /// Whether moving boundary vertex v (star in star_) to p keeps every boundary face at v in its plane
@@ -345,6 +369,8 @@ private:
     std::vector<double> qc_, fc_, sq_;
     std::vector<std::uint32_t> qgen_, tries_gen_;
     std::vector<std::uint8_t> tries_;
+    std::vector<std::uint32_t> stamp_, failed_at_;  ///< per vertex slot: changes of its star; stamp + 1 of a failed relocation
+    std::vector<std::array<std::uint32_t, 3>> split_failed_;  ///< per edge slot: edge_key() of a failed split
     std::vector<MovingTet> mv_;
     std::vector<int> order_;
     Domain dom_;
@@ -551,6 +577,7 @@ bool Remesher::ascend(const Vec3& p0, double q0, double cap, const Vec3& centre,
 
 bool Remesher::try_relocate(Vert v, double level) {
     if (emb_.node_of(v).valid()) return false;  // nodes never move
+    if (failed_before(v)) return false;  // the same star, the same (deterministic) failure
     m_.vert_star(v, star_);
     for (const Tet t : star_)
         if (qual(t) < level) return false;
@@ -599,7 +626,10 @@ bool Remesher::try_relocate(Vert v, double level) {
                                      m_.tet_uvw[4 * t.v + m_.local_vert(t, o)], 0.0, 0.9});
             }
         }
-        if (dom_.segs.size() != 2) return false;
+        if (dom_.segs.size() != 2) {
+            note_failure(v);
+            return false;
+        }
         centre = 0.5 * (dom_.segs[0].b + dom_.segs[1].b);  // the arc's own Laplacian target
     } else if (emb_.on_patch(v)) {
         // onto a point of the old patch fan (its faces lie in one iso-plane of the chart, which is kept)
@@ -619,7 +649,10 @@ bool Remesher::try_relocate(Vert v, double level) {
                 if (!known) dom_.add_tri(f);
             }
         }
-        if (!dom_.finish_patch(mv_[0].u[mv_[0].slot])) return false;
+        if (!dom_.finish_patch(mv_[0].u[mv_[0].slot])) {
+            note_failure(v);
+            return false;
+        }
     } else {
         // interior: anywhere inside the old star, charted by the tet that contains the point
         dom_.clear(Domain::Kind::interior);
@@ -627,9 +660,11 @@ bool Remesher::try_relocate(Vert v, double level) {
     }
     Vec3 p = p0, w = Vec3::Zero();
     double q = before;
-    if (!ascend(p0, before, face_cap(old_cos), centre, scale, p, w, q) || !(q >= before + required_gain(before)))
+    if (!ascend(p0, before, face_cap(old_cos), centre, scale, p, w, q) || !(q >= before + required_gain(before)) ||
+        !one_chart(star_)) {
+        note_failure(v);
         return false;
-    if (!one_chart(star_)) return false;
+    }
     m_.vert_pos[v.v] = p;
     for (const Tet t : star_) {
         m_.tet_uvw[4 * t.v + m_.local_vert(t, v)] = w;
@@ -637,7 +672,7 @@ bool Remesher::try_relocate(Vert v, double level) {
     }
     ++st_.relocations;
     committed("relocate");
-    for (const Tet t : star_) push(t);
+    for (const Tet t : star_) push_changed(t);
     return true;
 }
 
@@ -661,7 +696,7 @@ bool Remesher::try_flip_23(HalfFace h) {
     const FlipResult r = flip_23(m_, h);
     ++st_.flips_23;
     committed("flip_23");
-    for (int i = 0; i < r.n_tets; ++i) push(r.tets[i]);
+    for (int i = 0; i < r.n_tets; ++i) push_changed(r.tets[i]);
     return true;
 }
 
@@ -686,7 +721,7 @@ bool Remesher::try_flip_32(Edge e) {
     const FlipResult r = flip_32(m_, e);
     ++st_.flips_32;
     committed("flip_32");
-    for (int i = 0; i < r.n_tets; ++i) push(r.tets[i]);
+    for (int i = 0; i < r.n_tets; ++i) push_changed(r.tets[i]);
     return true;
 }
 
@@ -747,6 +782,17 @@ bool Remesher::try_split(Edge e) {
     // the edge when it is an arc edge or on the boundary, on the patch when it is a patch edge, anywhere
     // in the ring otherwise) by the same ascent as a relocation, planned on the children before anything
     // is committed. This is what can help a sliver whose four corners are all constrained.
+    const auto key = edge_key(e);
+    if (e.v < split_failed_.size() && split_failed_[e.v] == key) return false;  // the same ring, the same failure
+    if (!plan_split(e)) {
+        if (e.v >= split_failed_.size()) split_failed_.resize(e.v + 1, {0, 0, 0});
+        split_failed_[e.v] = key;
+        return false;
+    }
+    return true;
+}
+
+bool Remesher::plan_split(Edge e) {
     m_.edge_ring(e, ring_);
     const Vert va = m_.edge_v(e, 0), vb = m_.edge_v(e, 1);
     const Vec3 a = m_.pos(va), b = m_.pos(vb), mid = 0.5 * (a + b);

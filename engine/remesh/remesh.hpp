@@ -26,7 +26,8 @@
 /// (one chart up to rounding, mesh/ops.hpp same_chart_point), so new coordinates are interpolated in that
 /// chart and no transition has to be applied; near a cut or a singularity the mesh is left as it is.
 /// Cost O(local) per operation (candidates are evaluated worst tet first with an early out, in cosines,
-/// the fixed face of each moving tet computed once); deterministic.
+/// the fixed face of each moving tet computed once; a relocation or split that failed is not planned
+/// again until a tet around it changes); deterministic.
 #include <cstdint>
 #include <functional>
 
@@ -61,8 +62,10 @@ struct RemeshOptions {
     /// How often one tet (slot and generation) is worked on: a tet that no operation improved is retried
     /// only when its neighbourhood changed, and at most this often in all.
     std::uint32_t max_tries = 2;
-    /// Gradient steps of one relocation (each with backtracking) after the neighbour average.
-    int ascent_steps = 4;
+    /// Gradient steps of one relocation (each with backtracking) after the neighbour average. Two: more
+    /// steps push one vertex far for a small gain and cost the time (release, on main with patch merges,
+    /// s15c_cylinder 0.057 s at 4 against the collapse's 0.053 s, 0.050 s at 2, the same worst angle).
+    int ascent_steps = 2;
     /// No operation makes a face angle smaller than the smallest one it replaces, unless it stays at or
     /// above the target: the minimum face angle never drops below min(its old value, the target).
     bool keep_face_angle = true;
