@@ -51,8 +51,9 @@ struct Quality {
 struct RemeshOptions {
     /// Tets whose smallest dihedral angle is below this (degrees) are worked on; remeshing stops when none
     /// is left or none can be improved. The 5°: the time grows with the target more than the worst
-    /// angle does (release, s15c_cylinder: 5° 0.11 s, 2159 tets worked on, worst 0.039° -> 0.055°; 10°
-    /// 0.24 s, 4505, the same worst; 20° 0.46 s; s07c_notch 5° 0.026 s -> 2.69°, 10° 0.029 s -> 2.48°).
+    /// angle does (release, on main with patch merges: s15c_cylinder 5° 0.049 s, 1738 tets worked on,
+    /// worst 0.073° -> 0.188°; 10° 0.088 s, the same worst; s07c_notch 5° 0.0046 s -> 2.50°, 10° 0.011 s
+    /// -> 2.48°; README, Remeshing).
     double target_min_dihedral = 5;
     /// Budget of committed operations (0: 4 per tet of the input) and of wall time (0: none). The time
     /// budget makes the result depend on the machine; the operation budget does not.
