@@ -86,6 +86,12 @@ enum class RemeshWhen {
     return o;
 }
 
+/// Rounds of hex::smooth_interior the meshing pipeline runs by default (hexcollapse mesh --smooth, the
+/// demo, the API's MapSettings::smooth, kept equal by a test): at --hexes 10000 on the 13 samples the
+/// inverted hexes go from 347 to 11 (20 rounds: 10) for ~0.1 s; a move never lowers a hex's worst
+/// scaled Jacobian (README, Hex meshes).
+inline constexpr std::uint32_t kPipelineSmoothRounds = 10;
+
 /// What prepare_model does after reading.
 struct PrepareOptions {
     QuantizationSource quant;

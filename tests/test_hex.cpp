@@ -286,26 +286,74 @@ TEST_CASE("hex/the zero-free shared samples under their reference quantizations"
                          std::runtime_error);
 }
 
-TEST_CASE("hex/smoothing moves only block-interior vertices and repairs an inverted hex") {
-    auto run = generated_run(4, synth::Domain::box, 12, true);
+TEST_CASE("hex/smoothing moves vertices off the boundary and features only, and repairs inverted hexes") {
+    auto run = generated_run(12, synth::Domain::box, 12, false);
     hex::HexMesh& h = run.hexes;
     REQUIRE(hex::hex_quality(h).inverted == 0);
-    // push one interior vertex through its neighbours
-    std::uint32_t v = NONE;
-    for (std::uint32_t i = 0; i < h.n_verts() && v == NONE; ++i)
-        if (h.vert_dim[i] == 3) v = i;
-    REQUIRE(v != NONE);
-    const auto before = h.pos;
-    Vec3 far = Vec3::Zero();
+    // the fixed vertices, found independently of the smoother: on a face of one hex (the domain's
+    // boundary) or with a feature flag
+    std::map<std::array<std::uint32_t, 4>, int> face_count;
+    constexpr int kFaces[6][4] = {{0, 1, 2, 3}, {4, 5, 6, 7}, {0, 1, 5, 4}, {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}};
     for (const auto& x : h.hexes)
-        if (std::find(x.begin(), x.end(), v) != x.end()) far = h.pos[x[6]] - h.pos[x[0]];
-    h.pos[v] += 1.5 * far;
-    REQUIRE(hex::hex_quality(h).inverted > 0);
+        for (const auto& f : kFaces) {
+            std::array<std::uint32_t, 4> k{x[f[0]], x[f[1]], x[f[2]], x[f[3]]};
+            std::sort(k.begin(), k.end());
+            ++face_count[k];
+        }
+    std::vector<bool> on_boundary(h.n_verts(), false);
+    for (const auto& [k, n] : face_count)
+        if (n == 1)
+            for (const std::uint32_t v : k) on_boundary[v] = true;
+    // push one block-interior vertex and one vertex of an interior, non-feature patch (with free
+    // neighbours only) through their neighbours
+    const auto free_around = [&](std::uint32_t v) {
+        for (const auto& x : h.hexes)
+            if (std::find(x.begin(), x.end(), v) != x.end())
+                for (const std::uint32_t u : x)
+                    if (on_boundary[u] || (h.vert_flags[u] & flag_feature)) return false;
+        return true;
+    };
+    std::uint32_t block_v = NONE, patch_v = NONE;
+    for (std::uint32_t i = 0; i < h.n_verts(); ++i) {
+        if (h.vert_dim[i] == 3 && block_v == NONE && !on_boundary[i]) block_v = i;
+        if (h.vert_dim[i] == 2 && patch_v == NONE && free_around(i)) patch_v = i;
+    }
+    REQUIRE(block_v != NONE);
+    REQUIRE(patch_v != NONE);
+    const auto before = h.pos;
+    for (const std::uint32_t v : {block_v, patch_v}) {
+        Vec3 far = Vec3::Zero();
+        for (const auto& x : h.hexes)
+            if (std::find(x.begin(), x.end(), v) != x.end()) far = h.pos[x[6]] - h.pos[x[0]];
+        h.pos[v] += 1.5 * far;
+    }
+    const std::uint32_t inverted = hex::hex_quality(h).inverted;
+    REQUIRE(inverted > 0);
     const double avg_before = hex::hex_quality(h).avg_scaled_jacobian;
-    CHECK(hex::smooth_interior(h, 3) > 0);
+    CHECK(hex::smooth_interior(h, 10) > 0);
     const hex::Quality q = hex::hex_quality(h);
     CHECK(q.inverted == 0);
     CHECK(q.avg_scaled_jacobian > avg_before);
     for (std::uint32_t i = 0; i < h.n_verts(); ++i)
-        if (h.vert_dim[i] != 3) CHECK(h.pos[i] == before[i]);
+        if (on_boundary[i] || (h.vert_flags[i] & flag_feature)) CHECK(h.pos[i] == before[i]);
+}
+
+TEST_CASE("hex/smoothing leaves feature vertices where they are") {
+    auto run = generated_run(4, synth::Domain::box, 12, true);
+    hex::HexMesh& h = run.hexes;
+    std::vector<bool> feature(h.n_verts(), false);
+    std::size_t n_feature = 0;
+    for (std::uint32_t i = 0; i < h.n_verts(); ++i) feature[i] = (h.vert_flags[i] & flag_feature) != 0;
+    for (std::size_t q = 0; q < h.quads.size(); ++q)
+        if (h.quad_flags[q] & flag_feature)
+            for (const std::uint32_t v : h.quads[q]) feature[v] = true;
+    for (const bool f : feature) n_feature += f;
+    REQUIRE(n_feature > 0);
+    // every free vertex nudged off its place, so the smoother has work everywhere
+    const auto before = h.pos;
+    for (std::uint32_t i = 0; i < h.n_verts(); ++i)
+        if (!feature[i]) h.pos[i] += Vec3(1e-3, -2e-3, 1.5e-3);
+    (void)hex::smooth_interior(h, 5);
+    for (std::uint32_t i = 0; i < h.n_verts(); ++i)
+        if (feature[i]) CHECK(h.pos[i] == before[i]);
 }

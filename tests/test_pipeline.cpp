@@ -185,7 +185,7 @@ TEST_CASE("pipeline/s07c_notch coarsest end to end (shared data)") {
     check_mesh(run, hexes);
 }
 
-TEST_CASE("pipeline/the API's collapse defaults are the meshing pipeline's (hexcollapse mesh, the demo)") {
+TEST_CASE("pipeline/the API's collapse and smoothing defaults are the meshing pipeline's (hexcollapse mesh, the demo)") {
     const hexcollapse::CollapseSettings api;
     const collapse::CollapseOptions pipeline = io::pipeline_collapse_options();
     CHECK(api.relax == pipeline.relax);
@@ -193,4 +193,5 @@ TEST_CASE("pipeline/the API's collapse defaults are the meshing pipeline's (hexc
     CHECK(pipeline.relax);
     CHECK_FALSE(pipeline.patch_merge);
     CHECK(collapse::CollapseOptions{}.patch_merge);  // hexcollapse collapse keeps them on
+    CHECK(hexcollapse::MapSettings{}.smooth == io::kPipelineSmoothRounds);
 }

@@ -369,6 +369,34 @@ std::uint32_t smooth_interior(HexMesh& h, std::uint32_t rounds) {
         std::sort(n.begin(), n.end());
         n.erase(std::unique(n.begin(), n.end()), n.end());
     }
+    // fixed: vertices on the domain's boundary (a face of one hex only) and on features (their cell's
+    // flags, or a quad of a feature patch); everything else may leave its cell's image, which inside the
+    // domain is no constraint on the hex mesh
+    std::vector<std::uint8_t> fixed(nv, 0);
+    {
+        using Key = std::array<std::uint32_t, 4>;
+        std::vector<std::pair<Key, std::uint32_t>> faces;  // sorted corners, hex
+        faces.reserve(6 * h.hexes.size());
+        for (std::uint32_t i = 0; i < h.n_hexes(); ++i)
+            for (const auto& f : kFace) {
+                Key k{h.hexes[i][f[0]], h.hexes[i][f[1]], h.hexes[i][f[2]], h.hexes[i][f[3]]};
+                std::sort(k.begin(), k.end());
+                faces.emplace_back(k, i);
+            }
+        std::sort(faces.begin(), faces.end());
+        for (std::size_t a = 0; a < faces.size();) {
+            std::size_t b = a + 1;
+            while (b < faces.size() && faces[b].first == faces[a].first) ++b;
+            if (b - a == 1)
+                for (const std::uint32_t v : faces[a].first) fixed[v] = 1;
+            a = b;
+        }
+    }
+    for (std::uint32_t v = 0; v < nv; ++v)
+        if (h.vert_flags[v] & flag_feature) fixed[v] = 1;
+    for (std::size_t q = 0; q < h.quads.size(); ++q)
+        if (h.quad_flags[q] & flag_feature)
+            for (const std::uint32_t v : h.quads[q]) fixed[v] = 1;
     auto worst = [&](std::uint32_t v) {
         double w = std::numeric_limits<double>::infinity();
         for (const std::uint32_t i : hexes_of[v]) {
@@ -381,7 +409,7 @@ std::uint32_t smooth_interior(HexMesh& h, std::uint32_t rounds) {
     std::uint32_t kept = 0;
     for (std::uint32_t r = 0; r < rounds; ++r)
         for (std::uint32_t v = 0; v < nv; ++v) {
-            if (h.vert_dim[v] != 3 || nbrs[v].empty()) continue;
+            if (fixed[v] || nbrs[v].empty()) continue;
             Vec3 avg = Vec3::Zero();
             for (const std::uint32_t u : nbrs[v]) avg += h.pos[u];
             avg /= double(nbrs[v].size());

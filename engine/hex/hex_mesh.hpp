@@ -63,10 +63,12 @@ struct Quality {
 };
 [[nodiscard]] Quality hex_quality(const HexMesh& h);
 
-/// Optional smoothing that keeps boundary and features: only block-interior vertices (dim 3) move, each
-/// to the average of its hex-edge neighbours, and a move is kept only if the least scaled Jacobian of the
+/// Optional smoothing that keeps boundary and features: every vertex off the domain's boundary (faces of
+/// one hex) and off features (a feature cell, or a quad of a feature patch) moves — block, interior patch,
+/// arc and node vertices alike: inside the domain their cells' images constrain nothing — each to the
+/// average of its hex-edge neighbours, and a move is kept only if the least scaled Jacobian of the
 /// vertex's hexes does not drop (so inverted hexes can only get better). Vertices in id order, `rounds`
-/// passes: deterministic. Returns the moves kept. O(rounds · hexes).
+/// passes: deterministic. Returns the moves kept. O(rounds · hexes + hexes log hexes).
 std::uint32_t smooth_interior(HexMesh& h, std::uint32_t rounds);
 
 struct Conformity {

@@ -140,7 +140,8 @@ struct CollapseSummary {
 
 struct MapSettings {
     unsigned threads = 0;        ///< blocks mapped in parallel; 0: all cores (results do not depend on it)
-    std::uint32_t smooth = 0;    ///< rounds of block-interior hex vertex smoothing (hexcollapse mesh --smooth)
+    /// rounds of hex vertex smoothing, boundary and features fixed (hexcollapse mesh --smooth, 10 there too)
+    std::uint32_t smooth = 10;
     std::uint32_t max_refinements = 4;  ///< refine-and-map-again rounds for blocks left inverted
 };
 

@@ -25,7 +25,7 @@ struct MeshOptions {
     bool block_structured = false;
     unsigned threads = 0;
     std::int32_t scale = 1;
-    std::uint32_t smooth = 0;
+    std::uint32_t smooth = io::kPipelineSmoothRounds;
     bool quiet = false;
     bool progress = false;
     io::RemeshWhen remesh = io::RemeshWhen::never;  // opt-in until it pays (engine/DESIGN.md, Remeshing)
@@ -182,9 +182,9 @@ std::string mesh_usage() {
            "                          (atomically)\n"
            "  --scale K               multiply every arc length by K after the collapse (a uniformly finer\n"
            "                          quantization, K^3 times the hexes; default 1)\n"
-           "  --smooth R              R rounds of smoothing of the block-interior hex vertices (boundary and\n"
-           "                          features stay; a move is kept only if its hexes' worst scaled Jacobian\n"
-           "                          does not drop; default 0)\n"
+           "  --smooth R              R rounds of smoothing of the hex vertices off the boundary and the features\n"
+           "                          (a move is kept only if its hexes' worst scaled Jacobian does not drop;\n"
+           "                          default 10, 0: none)\n"
            "  --remesh                remesh the tet mesh before the map (paper App. A.3, engine/remesh; off by\n"
            "                          default: it costs 25-100x the collapse and has not yet raised the share\n"
            "                          of bijective block maps)\n"
