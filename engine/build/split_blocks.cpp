@@ -187,11 +187,12 @@ SplitResult split_at_iso_value(SeamlessArrays& a, const SplitPlan& plan, const m
         const auto n = static_cast<std::uint32_t>(a.pos.size());
         const double ld = round_to_double(lambda);
         a.pos.push_back(a.pos[u] + ld * (a.pos[v] - a.pos[u]));
+        const auto& t = lambda;  // clang < 16 cannot capture a structured binding
         tets.split(u, v, n, [&](std::uint32_t i, std::uint32_t j, int lu, int lv) {
             // the new corner in tet i's own chart: the same affine point in every chart
             Vec3Q x;
             for (int k = 0; k < 3; ++k) {
-                x[k] = a.uvw[4 * i + lu][k] + lambda * (a.uvw[4 * i + lv][k] - a.uvw[4 * i + lu][k]);
+                x[k] = a.uvw[4 * i + lu][k] + t * (a.uvw[4 * i + lv][k] - a.uvw[4 * i + lu][k]);
                 x[k].canonicalize();
             }
             for (int k = 0; k < 4; ++k) a.uvw.push_back(a.uvw[4 * i + k]);
