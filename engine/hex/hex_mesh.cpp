@@ -352,6 +352,27 @@ Quality hex_quality(const HexMesh& h) {
     return q;
 }
 
+namespace {
+
+using QuadKey = std::array<std::uint32_t, 4>;
+
+/// Every face of every hex by its corners in increasing order, the list sorted: a face of one hex is on
+/// the mesh's boundary, of two interior. O(hexes log hexes).
+std::vector<QuadKey> sorted_hex_faces(const HexMesh& h) {
+    std::vector<QuadKey> faces;
+    faces.reserve(6 * h.hexes.size());
+    for (const auto& x : h.hexes)
+        for (const auto& f : kFace) {
+            QuadKey k{x[f[0]], x[f[1]], x[f[2]], x[f[3]]};
+            std::sort(k.begin(), k.end());
+            faces.push_back(k);
+        }
+    std::sort(faces.begin(), faces.end());
+    return faces;
+}
+
+}  // namespace
+
 std::uint32_t smooth_interior(HexMesh& h, std::uint32_t rounds) {
     // vertex -> hexes and vertex -> hex-edge neighbours, as sorted CSR-like lists
     const std::uint32_t nv = h.n_verts();
@@ -373,24 +394,13 @@ std::uint32_t smooth_interior(HexMesh& h, std::uint32_t rounds) {
     // flags, or a quad of a feature patch); everything else may leave its cell's image, which inside the
     // domain is no constraint on the hex mesh
     std::vector<std::uint8_t> fixed(nv, 0);
-    {
-        using Key = std::array<std::uint32_t, 4>;
-        std::vector<std::pair<Key, std::uint32_t>> faces;  // sorted corners, hex
-        faces.reserve(6 * h.hexes.size());
-        for (std::uint32_t i = 0; i < h.n_hexes(); ++i)
-            for (const auto& f : kFace) {
-                Key k{h.hexes[i][f[0]], h.hexes[i][f[1]], h.hexes[i][f[2]], h.hexes[i][f[3]]};
-                std::sort(k.begin(), k.end());
-                faces.emplace_back(k, i);
-            }
-        std::sort(faces.begin(), faces.end());
-        for (std::size_t a = 0; a < faces.size();) {
-            std::size_t b = a + 1;
-            while (b < faces.size() && faces[b].first == faces[a].first) ++b;
-            if (b - a == 1)
-                for (const std::uint32_t v : faces[a].first) fixed[v] = 1;
-            a = b;
-        }
+    const std::vector<QuadKey> faces = sorted_hex_faces(h);
+    for (std::size_t a = 0; a < faces.size();) {
+        std::size_t b = a + 1;
+        while (b < faces.size() && faces[b] == faces[a]) ++b;
+        if (b - a == 1)
+            for (const std::uint32_t v : faces[a]) fixed[v] = 1;
+        a = b;
     }
     for (std::uint32_t v = 0; v < nv; ++v)
         if (h.vert_flags[v] & flag_feature) fixed[v] = 1;
@@ -425,21 +435,18 @@ std::uint32_t smooth_interior(HexMesh& h, std::uint32_t rounds) {
 }
 
 Conformity check_conforming(const HexMesh& h, const Complex& cx) {
-    using Key = std::array<std::uint32_t, 4>;
+    using Key = QuadKey;
     auto sorted = [](Key k) {
         std::sort(k.begin(), k.end());
         return k;
     };
     Conformity c;
-    std::vector<Key> faces;
-    faces.reserve(6 * h.hexes.size());
     for (const auto& x : h.hexes) {
         std::array<std::uint32_t, 8> s = x;
         std::sort(s.begin(), s.end());
         if (std::adjacent_find(s.begin(), s.end()) != s.end()) ++c.bad_quads;
-        for (const auto& f : kFace) faces.push_back(sorted({x[f[0]], x[f[1]], x[f[2]], x[f[3]]}));
     }
-    std::sort(faces.begin(), faces.end());
+    const std::vector<Key> faces = sorted_hex_faces(h);
     std::vector<Key> boundary;
     for (std::size_t i = 0; i < faces.size();) {
         std::size_t j = i;

@@ -171,11 +171,12 @@ bool collapse_merging(TetMesh& m, Embedding& emb, Edge e, Vert from) {
     return ok;
 }
 
-/// Moves v (no node) onto the best of `to` (its neighbours; the first of equals) by a collapse that
-/// keeps the embedding valid on its own (check_merge's rules, the embedding's veto). Whether it did.
-bool merge_onto_best(TetMesh& m, const Embedding& emb, Vert v, const std::vector<Vert>& to, MergeSource& src,
+/// Moves src.from (no node) onto the best of `to` (its neighbours; the first of equals) by a collapse
+/// that keeps the embedding valid on its own (check_merge's rules, the embedding's veto). Pre:
+/// gather_source_shape(src.from). Whether it did.
+bool merge_onto_best(TetMesh& m, const Embedding& emb, const std::vector<Vert>& to, MergeSource& src,
                      ShiftStats& scratch) {
-    gather_source_shape(m, v, src);
+    const Vert v = src.from;
     bool cells = false;
     Vert best;
     Edge best_e;
@@ -207,7 +208,6 @@ std::uint32_t shrink_pillow_patch(TetMesh& m, Embedding& emb, Patch p, Arc movin
     std::vector<HalfFace> faces;
     std::vector<Vert> verts, to, path;
     std::vector<Edge> edges;
-    std::vector<Tet> star;
     // each pass takes p's interior vertices onto their neighbours in p, then the moving arc's inner
     // vertices along it; every success removes faces of p, so the passes end
     for (int pass = 0; pass < 3; ++pass) {
@@ -221,9 +221,9 @@ std::uint32_t shrink_pillow_patch(TetMesh& m, Embedding& emb, Patch p, Arc movin
         for (const Vert v : verts) {
             if (!m.alive(v) || emb.on_arc(v) || emb.node_of(v).valid()) continue;
             // v's neighbours across p's faces (v is inside p: every patch face at v is p's)
-            m.vert_star(v, star);
+            gather_source_shape(m, v, src);
             to.clear();
-            for (const Tet t : star) {
+            for (const Tet t : src.star) {
                 const int lv = m.local_vert(t, v);
                 for (int lf = 0; lf < 4; ++lf) {
                     if (lf == lv || !emb.patch_of(hf(t, lf)).valid()) continue;
@@ -233,14 +233,15 @@ std::uint32_t shrink_pillow_patch(TetMesh& m, Embedding& emb, Patch p, Arc movin
             }
             std::sort(to.begin(), to.end());
             to.erase(std::unique(to.begin(), to.end()), to.end());
-            if (merge_onto_best(m, emb, v, to, src, scratch)) ++merged;
+            if (merge_onto_best(m, emb, to, src, scratch)) ++merged;
         }
         // the moving arc: an inner vertex goes to one of its two neighbours along the arc (the path
         // loses that vertex, the rest stays in order)
         if (!emb.arc_path(m, moving, edges, path)) break;
         for (std::size_t i = 1; i + 1 < path.size();) {
             to.assign({path[i - 1], path[i + 1]});
-            if (merge_onto_best(m, emb, path[i], to, src, scratch)) {
+            gather_source_shape(m, path[i], src);
+            if (merge_onto_best(m, emb, to, src, scratch)) {
                 ++merged;
                 path.erase(path.begin() + static_cast<std::ptrdiff_t>(i));
             } else {

@@ -76,11 +76,14 @@ std::optional<CollapseCmdOptions> parse_collapse(std::span<const std::string_vie
 /// --trace: after every operator, which kind ran (from the counts that grew), the live tets and what
 /// this operator alone cost in refinement, node merges and wall time (stderr, so stdout keeps the report).
 std::function<void(const collapse::CollapseStats&)> operator_tracer(const TetMesh& m) {
-    auto prev = std::make_shared<collapse::CollapseStats>();
-    auto t_prev = std::make_shared<double>(now());
-    auto k = std::make_shared<std::uint64_t>(0);
-    return [&m, prev, t_prev, k](const collapse::CollapseStats& s) {
-        const collapse::CollapseStats& p = *prev;
+    struct Last {  // shared: std::function copies its callable
+        collapse::CollapseStats stats;
+        double t = now();
+        std::uint64_t ops = 0;
+    };
+    auto last = std::make_shared<Last>();
+    return [&m, last](const collapse::CollapseStats& s) {
+        const collapse::CollapseStats& p = last->stats;
         const char* kind = s.arc_collapses > p.arc_collapses             ? "arc"
                            : s.patch_collapses > p.patch_collapses       ? "patch"
                            : s.block_collapses > p.block_collapses       ? "block"
@@ -90,13 +93,12 @@ std::function<void(const collapse::CollapseStats&)> operator_tracer(const TetMes
         for (std::size_t i = 0; i < std::size(s.shift.merge_refused); ++i)
             refused += s.shift.merge_refused[i] - p.shift.merge_refused[i];
         const double t = now();
-        std::cerr << "trace " << ++*k << " " << kind << "  tets " << m.n_tets() << "  edge splits +"
+        std::cerr << "trace " << ++last->ops << " " << kind << "  tets " << m.n_tets() << "  edge splits +"
                   << s.shift.edge_splits - p.shift.edge_splits << "  face splits +"
                   << s.shift.face_splits - p.shift.face_splits << "  merges +"
                   << s.shift.node_merges - p.shift.node_merges << " (refused +" << refused << ")  patch merges +"
-                  << s.shift.patch_merges - p.shift.patch_merges << "  ms "
-                  << 1e3 * (t - *t_prev) << "\n";
-        *prev = s, *t_prev = t;
+                  << s.shift.patch_merges - p.shift.patch_merges << "  ms " << 1e3 * (t - last->t) << "\n";
+        last->stats = s, last->t = t;
     };
 }
 
