@@ -86,10 +86,10 @@ enum class RemeshWhen {
     return o;
 }
 
-/// Rounds of hex::smooth_interior the meshing pipeline runs by default (hexcollapse mesh --smooth, the
-/// demo, the API's MapSettings::smooth, kept equal by a test): at --hexes 10000 on the 13 samples the
-/// inverted hexes go from 347 to 11 (20 rounds: 10) for ~0.1 s; a move never lowers a hex's worst
-/// scaled Jacobian (README, Hex meshes).
+/// Rounds of hex::smooth_hexes the meshing pipeline runs by default (hexcollapse mesh --smooth, the
+/// demo, the API's MapSettings::smooth, kept equal by a test), boundary and feature vertices sliding on
+/// their cells (mesh_model passes the map): at --hexes 10000 on the 13 samples the inverted hexes go from
+/// 347 to 2 (README, Hex meshes); a move never adds an inverted hex to its vertex's hexes.
 inline constexpr std::uint32_t kPipelineSmoothRounds = 10;
 
 /// What prepare_model does after reading.
@@ -145,7 +145,7 @@ void scale_lengths(Complex& cx, std::int32_t scale, const std::string& source);
                                       std::int32_t scale = 1, const igm::IgmOptions& opt = {},
                                       std::uint32_t smooth = 0);
 
-/// The map, extraction (then `smooth` rounds of hex::smooth_interior) and measurements on a model already
+/// The map, extraction (then `smooth` rounds of hex::smooth_hexes) and measurements on a model already
 /// quantized (generated inputs). `after_map`, when set, is called between the map and the extraction
 /// (progress reports).
 void mesh_model(HexRun& run, const igm::IgmOptions& opt = {}, std::uint32_t smooth = 0,

@@ -41,6 +41,23 @@ io::HexRun generated_run(std::uint32_t blocks, synth::Domain domain, std::uint64
     return run;
 }
 
+/// The vertices on a face of exactly one hex (the domain's boundary), counted without the library's helpers.
+std::vector<bool> on_one_hex_face(const hex::HexMesh& h) {
+    std::map<std::array<std::uint32_t, 4>, int> face_count;
+    constexpr int kFaces[6][4] = {{0, 1, 2, 3}, {4, 5, 6, 7}, {0, 1, 5, 4}, {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}};
+    for (const auto& x : h.hexes)
+        for (const auto& f : kFaces) {
+            std::array<std::uint32_t, 4> k{x[f[0]], x[f[1]], x[f[2]], x[f[3]]};
+            std::sort(k.begin(), k.end());
+            ++face_count[k];
+        }
+    std::vector<bool> out(h.n_verts(), false);
+    for (const auto& [k, n] : face_count)
+        if (n == 1)
+            for (const std::uint32_t v : k) out[v] = true;
+    return out;
+}
+
 /// Σ over blocks of the product of the frame's axis lengths (read off the frame's lowest edges).
 std::uint64_t quantization_hexes(const Complex& cx) {
     std::uint64_t n = 0;
@@ -292,18 +309,7 @@ TEST_CASE("hex/smoothing moves vertices off the boundary and features only, and 
     REQUIRE(hex::hex_quality(h).inverted == 0);
     // the fixed vertices, found independently of the smoother: on a face of one hex (the domain's
     // boundary) or with a feature flag
-    std::map<std::array<std::uint32_t, 4>, int> face_count;
-    constexpr int kFaces[6][4] = {{0, 1, 2, 3}, {4, 5, 6, 7}, {0, 1, 5, 4}, {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}};
-    for (const auto& x : h.hexes)
-        for (const auto& f : kFaces) {
-            std::array<std::uint32_t, 4> k{x[f[0]], x[f[1]], x[f[2]], x[f[3]]};
-            std::sort(k.begin(), k.end());
-            ++face_count[k];
-        }
-    std::vector<bool> on_boundary(h.n_verts(), false);
-    for (const auto& [k, n] : face_count)
-        if (n == 1)
-            for (const std::uint32_t v : k) on_boundary[v] = true;
+    const std::vector<bool> on_boundary = on_one_hex_face(h);
     // push one block-interior vertex and one vertex of an interior, non-feature patch (with free
     // neighbours only) through their neighbours
     const auto free_around = [&](std::uint32_t v) {
@@ -330,7 +336,7 @@ TEST_CASE("hex/smoothing moves vertices off the boundary and features only, and 
     const std::uint32_t inverted = hex::hex_quality(h).inverted;
     REQUIRE(inverted > 0);
     const double avg_before = hex::hex_quality(h).avg_scaled_jacobian;
-    CHECK(hex::smooth_interior(h, 10) > 0);
+    CHECK(hex::smooth_hexes(h, 10) > 0);
     const hex::Quality q = hex::hex_quality(h);
     CHECK(q.inverted == 0);
     CHECK(q.avg_scaled_jacobian > avg_before);
@@ -353,7 +359,72 @@ TEST_CASE("hex/smoothing leaves feature vertices where they are") {
     const auto before = h.pos;
     for (std::uint32_t i = 0; i < h.n_verts(); ++i)
         if (!feature[i]) h.pos[i] += Vec3(1e-3, -2e-3, 1.5e-3);
-    (void)hex::smooth_interior(h, 5);
+    (void)hex::smooth_hexes(h, 5);
     for (std::uint32_t i = 0; i < h.n_verts(); ++i)
         if (feature[i]) CHECK(h.pos[i] == before[i]);
+}
+
+TEST_CASE("hex/smoothing with the map slides boundary and feature vertices on their own planes and lines") {
+    auto run = generated_run(4, synth::Domain::box, 12, true);
+    hex::HexMesh& h = run.hexes;
+    REQUIRE(hex::hex_quality(h).inverted == 0);
+    // the generated domain's patches are axis-aligned planes and its arcs axis-aligned lines: per patch the
+    // axes on which all its quad corners agree, per arc those on which its points agree
+    const std::uint32_t nv = h.n_verts();
+    std::map<std::uint32_t, std::array<bool, 3>> patch_flat, arc_flat;
+    std::map<std::uint32_t, Vec3> patch_ref;
+    for (std::size_t q = 0; q < h.quads.size(); ++q) {
+        const std::uint32_t p = h.quad_patch[q].v;
+        auto [it, fresh] = patch_flat.try_emplace(p, std::array<bool, 3>{true, true, true});
+        if (fresh) patch_ref[p] = h.pos[h.quads[q][0]];
+        for (const std::uint32_t v : h.quads[q])
+            for (int k = 0; k < 3; ++k) it->second[k] = it->second[k] && h.pos[v][k] == patch_ref[p][k];
+    }
+    std::map<std::uint32_t, std::vector<std::uint32_t>> arc_points;
+    for (std::uint32_t v = 0; v < nv; ++v)
+        if (h.vert_dim[v] == 1) arc_points[h.vert_cell[v]].push_back(v);
+    for (const auto& [a, pts] : arc_points) {
+        std::array<bool, 3> flat{true, true, true};
+        if (pts.size() < 2) flat = {false, false, false};  // one point shows no line: not checked
+        for (const std::uint32_t v : pts)
+            for (int k = 0; k < 3; ++k) flat[k] = flat[k] && h.pos[v][k] == h.pos[pts[0]][k];
+        arc_flat[a] = flat;
+    }
+    // the kept vertices, found independently of the smoother (a face of one hex, or a feature)
+    std::vector<bool> kept = on_one_hex_face(h);
+    for (std::uint32_t v = 0; v < nv; ++v) kept[v] = kept[v] || (h.vert_flags[v] & flag_feature);
+    for (std::size_t q = 0; q < h.quads.size(); ++q)
+        if (h.quad_flags[q] & flag_feature)
+            for (const std::uint32_t v : h.quads[q]) kept[v] = true;
+    // push one boundary patch vertex most of the way across a quad of its patch onto the opposite corner
+    // (it stays in the plane; along an edge the scaled Jacobian would not see it)
+    std::uint32_t pushed = NONE;
+    for (std::size_t q = 0; q < h.quads.size() && pushed == NONE; ++q) {
+        const std::uint32_t v = h.quads[q][0], u = h.quads[q][2];
+        if (!run.model->cx.is_boundary(h.quad_patch[q]) || h.vert_dim[v] != 2 || h.vert_cell[v] != h.quad_patch[q].v) continue;
+        h.pos[v] += 0.97 * (h.pos[u] - h.pos[v]);
+        pushed = v;
+    }
+    REQUIRE(pushed != NONE);
+    const double pushed_sj = hex::hex_quality(h).min_scaled_jacobian;
+    REQUIRE(pushed_sj < 0.2);
+    const auto before = h.pos;
+    CHECK(hex::smooth_hexes(h, 10, &run.map) > 0);
+    std::uint32_t slid = 0;
+    for (std::uint32_t v = 0; v < nv; ++v) {
+        if (!kept[v]) continue;
+        if (h.vert_dim[v] == 0) CHECK(h.pos[v] == before[v]);
+        const std::array<bool, 3>* flat = h.vert_dim[v] == 2   ? &patch_flat[h.vert_cell[v]]
+                                          : h.vert_dim[v] == 1 ? &arc_flat[h.vert_cell[v]]
+                                                               : nullptr;
+        if (flat)
+            for (int k = 0; k < 3; ++k)
+                if ((*flat)[k]) CHECK(h.pos[v][k] == before[v][k]);
+        slid += h.pos[v] != before[v];
+    }
+    CHECK(slid > 0);
+    CHECK(h.pos[pushed] != before[pushed]);
+    const hex::Quality q = hex::hex_quality(h);
+    CHECK(q.inverted == 0);
+    CHECK(q.min_scaled_jacobian > pushed_sj);
 }

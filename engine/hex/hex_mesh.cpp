@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <stdexcept>
 #include <unordered_map>
 
@@ -373,7 +374,118 @@ std::vector<QuadKey> sorted_hex_faces(const HexMesh& h) {
 
 }  // namespace
 
-std::uint32_t smooth_interior(HexMesh& h, std::uint32_t rounds) {
+namespace {
+
+/// Closest point to p on triangle abc (the Voronoi-region walk of Ericson, Real-Time Collision Detection
+/// §5.1.5). Degenerate triangles give a point on an edge.
+Vec3 closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
+    const Vec3 ab = b - a, ac = c - a, ap = p - a;
+    const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+    if (d1 <= 0 && d2 <= 0) return a;
+    const Vec3 bp = p - b;
+    const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+    if (d3 >= 0 && d4 <= d3) return b;
+    const double vc = d1 * d4 - d3 * d2;
+    if (vc <= 0 && d1 >= 0 && d3 <= 0) return a + ab * (d1 / (d1 - d3));
+    const Vec3 cp = p - c;
+    const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+    if (d6 >= 0 && d5 <= d6) return c;
+    const double vb = d5 * d2 - d1 * d6;
+    if (vb <= 0 && d2 >= 0 && d6 <= 0) return a + ac * (d2 / (d2 - d6));
+    const double va = d3 * d6 - d5 * d4;
+    if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
+    const double sum = va + vb + vc;
+    if (!(sum > 0)) return a;  // flat: every region test above failed only by rounding
+    return a + ab * (vb / sum) + ac * (vc / sum);
+}
+
+Vec3 closest_on_segment(const Vec3& p, const Vec3& a, const Vec3& b) {
+    const Vec3 d = b - a;
+    const double l = d.squaredNorm();
+    if (!(l > 0)) return a;
+    return a + d * std::clamp((p - a).dot(d) / l, 0.0, 1.0);
+}
+
+/// Where a kept vertex may slide: nowhere, along its arc's image (a polyline), or on its patch's image
+/// (triangles in XYZ) — so a boundary or feature vertex stays on its cell, hence on the surface or curve.
+enum class Slide : std::uint8_t { none, arc, patch };
+
+Vec3 project_on_arc(const igm::ArcMap& am, const Vec3& p) {
+    Vec3 best = p;
+    double d = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i + 1 < am.xyz.size(); ++i) {
+        const Vec3 q = closest_on_segment(p, am.xyz[i], am.xyz[i + 1]);
+        if (const double e = (q - p).squaredNorm(); e < d) d = e, best = q;
+    }
+    return best;
+}
+
+/// A patch's triangles bucketed in a uniform grid (about one cell per triangle across the patch's extent),
+/// so that a projection looks at the triangles near the point, not at all of them.
+class TriangleGrid {
+public:
+    explicit TriangleGrid(const igm::PatchMap& pm) : pm_(pm) {
+        lo_ = hi_ = pm.xyz[pm.tris[0][0]];
+        for (const auto& t : pm.tris)
+            for (const std::uint32_t i : t) lo_ = lo_.cwiseMin(pm.xyz[i]), hi_ = hi_.cwiseMax(pm.xyz[i]);
+        const double extent = (hi_ - lo_).maxCoeff();
+        cell_ = extent > 0 ? extent / std::ceil(std::sqrt(double(pm.tris.size()))) : 1.0;
+        for (int k = 0; k < 3; ++k) n_[k] = std::max(1, static_cast<int>(std::ceil((hi_[k] - lo_[k]) / cell_)));
+        cells_.resize(std::size_t(n_[0]) * n_[1] * n_[2]);
+        for (std::uint32_t t = 0; t < pm.tris.size(); ++t) {
+            Vec3 a = pm.xyz[pm.tris[t][0]], b = a;
+            for (const std::uint32_t i : pm.tris[t]) a = a.cwiseMin(pm.xyz[i]), b = b.cwiseMax(pm.xyz[i]);
+            const auto ca = index(a), cb = index(b);
+            for (int x = ca[0]; x <= cb[0]; ++x)
+                for (int y = ca[1]; y <= cb[1]; ++y)
+                    for (int z = ca[2]; z <= cb[2]; ++z) cells_[flat(x, y, z)].push_back(t);
+        }
+    }
+
+    /// The closest point to p on the patch's triangles: rings of cells around p's cell, until the nearest
+    /// point found is closer than any cell of the next ring can be.
+    [[nodiscard]] Vec3 project(const Vec3& p) const {
+        const auto c = index(p);
+        Vec3 best = p;
+        double d = std::numeric_limits<double>::infinity();
+        const int rings = std::max({n_[0], n_[1], n_[2]});
+        for (int r = 0; r <= rings; ++r) {
+            for (int x = c[0] - r; x <= c[0] + r; ++x)
+                for (int y = c[1] - r; y <= c[1] + r; ++y)
+                    for (int z = c[2] - r; z <= c[2] + r; ++z) {
+                        if (std::max({std::abs(x - c[0]), std::abs(y - c[1]), std::abs(z - c[2])}) != r) continue;
+                        if (x < 0 || y < 0 || z < 0 || x >= n_[0] || y >= n_[1] || z >= n_[2]) continue;
+                        for (const std::uint32_t t : cells_[flat(x, y, z)]) {
+                            const auto& tri = pm_.tris[t];
+                            const Vec3 q = closest_on_triangle(p, pm_.xyz[tri[0]], pm_.xyz[tri[1]], pm_.xyz[tri[2]]);
+                            if (const double e = (q - p).squaredNorm(); e < d) d = e, best = q;
+                        }
+                    }
+            // p lies in (or is clamped to) cell c: cells of ring r + 1 are at least r cells away
+            if (d <= (r * cell_) * (r * cell_)) break;
+        }
+        return best;
+    }
+
+private:
+    std::array<int, 3> index(const Vec3& p) const {
+        std::array<int, 3> c{};
+        for (int k = 0; k < 3; ++k)
+            c[k] = std::clamp(static_cast<int>(std::floor((p[k] - lo_[k]) / cell_)), 0, n_[k] - 1);
+        return c;
+    }
+    std::size_t flat(int x, int y, int z) const { return (std::size_t(z) * n_[1] + y) * n_[0] + x; }
+
+    const igm::PatchMap& pm_;
+    Vec3 lo_, hi_;
+    double cell_ = 1;
+    std::array<int, 3> n_{1, 1, 1};
+    std::vector<std::vector<std::uint32_t>> cells_;
+};
+
+}  // namespace
+
+std::uint32_t smooth_hexes(HexMesh& h, std::uint32_t rounds, const igm::IntegerGridMap* surfaces) {
     // vertex -> hexes and vertex -> hex-edge neighbours, as sorted CSR-like lists
     const std::uint32_t nv = h.n_verts();
     std::vector<std::vector<std::uint32_t>> hexes_of(nv), nbrs(nv);
@@ -386,11 +498,12 @@ std::uint32_t smooth_interior(HexMesh& h, std::uint32_t rounds) {
             nbrs[h.hexes[i][e[1]]].push_back(h.hexes[i][e[0]]);
         }
     }
-    for (auto& n : nbrs) {
+    auto sort_unique = [](std::vector<std::uint32_t>& n) {
         std::sort(n.begin(), n.end());
         n.erase(std::unique(n.begin(), n.end()), n.end());
-    }
-    // fixed: vertices on the domain's boundary (a face of one hex only) and on features (their cell's
+    };
+    for (auto& n : nbrs) sort_unique(n);
+    // kept: vertices on the domain's boundary (a face of one hex only) and on features (their cell's
     // flags, or a quad of a feature patch); everything else may leave its cell's image, which inside the
     // domain is no constraint on the hex mesh
     std::vector<std::uint8_t> fixed(nv, 0);
@@ -407,30 +520,118 @@ std::uint32_t smooth_interior(HexMesh& h, std::uint32_t rounds) {
     for (std::size_t q = 0; q < h.quads.size(); ++q)
         if (h.quad_flags[q] & flag_feature)
             for (const std::uint32_t v : h.quads[q]) fixed[v] = 1;
-    auto worst = [&](std::uint32_t v) {
-        double w = std::numeric_limits<double>::infinity();
+    // with the cells' images, a kept vertex slides on its own cell towards its neighbours on that cell:
+    // a patch vertex among the patch's quads, an arc vertex between its arc neighbours (nodes never move)
+    std::vector<Slide> slide(nv, Slide::none);
+    std::vector<std::vector<std::uint32_t>> on_cell(nv);
+    if (surfaces) {
+        for (std::uint32_t v = 0; v < nv; ++v) {
+            if (!fixed[v]) continue;
+            if (h.vert_dim[v] == 2 && h.vert_cell[v] < surfaces->patches.size() && !surfaces->patches[h.vert_cell[v]].tris.empty())
+                slide[v] = Slide::patch;
+            if (h.vert_dim[v] == 1 && h.vert_cell[v] < surfaces->arcs.size() && surfaces->arcs[h.vert_cell[v]].xyz.size() >= 2)
+                slide[v] = Slide::arc;
+        }
+        for (std::size_t q = 0; q < h.quads.size(); ++q)
+            for (int c = 0; c < 4; ++c) {
+                const std::uint32_t v = h.quads[q][c];
+                if (slide[v] != Slide::patch || h.vert_cell[v] != h.quad_patch[q].v) continue;
+                on_cell[v].push_back(h.quads[q][(c + 1) % 4]);
+                on_cell[v].push_back(h.quads[q][(c + 3) % 4]);
+            }
+        for (std::uint32_t v = 0; v < nv; ++v) {
+            if (slide[v] != Slide::arc) continue;
+            const igm::ArcMap& am = surfaces->arcs[h.vert_cell[v]];
+            const double tol = 1e-12 * (1.0 + am.xyz.front().norm() + am.xyz.back().norm());
+            for (const std::uint32_t u : nbrs[v]) {
+                const bool same_arc = h.vert_dim[u] == 1 && h.vert_cell[u] == h.vert_cell[v];
+                const bool end_node = h.vert_dim[u] == 0 && ((h.pos[u] - am.xyz.front()).norm() <= tol ||
+                                                             (h.pos[u] - am.xyz.back()).norm() <= tol);
+                if (same_arc || end_node) on_cell[v].push_back(u);
+            }
+        }
+        for (auto& n : on_cell) sort_unique(n);
+    }
+    // a vertex's hexes: how many are inverted, then the least scaled Jacobian (compared in that order)
+    auto score = [&](std::uint32_t v) {
+        std::pair<int, double> s{0, std::numeric_limits<double>::infinity()};
         for (const std::uint32_t i : hexes_of[v]) {
             std::array<Vec3, 8> p;
             for (int c = 0; c < 8; ++c) p[c] = h.pos[h.hexes[i][c]];
-            w = std::min(w, scaled_jacobian(p));
+            const double sj = scaled_jacobian(p);
+            s.first -= sj > 0 ? 0 : 1;
+            s.second = std::min(s.second, sj);
         }
-        return w;
+        return s;
+    };
+    auto average = [&](const std::vector<std::uint32_t>& of) {
+        Vec3 avg = Vec3::Zero();
+        for (const std::uint32_t u : of) avg += h.pos[u];
+        return Vec3(avg / double(of.size()));
+    };
+    std::vector<std::unique_ptr<TriangleGrid>> grids(surfaces ? surfaces->patches.size() : 0);
+    // p moved onto v's cell (a kept vertex that cannot slide: false)
+    auto constrain = [&](std::uint32_t v, Vec3& p) {
+        if (!fixed[v]) return true;
+        if (slide[v] == Slide::patch) {
+            auto& g = grids[h.vert_cell[v]];
+            if (!g) g = std::make_unique<TriangleGrid>(surfaces->patches[h.vert_cell[v]]);
+            return p = g->project(p), true;
+        }
+        if (slide[v] == Slide::arc) return p = project_on_arc(surfaces->arcs[h.vert_cell[v]], p), true;
+        return false;
+    };
+    auto try_move = [&](std::uint32_t v, const Vec3& target, bool strictly) {
+        const Vec3 old = h.pos[v];
+        if (target == old) return false;
+        const auto before = score(v);
+        h.pos[v] = target;
+        const auto after = score(v);
+        if (strictly ? after > before : after >= before) return true;
+        h.pos[v] = old;
+        return false;
     };
     std::uint32_t kept = 0;
-    for (std::uint32_t r = 0; r < rounds; ++r)
+    std::vector<std::uint32_t> tangled;
+    for (std::uint32_t r = 0; r < rounds; ++r) {
         for (std::uint32_t v = 0; v < nv; ++v) {
-            if (fixed[v] || nbrs[v].empty()) continue;
-            Vec3 avg = Vec3::Zero();
-            for (const std::uint32_t u : nbrs[v]) avg += h.pos[u];
-            avg /= double(nbrs[v].size());
-            const Vec3 old = h.pos[v];
-            const double before = worst(v);
-            h.pos[v] = avg;
-            if (worst(v) >= before)
-                ++kept;
-            else
-                h.pos[v] = old;
+            const std::vector<std::uint32_t>& of = fixed[v] ? on_cell[v] : nbrs[v];
+            if (of.empty() || (slide[v] == Slide::arc && of.size() != 2)) continue;
+            Vec3 target = average(of);
+            if (constrain(v, target) && try_move(v, target, false)) ++kept;
         }
+        // the corners of hexes still inverted: a compass search on each (axis steps from half the mean
+        // neighbour distance, halved when none helps), kept only where it strictly improves — the average
+        // alone stalls where every neighbour pulls the same wrong way
+        tangled.clear();
+        for (std::uint32_t i = 0; i < h.n_hexes(); ++i) {
+            std::array<Vec3, 8> p;
+            for (int c = 0; c < 8; ++c) p[c] = h.pos[h.hexes[i][c]];
+            if (scaled_jacobian(p) <= 0) tangled.insert(tangled.end(), h.hexes[i].begin(), h.hexes[i].end());
+        }
+        sort_unique(tangled);
+        for (const std::uint32_t v : tangled) {
+            if (nbrs[v].empty() || (fixed[v] && slide[v] == Slide::none)) continue;
+            double step = 0;
+            for (const std::uint32_t u : nbrs[v]) step += (h.pos[u] - h.pos[v]).norm();
+            step *= 0.5 / double(nbrs[v].size());
+            for (int level = 0, tries = 0; level < 6 && tries < 48; ++tries) {
+                bool moved = false;
+                for (int d = 0; d < 14 && !moved; ++d) {
+                    Vec3 target = h.pos[v];
+                    if (d < 6)
+                        target[d / 2] += d % 2 ? -step : step;
+                    else  // the cube's diagonals: a corner is often opened most by a move across two axes
+                        for (int k = 0; k < 3; ++k) target[k] += ((d - 6) >> k & 1 ? -step : step) * 0.57735026918962573;
+                    moved = constrain(v, target) && try_move(v, target, true);
+                }
+                if (moved)
+                    ++kept;
+                else
+                    step *= 0.5, ++level;
+            }
+        }
+    }
     return kept;
 }
 

@@ -66,10 +66,16 @@ struct Quality {
 /// Optional smoothing that keeps boundary and features: every vertex off the domain's boundary (faces of
 /// one hex) and off features (a feature cell, or a quad of a feature patch) moves — block, interior patch,
 /// arc and node vertices alike: inside the domain their cells' images constrain nothing — each to the
-/// average of its hex-edge neighbours, and a move is kept only if the least scaled Jacobian of the
-/// vertex's hexes does not drop (so inverted hexes can only get better). Vertices in id order, `rounds`
-/// passes: deterministic. Returns the moves kept. O(rounds · hexes + hexes log hexes).
-std::uint32_t smooth_interior(HexMesh& h, std::uint32_t rounds);
+/// average of its hex-edge neighbours. With `surfaces` (the map the mesh was extracted from), the kept
+/// vertices slide too, on their own cell's image: a patch vertex to the average of its neighbours in the
+/// patch's quads, projected onto the patch's triangles (XYZ), an arc vertex to the average of its two
+/// neighbours along the arc, projected onto the arc's polyline; nodes never move — so boundary and
+/// feature surfaces and curves keep their shape and the hexes stay aligned to them. A move is kept only if
+/// the vertex's hexes count no more inverted ones and, at the same count, their least scaled Jacobian does
+/// not drop (so no hex gets inverted and inverted hexes can only get better).
+/// Vertices in id order, `rounds` passes: deterministic. Returns the moves kept.
+/// Cost: O(rounds · (hexes + Σ over kept vertices of their cell's simplices) + hexes log hexes).
+std::uint32_t smooth_hexes(HexMesh& h, std::uint32_t rounds, const igm::IntegerGridMap* surfaces = nullptr);
 
 struct Conformity {
     std::uint32_t interior_quads = 0;   ///< shared by exactly two hexes

@@ -140,7 +140,8 @@ struct CollapseSummary {
 
 struct MapSettings {
     unsigned threads = 0;        ///< blocks mapped in parallel; 0: all cores (results do not depend on it)
-    /// rounds of hex vertex smoothing, boundary and features fixed (hexcollapse mesh --smooth, 10 there too)
+    /// rounds of hex vertex smoothing, boundary and feature vertices sliding on their own patch or arc
+    /// (hexcollapse mesh --smooth, 10 there too)
     std::uint32_t smooth = 10;
     std::uint32_t max_refinements = 4;  ///< refine-and-map-again rounds for blocks left inverted
 };
