@@ -89,7 +89,7 @@ enum class RemeshWhen {
 /// Rounds of hex::smooth_hexes the meshing pipeline runs by default (hexcollapse mesh --smooth, the
 /// demo, the API's MapSettings::smooth, kept equal by a test), boundary and feature vertices sliding on
 /// their cells (mesh_model passes the map): at --hexes 10000 on the 13 samples the inverted hexes go from
-/// 347 to 2 (README, Hex meshes); a move never adds an inverted hex to its vertex's hexes.
+/// 347 to 0 (README, Hex meshes); a move never adds an inverted hex to its vertex's hexes.
 inline constexpr std::uint32_t kPipelineSmoothRounds = 10;
 
 /// What prepare_model does after reading.

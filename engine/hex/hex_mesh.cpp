@@ -315,8 +315,11 @@ HexMesh extract_hexes(const igm::IntegerGridMap& map, const Complex& cx) {
     return h;
 }
 
-double scaled_jacobian(const std::array<Vec3, 8>& p) {
-    double sj = std::numeric_limits<double>::infinity();
+namespace {
+
+/// Per corner of a VTK hex: det of the three unit edge vectors leaving it along +axes (0 for a zero edge).
+std::array<double, 8> corner_jacobians(const std::array<Vec3, 8>& p) {
+    std::array<double, 8> j{};
     for (int c = 0; c < 8; ++c) {
         const auto& b = kCorner[c];
         std::array<Vec3, 3> e;
@@ -326,9 +329,16 @@ double scaled_jacobian(const std::array<Vec3, 8>& p) {
             e[d] = (p[vtk_index(o[0], o[1], o[2])] - p[c]) * (b[d] ? -1.0 : 1.0);
         }
         const double l = e[0].norm() * e[1].norm() * e[2].norm();
-        sj = std::min(sj, l > 0 ? e[0].dot(e[1].cross(e[2])) / l : 0.0);
+        j[c] = l > 0 ? e[0].dot(e[1].cross(e[2])) / l : 0.0;
     }
-    return sj;
+    return j;
+}
+
+}  // namespace
+
+double scaled_jacobian(const std::array<Vec3, 8>& p) {
+    const std::array<double, 8> j = corner_jacobians(p);
+    return *std::min_element(j.begin(), j.end());
 }
 
 Quality hex_quality(const HexMesh& h) {
@@ -581,13 +591,35 @@ std::uint32_t smooth_hexes(HexMesh& h, std::uint32_t rounds, const igm::IntegerG
         if (slide[v] == Slide::arc) return p = project_on_arc(surfaces->arcs[h.vert_cell[v]], p), true;
         return false;
     };
-    auto try_move = [&](std::uint32_t v, const Vec3& target, bool strictly) {
+    // how tangled a vertex's hexes are: Σ over their corners of the squared shortfall below a small
+    // positive scaled Jacobian — it sees every corner, so a compass step can open one inverted corner
+    // while another hex of the vertex only gives up some slack
+    auto tangle = [&](std::uint32_t v) {
+        constexpr double kMargin = 0.05;
+        double e = 0;
+        for (const std::uint32_t i : hexes_of[v]) {
+            std::array<Vec3, 8> p;
+            for (int c = 0; c < 8; ++c) p[c] = h.pos[h.hexes[i][c]];
+            for (const double j : corner_jacobians(p)) e += j < kMargin ? (kMargin - j) * (kMargin - j) : 0.0;
+        }
+        return e;
+    };
+    auto try_untangle = [&](std::uint32_t v, const Vec3& target) {
+        const Vec3 old = h.pos[v];
+        if (target == old) return false;
+        const double before = tangle(v);
+        const int inverted_before = score(v).first;
+        h.pos[v] = target;
+        if (tangle(v) < before && score(v).first >= inverted_before) return true;
+        h.pos[v] = old;
+        return false;
+    };
+    auto try_move = [&](std::uint32_t v, const Vec3& target) {
         const Vec3 old = h.pos[v];
         if (target == old) return false;
         const auto before = score(v);
         h.pos[v] = target;
-        const auto after = score(v);
-        if (strictly ? after > before : after >= before) return true;
+        if (score(v) >= before) return true;
         h.pos[v] = old;
         return false;
     };
@@ -598,11 +630,11 @@ std::uint32_t smooth_hexes(HexMesh& h, std::uint32_t rounds, const igm::IntegerG
             const std::vector<std::uint32_t>& of = fixed[v] ? on_cell[v] : nbrs[v];
             if (of.empty() || (slide[v] == Slide::arc && of.size() != 2)) continue;
             Vec3 target = average(of);
-            if (constrain(v, target) && try_move(v, target, false)) ++kept;
+            if (constrain(v, target) && try_move(v, target)) ++kept;
         }
-        // the corners of hexes still inverted: a compass search on each (axis steps from half the mean
-        // neighbour distance, halved when none helps), kept only where it strictly improves — the average
-        // alone stalls where every neighbour pulls the same wrong way
+        // the corners of hexes still inverted: a compass search on each (axis and diagonal steps from half
+        // the mean neighbour distance, halved when none helps) on the tangle measure, never adding an
+        // inverted hex — the average alone stalls where every neighbour pulls the same wrong way
         tangled.clear();
         for (std::uint32_t i = 0; i < h.n_hexes(); ++i) {
             std::array<Vec3, 8> p;
@@ -623,7 +655,7 @@ std::uint32_t smooth_hexes(HexMesh& h, std::uint32_t rounds, const igm::IntegerG
                         target[d / 2] += d % 2 ? -step : step;
                     else  // the cube's diagonals: a corner is often opened most by a move across two axes
                         for (int k = 0; k < 3; ++k) target[k] += ((d - 6) >> k & 1 ? -step : step) * 0.57735026918962573;
-                    moved = constrain(v, target) && try_move(v, target, true);
+                    moved = constrain(v, target) && try_untangle(v, target);
                 }
                 if (moved)
                     ++kept;

@@ -72,7 +72,9 @@ struct Quality {
 /// neighbours along the arc, projected onto the arc's polyline; nodes never move — so boundary and
 /// feature surfaces and curves keep their shape and the hexes stay aligned to them. A move is kept only if
 /// the vertex's hexes count no more inverted ones and, at the same count, their least scaled Jacobian does
-/// not drop (so no hex gets inverted and inverted hexes can only get better).
+/// not drop (so no hex gets inverted and inverted hexes can only get better). After each round the corners
+/// of hexes still inverted take compass steps (on their cells) that lower Σ over their hexes' corners of the
+/// squared shortfall below a scaled Jacobian of 0.05, again adding no inverted hex.
 /// Vertices in id order, `rounds` passes: deterministic. Returns the moves kept.
 /// Cost: O(rounds · (hexes + Σ over kept vertices of their cell's simplices) + hexes log hexes).
 std::uint32_t smooth_hexes(HexMesh& h, std::uint32_t rounds, const igm::IntegerGridMap* surfaces = nullptr);
