@@ -143,7 +143,7 @@ void mesh_model(HexRun& run, const igm::IgmOptions& opt, std::uint32_t smooth,
     if (after_map) after_map(run.map);
     t0 = Clock::now();
     run.hexes = hex::extract_hexes(run.map, md.cx);
-    if (smooth > 0) (void)hex::smooth_hexes(run.hexes, smooth, &run.map);
+    if (smooth > 0) (void)hex::smooth_hexes(run.hexes, smooth, &run.map, &md.cx);
     run.seconds.extract = since(t0);
     run.quality = hex::hex_quality(run.hexes);
     run.conformity = hex::check_conforming(run.hexes, md.cx);

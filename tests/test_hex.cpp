@@ -365,7 +365,7 @@ TEST_CASE("hex/smoothing leaves feature vertices where they are") {
 }
 
 TEST_CASE("hex/smoothing with the map slides boundary and feature vertices on their own planes and lines") {
-    auto run = generated_run(4, synth::Domain::box, 12, true);
+    auto run = generated_run(12, synth::Domain::L, 12, true);
     hex::HexMesh& h = run.hexes;
     REQUIRE(hex::hex_quality(h).inverted == 0);
     // the generated domain's patches are axis-aligned planes and its arcs axis-aligned lines: per patch the
@@ -427,4 +427,24 @@ TEST_CASE("hex/smoothing with the map slides boundary and feature vertices on th
     const hex::Quality q = hex::hex_quality(h);
     CHECK(q.inverted == 0);
     CHECK(q.min_scaled_jacobian > pushed_sj);
+
+    // with the complex, nodes slide too: along a crease or on their patches, so a node keeps every
+    // coordinate on which all the boundary and feature quads around it are flat
+    std::map<std::uint32_t, std::array<bool, 3>> node_flat;
+    for (std::size_t q2 = 0; q2 < h.quads.size(); ++q2) {
+        if (!run.model->cx.is_boundary(h.quad_patch[q2]) && !(h.quad_flags[q2] & flag_feature)) continue;
+        for (const std::uint32_t v : h.quads[q2]) {
+            if (h.vert_dim[v] != 0) continue;
+            auto [it, fresh] = node_flat.try_emplace(v, std::array<bool, 3>{true, true, true});
+            for (const std::uint32_t u : h.quads[q2])
+                for (int k = 0; k < 3; ++k) it->second[k] = it->second[k] && h.pos[u][k] == h.pos[v][k];
+        }
+    }
+    REQUIRE(!node_flat.empty());
+    const auto settled = h.pos;
+    (void)hex::smooth_hexes(h, 10, &run.map, &run.model->cx);
+    for (const auto& [v, flat] : node_flat)
+        for (int k = 0; k < 3; ++k)
+            if (flat[k]) CHECK(h.pos[v][k] == settled[v][k]);
+    CHECK(hex::hex_quality(h).inverted == 0);
 }

@@ -493,9 +493,42 @@ private:
     std::vector<std::vector<std::uint32_t>> cells_;
 };
 
+/// Where a node vertex may slide (its cells into `cells`): a feature, singular or critical node stays; a
+/// node on exactly two fixed arcs (a crease, a feature or singular curve through it) slides along them; one
+/// with no fixed arc slides on its boundary and feature patches; otherwise it stays.
+Slide node_slide(const Complex& cx, const igm::IntegerGridMap& map, Node n, std::vector<std::uint32_t>& cells) {
+    constexpr std::uint8_t kFixedCell = flag_feature | flag_singular | flag_critical;
+    cells.clear();
+    if (n.v >= cx.n_nodes() || (cx.node_flags[n.v] & kFixedCell)) return Slide::none;
+    std::vector<std::uint32_t> arcs, patches;
+    for (const HalfArc g : cx.node_halfarcs[n.v]) {
+        const Arc a = g.arc();
+        if (cx.arc_node[a.v][0] == cx.arc_node[a.v][1]) return Slide::none;  // a loop: leave it
+        if (cx.arc_flags[a.v] & kFixedCell) arcs.push_back(a.v);
+        for (const Patch p : cx.arc_patches[a.v])
+            if (cx.is_boundary(p) || (cx.patch_flags[p.v] & flag_feature)) patches.push_back(p.v);
+    }
+    std::sort(arcs.begin(), arcs.end());
+    arcs.erase(std::unique(arcs.begin(), arcs.end()), arcs.end());
+    std::sort(patches.begin(), patches.end());
+    patches.erase(std::unique(patches.begin(), patches.end()), patches.end());
+    if (!arcs.empty()) {
+        if (arcs.size() != 2) return Slide::none;
+        for (const std::uint32_t a : arcs)
+            if (a >= map.arcs.size() || map.arcs[a].xyz.size() < 2) return Slide::none;
+        cells = arcs;
+        return Slide::arc;
+    }
+    for (const std::uint32_t p : patches)
+        if (p >= map.patches.size() || map.patches[p].tris.empty()) return Slide::none;
+    if (patches.empty()) return Slide::none;
+    cells = patches;
+    return Slide::patch;
+}
+
 }  // namespace
 
-std::uint32_t smooth_hexes(HexMesh& h, std::uint32_t rounds, const igm::IntegerGridMap* surfaces) {
+std::uint32_t smooth_hexes(HexMesh& h, std::uint32_t rounds, const igm::IntegerGridMap* surfaces, const Complex* cx) {
     // vertex -> hexes and vertex -> hex-edge neighbours, as sorted CSR-like lists
     const std::uint32_t nv = h.n_verts();
     std::vector<std::vector<std::uint32_t>> hexes_of(nv), nbrs(nv);
@@ -531,48 +564,68 @@ std::uint32_t smooth_hexes(HexMesh& h, std::uint32_t rounds, const igm::IntegerG
         if (h.quad_flags[q] & flag_feature)
             for (const std::uint32_t v : h.quads[q]) fixed[v] = 1;
     // with the cells' images, a kept vertex slides on its own cell towards its neighbours on that cell:
-    // a patch vertex among the patch's quads, an arc vertex between its arc neighbours (nodes never move)
+    // a patch vertex among the patch's quads, an arc vertex between its arc neighbours; with the complex,
+    // a node too (node_slide), else nodes stay
     std::vector<Slide> slide(nv, Slide::none);
-    std::vector<std::vector<std::uint32_t>> on_cell(nv);
+    std::vector<std::vector<std::uint32_t>> slide_cells(nv), on_cell(nv);
     if (surfaces) {
         for (std::uint32_t v = 0; v < nv; ++v) {
             if (!fixed[v]) continue;
-            if (h.vert_dim[v] == 2 && h.vert_cell[v] < surfaces->patches.size() && !surfaces->patches[h.vert_cell[v]].tris.empty())
-                slide[v] = Slide::patch;
-            if (h.vert_dim[v] == 1 && h.vert_cell[v] < surfaces->arcs.size() && surfaces->arcs[h.vert_cell[v]].xyz.size() >= 2)
-                slide[v] = Slide::arc;
+            const std::uint32_t c = h.vert_cell[v];
+            if (h.vert_dim[v] == 2 && c < surfaces->patches.size() && !surfaces->patches[c].tris.empty())
+                slide[v] = Slide::patch, slide_cells[v] = {c};
+            if (h.vert_dim[v] == 1 && c < surfaces->arcs.size() && surfaces->arcs[c].xyz.size() >= 2)
+                slide[v] = Slide::arc, slide_cells[v] = {c};
+            if (h.vert_dim[v] == 0 && cx) slide[v] = node_slide(*cx, *surfaces, Node{c}, slide_cells[v]);
         }
+        // neighbours on the surface: the corners next to v in the quads of its patches
         for (std::size_t q = 0; q < h.quads.size(); ++q)
             for (int c = 0; c < 4; ++c) {
                 const std::uint32_t v = h.quads[q][c];
-                if (slide[v] != Slide::patch || h.vert_cell[v] != h.quad_patch[q].v) continue;
+                const auto& cells = slide_cells[v];
+                if (slide[v] != Slide::patch || std::find(cells.begin(), cells.end(), h.quad_patch[q].v) == cells.end()) continue;
                 on_cell[v].push_back(h.quads[q][(c + 1) % 4]);
                 on_cell[v].push_back(h.quads[q][(c + 3) % 4]);
             }
+        // neighbours on the curve: points of its arcs, or the nodes where those arcs end
         for (std::uint32_t v = 0; v < nv; ++v) {
             if (slide[v] != Slide::arc) continue;
-            const igm::ArcMap& am = surfaces->arcs[h.vert_cell[v]];
-            const double tol = 1e-12 * (1.0 + am.xyz.front().norm() + am.xyz.back().norm());
-            for (const std::uint32_t u : nbrs[v]) {
-                const bool same_arc = h.vert_dim[u] == 1 && h.vert_cell[u] == h.vert_cell[v];
-                const bool end_node = h.vert_dim[u] == 0 && ((h.pos[u] - am.xyz.front()).norm() <= tol ||
-                                                             (h.pos[u] - am.xyz.back()).norm() <= tol);
-                if (same_arc || end_node) on_cell[v].push_back(u);
+            for (const std::uint32_t a : slide_cells[v]) {
+                const igm::ArcMap& am = surfaces->arcs[a];
+                const double tol = 1e-12 * (1.0 + am.xyz.front().norm() + am.xyz.back().norm());
+                for (const std::uint32_t u : nbrs[v]) {
+                    const bool same_arc = h.vert_dim[u] == 1 && h.vert_cell[u] == a;
+                    const bool end_node = h.vert_dim[u] == 0 && ((h.pos[u] - am.xyz.front()).norm() <= tol ||
+                                                                 (h.pos[u] - am.xyz.back()).norm() <= tol);
+                    if (same_arc || end_node) on_cell[v].push_back(u);
+                }
             }
         }
         for (auto& n : on_cell) sort_unique(n);
     }
-    // a vertex's hexes: how many are inverted, then the least scaled Jacobian (compared in that order)
+    // a vertex's hexes: minus how many are inverted, their least and their summed scaled Jacobian
+    struct Score {
+        int valid = 0;
+        double least = std::numeric_limits<double>::infinity(), sum = 0;
+    };
     auto score = [&](std::uint32_t v) {
-        std::pair<int, double> s{0, std::numeric_limits<double>::infinity()};
+        Score s;
         for (const std::uint32_t i : hexes_of[v]) {
             std::array<Vec3, 8> p;
             for (int c = 0; c < 8; ++c) p[c] = h.pos[h.hexes[i][c]];
             const double sj = scaled_jacobian(p);
-            s.first -= sj > 0 ? 0 : 1;
-            s.second = std::min(s.second, sj);
+            s.valid -= sj > 0 ? 0 : 1;
+            s.least = std::min(s.least, sj);
+            s.sum += sj;
         }
         return s;
+    };
+    // no more inverted hexes, and at the same count the least does not drop — for a node also the sum:
+    // a node shapes every hex around it (a coarse mesh is nodes only), and lifting the worst of a handful
+    // of hexes at the others' expense made coarsest averages fall (prism 0.099 -> 0.016)
+    auto not_worse = [&](std::uint32_t v, const Score& after, const Score& before) {
+        if (after.valid != before.valid) return after.valid > before.valid;
+        return after.least >= before.least && (h.vert_dim[v] != 0 || after.sum >= before.sum);
     };
     auto average = [&](const std::vector<std::uint32_t>& of) {
         Vec3 avg = Vec3::Zero();
@@ -580,16 +633,25 @@ std::uint32_t smooth_hexes(HexMesh& h, std::uint32_t rounds, const igm::IntegerG
         return Vec3(avg / double(of.size()));
     };
     std::vector<std::unique_ptr<TriangleGrid>> grids(surfaces ? surfaces->patches.size() : 0);
-    // p moved onto v's cell (a kept vertex that cannot slide: false)
+    // p moved onto v's cells: the nearest point of their images (a kept vertex that cannot slide: false)
     auto constrain = [&](std::uint32_t v, Vec3& p) {
         if (!fixed[v]) return true;
-        if (slide[v] == Slide::patch) {
-            auto& g = grids[h.vert_cell[v]];
-            if (!g) g = std::make_unique<TriangleGrid>(surfaces->patches[h.vert_cell[v]]);
-            return p = g->project(p), true;
+        if (slide[v] == Slide::none) return false;
+        Vec3 best = p;
+        double d = std::numeric_limits<double>::infinity();
+        for (const std::uint32_t c : slide_cells[v]) {
+            Vec3 q;
+            if (slide[v] == Slide::patch) {
+                auto& g = grids[c];
+                if (!g) g = std::make_unique<TriangleGrid>(surfaces->patches[c]);
+                q = g->project(p);
+            } else {
+                q = project_on_arc(surfaces->arcs[c], p);
+            }
+            if (const double e = (q - p).squaredNorm(); e < d) d = e, best = q;
         }
-        if (slide[v] == Slide::arc) return p = project_on_arc(surfaces->arcs[h.vert_cell[v]], p), true;
-        return false;
+        p = best;
+        return true;
     };
     // how tangled a vertex's hexes are: Σ over their corners of the squared shortfall below a small
     // positive scaled Jacobian — it sees every corner, so a compass step can open one inverted corner
@@ -608,18 +670,19 @@ std::uint32_t smooth_hexes(HexMesh& h, std::uint32_t rounds, const igm::IntegerG
         const Vec3 old = h.pos[v];
         if (target == old) return false;
         const double before = tangle(v);
-        const int inverted_before = score(v).first;
+        const Score was = score(v);
         h.pos[v] = target;
-        if (tangle(v) < before && score(v).first >= inverted_before) return true;
+        const Score now = score(v);
+        if (tangle(v) < before && now.valid >= was.valid && (h.vert_dim[v] != 0 || now.sum >= was.sum)) return true;
         h.pos[v] = old;
         return false;
     };
     auto try_move = [&](std::uint32_t v, const Vec3& target) {
         const Vec3 old = h.pos[v];
         if (target == old) return false;
-        const auto before = score(v);
+        const Score before = score(v);
         h.pos[v] = target;
-        if (score(v) >= before) return true;
+        if (not_worse(v, score(v), before)) return true;
         h.pos[v] = old;
         return false;
     };

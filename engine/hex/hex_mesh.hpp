@@ -69,15 +69,19 @@ struct Quality {
 /// average of its hex-edge neighbours. With `surfaces` (the map the mesh was extracted from), the kept
 /// vertices slide too, on their own cell's image: a patch vertex to the average of its neighbours in the
 /// patch's quads, projected onto the patch's triangles (XYZ), an arc vertex to the average of its two
-/// neighbours along the arc, projected onto the arc's polyline; nodes never move — so boundary and
+/// neighbours along the arc, projected onto the arc's polyline; with `cx` (the complex the map is of) a
+/// node on two fixed arcs (crease, feature or singular curve) slides along them and a node on no fixed arc
+/// on its boundary and feature patches, while feature, singular and critical nodes stay — so boundary and
 /// feature surfaces and curves keep their shape and the hexes stay aligned to them. A move is kept only if
 /// the vertex's hexes count no more inverted ones and, at the same count, their least scaled Jacobian does
-/// not drop (so no hex gets inverted and inverted hexes can only get better). After each round the corners
+/// not drop (for a node also their summed scaled Jacobian: at coarse resolutions nodes are most vertices)
+/// — so no hex gets inverted and inverted hexes can only get better. After each round the corners
 /// of hexes still inverted take compass steps (on their cells) that lower Σ over their hexes' corners of the
 /// squared shortfall below a scaled Jacobian of 0.05, again adding no inverted hex.
 /// Vertices in id order, `rounds` passes: deterministic. Returns the moves kept.
 /// Cost: O(rounds · (hexes + Σ over kept vertices of their cell's simplices) + hexes log hexes).
-std::uint32_t smooth_hexes(HexMesh& h, std::uint32_t rounds, const igm::IntegerGridMap* surfaces = nullptr);
+std::uint32_t smooth_hexes(HexMesh& h, std::uint32_t rounds, const igm::IntegerGridMap* surfaces = nullptr,
+                           const Complex* cx = nullptr);
 
 struct Conformity {
     std::uint32_t interior_quads = 0;   ///< shared by exactly two hexes
