@@ -125,7 +125,7 @@ Outcome run_case(const Case& c, const Options& opt, Stats& st, const std::string
     col.relax = opt.relax && !opt.dry_run;
     if (opt.trace)
         col.on_operator = [&md](const collapse::CollapseStats& s) {
-            std::fprintf(stderr, "  after %llu arc, %llu patch, %llu block collapses, %llu+%llu bisections: %u tets, splits %llu edge %llu face %llu tet (rules %llu %llu %llu %llu), %llu collapses, %llu node merges (refused %llu %llu %llu %llu %llu), %llu patch merges\n",
+            std::fprintf(stderr, "  after %llu arc, %llu patch, %llu block collapses, %llu+%llu bisections: %u tets, splits %llu edge %llu face %llu tet (rules %llu %llu %llu %llu), %llu collapses, %llu node merges (refused %llu %llu %llu %llu %llu; %llu at an inner point), %llu arc merges, %llu patch merges\n",
                          (unsigned long long)s.arc_collapses, (unsigned long long)s.patch_collapses,
                          (unsigned long long)s.block_collapses, (unsigned long long)s.patch_bisections,
                          (unsigned long long)s.block_bisections, md.mesh.n_tets(), (unsigned long long)s.shift.edge_splits,
@@ -135,7 +135,7 @@ Outcome run_case(const Case& c, const Options& opt, Stats& st, const std::string
                          (unsigned long long)s.shift.collapses, (unsigned long long)s.shift.node_merges,
                          (unsigned long long)s.shift.merge_refused[0], (unsigned long long)s.shift.merge_refused[1],
                          (unsigned long long)s.shift.merge_refused[2], (unsigned long long)s.shift.merge_refused[3],
-                         (unsigned long long)s.shift.merge_refused[4], (unsigned long long)s.shift.patch_merges);
+                         (unsigned long long)s.shift.merge_refused[4], (unsigned long long)s.shift.merges_inside, (unsigned long long)s.shift.arc_merges, (unsigned long long)s.shift.patch_merges);
         };
     const collapse::CollapseResult r = collapse::collapse_zeros(md.cx, opt.dry_run ? nullptr : &md.mesh,
                                                                 opt.dry_run ? nullptr : &md.emb, col, cs);
@@ -144,6 +144,7 @@ Outcome run_case(const Case& c, const Options& opt, Stats& st, const std::string
     st.shift.edge_splits += cs.shift.edge_splits, st.shift.face_splits += cs.shift.face_splits;
     st.shift.tet_splits += cs.shift.tet_splits, st.shift.collapses += cs.shift.collapses;
     st.shift.node_merges += cs.shift.node_merges, st.shift.patch_merges += cs.shift.patch_merges;
+    st.shift.merges_inside += cs.shift.merges_inside, st.shift.arc_merges += cs.shift.arc_merges;
     if (dump_prefix && !opt.dry_run) io::write_complex_vtu(*dump_prefix + "_state.vtu", md.mesh, md.cx, md.emb);
     if (!r.ok) {
         st.message = r.error;
@@ -258,7 +259,8 @@ int main(int argc, char** argv) {
               << " block bisections; "
               << st.checks << (opt.dry_run ? " checks (check_tmesh" : " checks (check_embedding + check_tmesh") << " after every operator); splits: "
               << st.shift.edge_splits << " edge, " << st.shift.face_splits << " face, " << st.shift.tet_splits
-              << " tet; de-refinement collapses " << st.shift.collapses << "; node merges " << st.shift.node_merges
+              << " tet; de-refinement collapses " << st.shift.collapses << "; node merges " << st.shift.node_merges << " ("
+              << st.shift.merges_inside << " at an inner point), arc merges " << st.shift.arc_merges
               << ", patch merges " << st.shift.patch_merges
               << (opt.relax ? str("; geometry pass ", st.relax_arc, " arc and ", st.relax_patch, " patch shifts") : std::string())
               << "; longest case " << longest_ops

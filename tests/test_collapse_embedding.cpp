@@ -4,11 +4,13 @@
 #include <doctest/doctest.h>
 
 #include <algorithm>
+#include <functional>
 #include <random>
 #include <vector>
 
 #include "collapse/connectivity.hpp"
 #include "collapse/embedded.hpp"
+#include "core/predicates.hpp"
 #include "core/str.hpp"
 #include "embedded_grid.hpp"
 #include "fixtures.hpp"
@@ -62,13 +64,13 @@ void check_valid_then_derefine(Model& md, ShiftStats& st, DirtyVerts& dirty) {
 void collapse_arc_and_check(Model& md, HalfArc h, ShiftStats& st, DirtyVerts& dirty, bool merge = false) {
     const Node from = md.cx.halfarc_from(h), to = md.cx.halfarc_to(h);
     REQUIRE(collapse::can_collapse_arc(md.cx, h).empty());
-    const std::uint64_t steps0 = st.node_arc_patch_shifts + st.node_merges;
+    const std::uint64_t steps0 = st.node_arc_patch_shifts + st.node_merges + st.arc_merges;
     std::vector<Edge> edges;
     std::vector<Vert> verts;
     REQUIRE(md.emb.arc_path(md.mesh, h.arc(), edges, verts));
     const std::string why = collapse::embed_arc_collapse(md.mesh, md.emb, h, Arc{}, st, dirty, nullptr, merge);
     REQUIRE_MESSAGE(why.empty(), why);
-    CHECK(st.node_arc_patch_shifts + st.node_merges - steps0 == edges.size());
+    CHECK(st.node_arc_patch_shifts + st.node_merges + st.arc_merges - steps0 == edges.size());
     CHECK_FALSE(md.emb.node_vert(from).valid());
     const Vert target = md.emb.node_vert(to);
     for (std::uint32_t e = 0; e < md.mesh.edge_capacity(); ++e)
@@ -359,7 +361,7 @@ TEST_CASE("node_merge/an arc between two interior nodes collapses by edge collap
         splits[merge ? 0 : 1] = st.edge_splits + st.face_splits + st.tet_splits;
         CHECK(md->cx.node_halfarcs[node_at(*md, 4, 2, 2).v].size() == 10);
         if (merge) {
-            CHECK(st.node_merges == 2);
+            CHECK(st.node_merges + st.arc_merges == 2);  // the inner vertex may go first, by shrink_arc
             CHECK(st.node_arc_patch_shifts == 0);
             CHECK(md->mesh.n_tets() < tets);  // each collapse frees the ring of its edge
         } else {
@@ -457,6 +459,129 @@ TEST_CASE("node_merge/a boundary node moves inside its flat face and the domain 
         }
     const std::string v = violations(*md);
     CHECK_MESSAGE(v.empty(), v);
+}
+
+namespace {
+
+/// The edge of h's arc at h's first node (the edge an arc collapse along h starts with).
+Edge first_edge(const Model& md, HalfArc h) { return h.reversed() ? md.emb.arc_last(h.arc()) : md.emb.arc_first(h.arc()); }
+
+/// Whether m's tets around `from` and `to` stay strictly positive with the two merged at p (the tets on
+/// edge (from, to) vanish): the collapse of (from, to) with the merged vertex at p.
+bool merge_positive_at(const TetMesh& m, Vert from, Vert to, const Vec3& p) {
+    std::vector<Tet> star;
+    for (const Vert x : {from, to}) {
+        const Vert y = x == from ? to : from;
+        m.vert_star(x, star);
+        for (const Tet t : star) {
+            if (m.local_vert(t, y) >= 0) continue;
+            std::array<Vec3, 4> c;
+            for (int i = 0; i < 4; ++i) c[i] = m.vert(t, i) == x ? p : m.pos(m.vert(t, i));
+            if (orient3d(c[0], c[1], c[2], c[3]) <= 0) return false;
+        }
+    }
+    return true;
+}
+
+}  // namespace
+
+TEST_CASE("node_merge/where both ends' stars would invert, the merged vertex goes to an inner point of the edge") {
+    // the arc from (2,2,2) to (4,2,2), its first edge (v, w); two free vertices are pushed (their own stars
+    // still positive) to where the merge inverts a tet with the merged vertex at either end but not at e's
+    // midpoint: both plain directions are refused as slivers, and the merge runs with w slid to an inner
+    // point first
+    auto md = cells(3, 2, 2, 2);
+    const Node a = node_at(*md, 2, 2, 2);
+    const HalfArc h = halfarc_between(*md, a, node_at(*md, 4, 2, 2));
+    REQUIRE(h.valid());
+    TetMesh& m = md->mesh;
+    const Edge e = first_edge(*md, h);
+    const Vert v = md->emb.node_vert(a), w = m.edge_v(e, 0) == v ? m.edge_v(e, 1) : m.edge_v(e, 0);
+    const Vec3 pv = m.pos(v), pw = m.pos(w), mid = 0.5 * (pv + pw);
+    // pushes a free vertex of `around`'s star (not x) along one of the 26 grid directions, keeping its own
+    // star positive and the merge at the midpoint, until `bad` holds; the vertex pushed, or invalid
+    std::vector<Tet> star, star_c;
+    auto push = [&](Vert around, Vert not_this, const std::function<bool()>& bad) {
+        m.vert_star(around, star);
+        for (const Tet t : star)
+            for (int i = 0; i < 4; ++i) {
+                const Vert c = m.vert(t, i);
+                if (c == not_this || md->emb.node_of(c).valid() || md->emb.arc_edges_at(c) > 0 ||
+                    md->emb.patch_faces_at(c) > 0)
+                    continue;
+                const Vec3 p0 = m.pos(c);
+                m.vert_star(c, star_c);
+                for (int d = 0; d < 27; ++d)
+                    for (const double s : {0.3, 0.5, 0.7, 0.9}) {
+                        const Vec3 dir(d % 3 - 1, d / 3 % 3 - 1, d / 9 - 1);
+                        if (dir.isZero()) continue;
+                        m.vert_pos[c.v] = p0 + s * dir;
+                        bool positive = true;
+                        for (const Tet u : star_c)
+                            positive = positive && orient3d(m.pos(m.vert(u, 0)), m.pos(m.vert(u, 1)), m.pos(m.vert(u, 2)),
+                                                             m.pos(m.vert(u, 3))) > 0;
+                        if (positive && merge_positive_at(m, v, w, mid) && bad()) return c;
+                        m.vert_pos[c.v] = p0;
+                    }
+            }
+        return Vert{};
+    };
+    // one vertex makes the merge at w invert star(v)'s tets, another the merge at v star(w)'s
+    const Vert x = push(v, Vert{}, [&] { return !merge_positive_at(m, v, w, pw); });
+    REQUIRE(x.valid());
+    const Vert y = push(w, x, [&] { return !merge_positive_at(m, v, w, pw) && !merge_positive_at(m, v, w, pv); });
+    REQUIRE(y.valid());
+    std::string why = violations(*md);
+    REQUIRE_MESSAGE(why.empty(), why);
+    const Vec3 px = m.pos(x), py = m.pos(y);
+    const std::uint32_t verts = m.n_verts();
+    ShiftStats st;
+    REQUIRE(node_merge(m, md->emb, a, e, st) == ShiftRefusal::none);
+    CHECK(st.merge_refused[static_cast<int>(NodeMergeRefusal::sliver)] == 2);  // both plain directions
+    CHECK(st.node_merges == 1);
+    CHECK(st.merges_inside == 1);
+    CHECK(m.n_verts() == verts - 1);
+    CHECK(m.pos(x) == px);  // nothing else moved
+    CHECK(m.pos(y) == py);
+    const Vert merged = md->emb.node_vert(a);
+    REQUIRE(merged.valid());
+    CHECK(m.pos(merged) != pv);
+    CHECK(m.pos(merged) != pw);
+    why = violations(*md);
+    CHECK_MESSAGE(why.empty(), why);
+}
+
+TEST_CASE("shrink_arc/an arc loses inner vertices by collapses along it, its nodes stay") {
+    // the arc from (3,3,3) to (6,3,3) has two inner vertices; both may go (each onto a neighbour along
+    // the arc), the ends never move, the embedding stays valid for the same complex
+    auto md = cells(3, 2, 2, 3);
+    const Node a = node_at(*md, 3, 3, 3), b = node_at(*md, 6, 3, 3);
+    const HalfArc h = halfarc_between(*md, a, b);
+    REQUIRE(h.valid());
+    std::vector<Edge> edges;
+    std::vector<Vert> path;
+    REQUIRE(md->emb.arc_path(md->mesh, h.arc(), edges, path));
+    REQUIRE(edges.size() == 3);
+    const Vert va = md->emb.node_vert(a), vb = md->emb.node_vert(b);
+    ShiftStats st;
+    const std::uint32_t merged = shrink_arc(md->mesh, md->emb, h.arc(), st);
+    CHECK(merged > 0);
+    CHECK(st.arc_merges == merged);
+    REQUIRE(md->emb.arc_path(md->mesh, h.arc(), edges, path));
+    CHECK(edges.size() == 3 - merged);
+    CHECK(md->emb.node_vert(a) == va);
+    CHECK(md->emb.node_vert(b) == vb);
+    CHECK(md->mesh.pos(va) == Vec3(3, 3, 3));
+    CHECK(md->mesh.pos(vb) == Vec3(6, 3, 3));
+    const std::string why = violations(*md);
+    CHECK_MESSAGE(why.empty(), why);
+    // a feature arc keeps its vertices
+    auto md2 = cells(3, 2, 2, 3);
+    const HalfArc h2 = halfarc_between(*md2, node_at(*md2, 3, 3, 3), node_at(*md2, 6, 3, 3));
+    REQUIRE(h2.valid());
+    md2->cx.arc_flags[h2.arc().v] |= flag_feature;
+    ShiftStats st2;
+    CHECK(shrink_arc(md2->mesh, md2->emb, h2.arc(), st2) == 0);
 }
 
 namespace {

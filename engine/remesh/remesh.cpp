@@ -364,8 +364,6 @@ private:
     std::priority_queue<Key, std::vector<Key>, std::greater<>> heap_;
     std::vector<Tet> star_, star2_, both_;
     std::vector<RingTet> ring_;
-    std::vector<std::pair<std::uint32_t, std::uint32_t>> keys_;
-    std::vector<std::pair<std::uint32_t, Vec3>> chart_;
     std::vector<double> qc_, fc_, sq_;
     std::vector<std::uint32_t> qgen_, tries_gen_;
     std::vector<std::uint8_t> tries_;
@@ -388,24 +386,9 @@ bool Remesher::take_try(Tet t) {
 }
 
 bool Remesher::one_chart(const std::vector<Tet>& tets) {
-    // every corner as (vertex, corner slot), sorted: the first tet's value represents the vertex
-    keys_.clear();
-    for (const Tet t : tets)
-        for (int i = 0; i < 4; ++i) keys_.emplace_back(m_.vert(t, i).v, 4 * t.v + i);
-    std::sort(keys_.begin(), keys_.end());
-    chart_.clear();
-    for (const auto& [v, slot] : keys_) {
-        const Vec3& w = m_.tet_uvw[slot];
-        if (!chart_.empty() && chart_.back().first == v) {
-            if (!same_chart_point(chart_.back().second, w)) {
-                ++st_.chart_refusals;
-                return false;
-            }
-            continue;
-        }
-        chart_.emplace_back(v, w);
-    }
-    return true;
+    if (remesh::one_chart(m_, tets)) return true;
+    ++st_.chart_refusals;
+    return false;
 }
 
 bool Remesher::keeps_boundary(Vert v, const Vec3& p, Vert keep) const {
@@ -449,10 +432,8 @@ bool Remesher::snap(const Vec3& p, Vec3& q, Vec3& w) const {
     switch (dom_.kind) {
         case Domain::Kind::interior:
             for (const auto& [x, u] : dom_.cells) {
-                std::array<double, 4> b;
-                if (!bary_tet(x, p, b) || b[0] < 0 || b[1] < 0 || b[2] < 0 || b[3] < 0) continue;
+                if (!chart_point_in(x, u, p, w)) continue;
                 q = p;
-                w = b[0] * u[0] + b[1] * u[1] + b[2] * u[2] + b[3] * u[3];
                 return true;
             }
             return false;
@@ -483,9 +464,7 @@ bool Remesher::snap(const Vec3& p, Vec3& q, Vec3& w) const {
                 if (!(dist < best)) continue;
                 best = dist;
                 q = x;
-                w = (1 - s) * sg.ua + s * sg.ub;
-                for (int k = 0; k < 3; ++k)
-                    if (same_coordinate(sg.ua[k], sg.ub[k])) w[k] = sg.ua[k];
+                w = chart_on_segment(sg.ua, sg.ub, s);
             }
             return std::isfinite(best);
         }
@@ -665,11 +644,8 @@ bool Remesher::try_relocate(Vert v, double level) {
         note_failure(v);
         return false;
     }
-    m_.vert_pos[v.v] = p;
-    for (const Tet t : star_) {
-        m_.tet_uvw[4 * t.v + m_.local_vert(t, v)] = w;
-        invalidate(t);
-    }
+    place_vertex(m_, star_, v, p, w);
+    for (const Tet t : star_) invalidate(t);
     ++st_.relocations;
     committed("relocate");
     for (const Tet t : star_) push_changed(t);
@@ -858,11 +834,8 @@ bool Remesher::plan_split(Edge e) {
         // the planned move of the new vertex, checked exactly on the children above
         m_.vert_star(r.v, star_);
         if (one_chart(star_)) {
-            m_.vert_pos[r.v.v] = p;
-            for (const Tet t : star_) {
-                m_.tet_uvw[4 * t.v + m_.local_vert(t, r.v)] = w;
-                invalidate(t);
-            }
+            place_vertex(m_, star_, r.v, p, w);
+            for (const Tet t : star_) invalidate(t);
             ++st_.relocations;
             ++st_.split_moves;
             committed("relocate");
@@ -954,6 +927,43 @@ void Remesher::run() {
 }
 
 }  // namespace
+
+bool one_chart(const TetMesh& m, const std::vector<Tet>& tets) {
+    // every corner as (vertex, corner slot), sorted: the first tet's value represents the vertex
+    thread_local std::vector<std::pair<std::uint32_t, std::uint32_t>> keys;
+    keys.clear();
+    for (const Tet t : tets)
+        for (int i = 0; i < 4; ++i) keys.emplace_back(m.vert(t, i).v, 4 * t.v + i);
+    std::sort(keys.begin(), keys.end());
+    std::uint32_t rep = 0;
+    for (std::size_t k = 0; k < keys.size(); ++k) {
+        if (k == 0 || keys[k].first != keys[k - 1].first) {
+            rep = keys[k].second;
+            continue;
+        }
+        if (!same_chart_point(m.tet_uvw[rep], m.tet_uvw[keys[k].second])) return false;
+    }
+    return true;
+}
+
+bool chart_point_in(const std::array<Vec3, 4>& x, const std::array<Vec3, 4>& u, const Vec3& p, Vec3& w) {
+    std::array<double, 4> b;
+    if (!bary_tet(x, p, b) || b[0] < 0 || b[1] < 0 || b[2] < 0 || b[3] < 0) return false;
+    w = b[0] * u[0] + b[1] * u[1] + b[2] * u[2] + b[3] * u[3];
+    return true;
+}
+
+Vec3 chart_on_segment(const Vec3& ua, const Vec3& ub, double s) {
+    Vec3 w = (1 - s) * ua + s * ub;
+    for (int k = 0; k < 3; ++k)
+        if (same_coordinate(ua[k], ub[k])) w[k] = ua[k];
+    return w;
+}
+
+void place_vertex(TetMesh& m, const std::vector<Tet>& star, Vert v, const Vec3& p, const Vec3& w) {
+    m.vert_pos[v.v] = p;
+    for (const Tet t : star) m.tet_uvw[4 * t.v + m.local_vert(t, v)] = w;
+}
 
 double min_dihedral(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d) { return min_dihedral4({a, b, c, d}); }
 

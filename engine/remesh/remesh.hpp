@@ -28,8 +28,10 @@
 /// Cost O(local) per operation (candidates are evaluated worst tet first with an early out, in cosines,
 /// the fixed face of each moving tet computed once; a relocation or split that failed is not planned
 /// again until a tet around it changes); deterministic.
+#include <array>
 #include <cstdint>
 #include <functional>
+#include <vector>
 
 #include "complex/embedding.hpp"
 #include "mesh/tet_mesh.hpp"
@@ -84,6 +86,25 @@ struct RemeshStats {
     double seconds = 0;
     [[nodiscard]] std::uint64_t ops() const { return relocations + flips_23 + flips_32 + collapses + splits; }
 };
+
+// ---- moving a vertex inside its cell (shared with the node merge at an inner point, engine/shift) -----
+
+/// Whether the tets agree on the chart coordinates of every vertex they share (same_chart_point): one
+/// chart up to rounding, so a moved vertex's new coordinates can be interpolated in it.
+[[nodiscard]] bool one_chart(const TetMesh& m, const std::vector<Tet>& tets);
+
+/// The chart coordinates at parameter s of the segment from chart point ua to ub (an arc edge: an iso-line
+/// of the chart), the coordinates the two ends share kept exactly, so the point stays on the iso-line.
+[[nodiscard]] Vec3 chart_on_segment(const Vec3& ua, const Vec3& ub, double s);
+
+/// The chart coordinates w at p of the tet with corners x and chart coordinates u, by the tet's affine
+/// chart map (p's barycentric coordinates in x applied to u), when p lies in the closed tet x; false when
+/// it does not, or x is flat in doubles.
+[[nodiscard]] bool chart_point_in(const std::array<Vec3, 4>& x, const std::array<Vec3, 4>& u, const Vec3& p, Vec3& w);
+
+/// Moves vertex v to p with chart coordinates w in every tet of `star` (v's star). Pre: the tets of the
+/// star stay positive in space and in their chart there (the caller checked it exactly). O(|star|).
+void place_vertex(TetMesh& m, const std::vector<Tet>& star, Vert v, const Vec3& p, const Vec3& w);
 
 /// Remeshes m in place. Pre: m is valid, emb is the embedding of a complex in m and receives m's changes
 /// (m.listener is emb, or a listener forwarding to it). Post: m valid, emb valid if it was, no tet

@@ -73,6 +73,10 @@ struct ShiftStats {
     std::uint64_t node_merges = 0;  ///< node_merge: nodes moved by an edge collapse instead of NODEARCPATCHSHIFT
     std::array<std::uint64_t, 5> merge_refused{};  ///< node_merge refusals by NodeMergeRefusal
     std::uint64_t patch_merges = 0;  ///< shrink_pillow_patch: vertices of a pillow patch merged away
+    /// node merges whose merged vertex is an inner point of the edge (also in node_merges): both ends'
+    /// stars would have inverted
+    std::uint64_t merges_inside = 0;
+    std::uint64_t arc_merges = 0;  ///< shrink_arc: inner vertices of a collapsing arc merged away
     /// Splits by the refinement rule of App. A.2 that asked for them (index 0..3 = rules I..IV); the dome
     /// of NODEARCPATCHSHIFT counts its spoke splits as I, face splits as II, tet splits as IV.
     std::array<std::uint64_t, 4> by_rule{};
@@ -222,6 +226,15 @@ NodeArcPatchShiftResult node_arc_patch_shift(TetMesh& m, Embedding& emb, Node n,
 /// overlap, not_supported, ...) changes nothing; st.merge_refused counts the reasons per direction tried.
 /// Cost O(|star(v)| + |star(w)|).
 ShiftRefusal node_merge(TetMesh& m, Embedding& emb, Node n, Edge e, ShiftStats& st);
+
+/// ARCMERGE (not in the paper; the arc collapse runs it before its steps when node merges are on):
+/// shortens arc a by edge collapses in the tet mesh, each inner vertex onto one of its two neighbours
+/// along a, where node_merge's rules hold (as shrink_pillow_patch does for the moving arc). Why: every
+/// edge left is one more step of the collapse, and a step whose merge is refused is a NODEARCPATCHSHIFT
+/// that refines; arcs dragged by earlier shifts have many edges (a one-edge ARCPATCHSHIFT lengthens the
+/// arc by one). Nodes never move. Post: the embedding is valid for the same complex, a's ends refreshed.
+/// Returns the collapses (also in st.arc_merges). Cost O(|a| · star).
+std::uint32_t shrink_arc(TetMesh& m, Embedding& emb, Arc a, ShiftStats& st);
 
 /// PATCHMERGE (not in the paper; the pillow-patch collapse runs it before its zipper): shrinks pillow
 /// patch p by edge collapses in the tet mesh — p's interior vertices onto a neighbour in p, the moving
