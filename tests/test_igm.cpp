@@ -183,6 +183,70 @@ TEST_CASE("igm/untangle repairs an inverted Kuhn cube and keeps the boundary") {
     CHECK((x[vid(1, 1, 1)] - Vec3(1, 1, 1)).norm() < 0.05);  // the energy's minimum is the regular grid
 }
 
+namespace {
+
+/// An octahedron's 8 tets around vertex 0 (free, at `centre`), corners ±e_k (fixed), plus — when `hopeless`
+/// — a pair of tets sharing the face (a, b, c) with opposite orientations and free apex w: one of the two
+/// is inverted wherever w goes, and its reference is 1e-2 the size, so its det J is ~ -1e6.
+struct StarCase {
+    std::vector<Vec3> x;
+    std::vector<std::array<std::uint32_t, 4>> tets;
+    std::vector<std::array<Vec3, 4>> ref;
+    std::vector<std::uint8_t> fixed;
+};
+StarCase octahedron_star(const Vec3& centre, bool hopeless) {
+    StarCase c;
+    c.x = {centre, Vec3(1, 0, 0), Vec3(-1, 0, 0), Vec3(0, 1, 0), Vec3(0, -1, 0), Vec3(0, 0, 1), Vec3(0, 0, -1)};
+    c.fixed = {0, 1, 1, 1, 1, 1, 1};
+    for (const std::uint32_t i : {1u, 2u})
+        for (const std::uint32_t j : {3u, 4u})
+            for (const std::uint32_t k : {5u, 6u}) {
+                std::array<std::uint32_t, 4> q{0, i, j, k};
+                if (orient3d(Vec3::Zero(), c.x[i], c.x[j], c.x[k]) < 0) std::swap(q[2], q[3]);
+                c.tets.push_back(q);
+                c.ref.push_back({Vec3::Zero(), c.x[q[1]], c.x[q[2]], c.x[q[3]]});
+            }
+    if (hopeless) {
+        const std::uint32_t a = 7, b = 8, cc = 9, w = 10;
+        c.x.insert(c.x.end(), {Vec3(10, 0, 0), Vec3(11, 0, 0), Vec3(10, 1, 0), Vec3(10.2, 0.2, 1)});
+        c.fixed.insert(c.fixed.end(), {1, 1, 1, 0});
+        c.tets.push_back({a, b, cc, w});  // positive: w above the face
+        c.ref.push_back({c.x[a], c.x[b], c.x[cc], c.x[w]});
+        c.tets.push_back({a, cc, b, w});  // inverted while w is above
+        c.ref.push_back({Vec3::Zero(), Vec3(0.01, 0, 0), Vec3(0, 0.01, 0), Vec3(0, 0, 0.01)});
+    }
+    return c;
+}
+
+}  // namespace
+
+TEST_CASE("igm/the vertex sweeps untangle a star on their own, with the rest held") {
+    // no L-BFGS round at all: what untangles the octahedron's centre is the vertex phase (local ε and Newton
+    // steps, then the Chebyshev centre of the star's half-spaces)
+    StarCase c = octahedron_star(Vec3(1.5, 0.3, 0.2), false);
+    REQUIRE(igm::count_inverted(c.x, c.tets) > 0);
+    igm::IgmOptions o;
+    o.max_rounds = 0;
+    const auto before = c.x;
+    igm::untangle(c.x, c.tets, c.ref, c.fixed, o);
+    CHECK(igm::count_inverted(c.x, c.tets) == 0);
+    for (std::size_t i = 1; i < c.x.size(); ++i) CHECK(c.x[i] == before[i]);
+    o.vertex_rounds = 0;  // and without it nothing moves
+    std::vector<Vec3> y = before;
+    igm::untangle(y, c.tets, c.ref, c.fixed, o);
+    CHECK(y == before);
+}
+
+TEST_CASE("igm/a tet the boundary makes hopeless does not keep the untangler from the others") {
+    // the block's ε follows its least det J: one tet at det J ~ -1e6 keeps it so large that the energy no
+    // longer tells the sign of the others' (s09c_bridge coarsest: 34 of 1083 tets stayed inverted)
+    StarCase c = octahedron_star(Vec3(1.5, 0.3, 0.2), true);
+    REQUIRE(igm::count_inverted(c.x, c.tets) >= 2);
+    igm::untangle(c.x, c.tets, c.ref, c.fixed, {});
+    CHECK(igm::count_inverted(c.x, c.tets) == 1);
+    CHECK(c.x[0].lpNorm<1>() < 1);  // inside the octahedron
+}
+
 TEST_CASE("igm/degeneracies forced by the boundary are split on a copy, and the map is then bijective") {
     // this generated model has a tet whose four boundary vertices the integer map would flatten or invert
     // (a T-junction moved by the quantization); found by the generated-models case above

@@ -40,13 +40,14 @@ std::unique_ptr<Model> collapsed_bridge() {
     return m;
 }
 
-/// A small untangling budget (the debug build), two threads, no refinement rounds.
+/// A small untangling budget (the debug build), two threads, no refinement rounds, two vertex-sweep rounds.
 igm::IgmOptions budget(std::uint32_t rounds, std::uint32_t lbfgs) {
     igm::IgmOptions o;
     o.threads = 2;
     o.max_rounds = rounds;
     o.max_lbfgs = lbfgs;
     o.max_refinements = 0;
+    o.vertex_rounds = 2;
     return o;
 }
 

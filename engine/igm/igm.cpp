@@ -13,6 +13,7 @@
 #include <Eigen/SparseLU>
 
 #include "core/str.hpp"
+#include "igm/untangle_impl.hpp"
 #include "mesh/ops.hpp"
 #include "quantize/block_geometry.hpp"
 
@@ -154,6 +155,88 @@ std::vector<Vec3> patch_reference(const TetMesh& m, const Complex& cx, Patch p, 
     return ref;
 }
 
+/// Triangle (a, b, c) laid flat, isometrically: a at the origin, b on the positive x axis, c above it
+/// (counter-clockwise whatever its orientation in space). Pre: non-degenerate.
+std::array<Vec2, 3> flatten(const Vec3& a, const Vec3& b, const Vec3& c) {
+    const Vec3 u = b - a, w = c - a;
+    const double lu = u.norm();
+    return {Vec2(0, 0), Vec2(lu, 0), Vec2(u.dot(w) / lu, u.cross(w).norm() / lu)};
+}
+
+double area2(const std::array<Vec2, 3>& t) {
+    const Vec2 u = t[1] - t[0], w = t[2] - t[0];
+    return u.x() * w.y() - u.y() * w.x();
+}
+
+/// A reference shape whose area is below this share of its XYZ triangle's (or tet's, in blocks) scaled to
+/// the same total is taken as collapsed: the chart no longer gives it room.
+constexpr double kCollapsedShare = 1e-2;
+
+/// Reference triangles of the patch untangler: each triangle's scaled chart shape (patch_reference, laid
+/// flat) where it has at least kCollapsedShare of the area its XYZ triangle would have at the rectangle's
+/// scale, else that XYZ triangle at that scale. Sets `collapsed` to the number of XYZ references; empty
+/// when a triangle is degenerate in XYZ (no reference can be built).
+std::vector<std::array<Vec2, 3>> patch_untangle_refs(const PatchMap& pm, const std::vector<Vec3>& chart,
+                                                     std::uint32_t& collapsed) {
+    collapsed = 0;
+    double xyz_total = 0;
+    std::vector<std::array<Vec2, 3>> xyz, ref;
+    for (const auto& t : pm.tris) {
+        const Vec3 &a = pm.xyz[t[0]], &b = pm.xyz[t[1]], &c = pm.xyz[t[2]];
+        if (!((b - a).cross(c - a).norm() > 0)) return {};
+        xyz.push_back(flatten(a, b, c));
+        xyz_total += area2(xyz.back());
+    }
+    const double scale = std::sqrt(2.0 * double(pm.len_s) * double(pm.len_t) / xyz_total);
+    for (std::size_t i = 0; i < pm.tris.size(); ++i) {
+        const auto& t = pm.tris[i];
+        std::array<Vec2, 3> x = xyz[i];
+        for (Vec2& q : x) q *= scale;
+        const Vec3 &a = chart[t[0]], &b = chart[t[1]], &c = chart[t[2]];
+        const bool chart_ok = (b - a).norm() > 0 && (b - a).cross(c - a).norm() > kCollapsedShare * area2(x);
+        if (chart_ok) {
+            ref.push_back(flatten(a, b, c));
+        } else {
+            ref.push_back(x);
+            ++collapsed;
+        }
+    }
+    return ref;
+}
+
+/// The least ratio of mapped to reference area over the patch's triangles (negative where folded).
+double least_area_ratio(const PatchMap& pm, const std::vector<Vec2>& st, const std::vector<std::array<Vec2, 3>>& ref) {
+    double r = 1e300;
+    for (std::size_t i = 0; i < pm.tris.size(); ++i) {
+        const auto& t = pm.tris[i];
+        r = std::min(r, area2({st[t[0]], st[t[1]], st[t[2]]}) / area2(ref[i]));
+    }
+    return r;
+}
+
+/// Gives a collapse's triangles room on the rectangle. After a collapse a patch holds triangles whose chart
+/// is (nearly) degenerate while they keep real extent in XYZ; Tutte weights from the chart squeeze them to
+/// ~1e-30 of the rectangle, below anything the block untangler can see (DESIGN, "The pipeline on collapsed
+/// complexes"). Where the patch has such triangles or folds, the 2D untangler (Garanzha et al. 2021, the
+/// boundary fixed) is run from the Tutte map against patch_untangle_refs; its map is kept only if it folds
+/// fewer triangles, or as few and lifts the least mapped/reference area ratio. Patches of seamless inputs
+/// have neither, and keep their Tutte map exactly.
+void optimise_patch(const std::vector<Vec3>& chart, const std::vector<std::uint8_t>& fixed, PatchMap& pm) {
+    std::uint32_t collapsed = 0;
+    const std::vector<std::array<Vec2, 3>> ref = patch_untangle_refs(pm, chart, collapsed);
+    if (ref.empty() || pm.inverted == 0) return;
+    std::vector<Vec2> st = pm.st;
+    detail::Untangler<2> u(st, pm.tris, ref, fixed, 0.1);
+    detail::untangle_loop(u, 40, 1000, 5, 20);
+    std::uint32_t inv = 0;
+    for (const auto& t : pm.tris) inv += orient2d(st[t[0]], st[t[1]], st[t[2]]) > 0 ? 0 : 1;
+    if (inv < pm.inverted || (inv == pm.inverted && least_area_ratio(pm, st, ref) > least_area_ratio(pm, pm.st, ref))) {
+        pm.st = std::move(st);
+        pm.inverted = inv;
+        pm.optimised = 1;
+    }
+}
+
 /// One patch: vertices of halfpatch 0's faces, boundary from the arcs, interior by 2D Tutte with
 /// mean-value weights (positive; from the scaled chart shape, patch_reference) — a non-symmetric M-matrix:
 /// SparseLU.
@@ -226,6 +309,7 @@ PatchMap map_patch(const TetMesh& m, const Complex& cx, const std::vector<ArcMap
         }
     }
     pm.inverted = inverted();
+    if (n_free > 0) optimise_patch(patch_reference(m, cx, p, hfs, pm), fixed, pm);
     return pm;
 }
 
@@ -516,8 +600,14 @@ void tutte_3d(BlockMap& bm, Block b) {
         if (unknown[i] != NONE) bm.igm[i] = x.row(unknown[i]).transpose();
 }
 
-/// The reference shape of each tet: its block-chart corners scaled per axis onto the cuboid.
-std::vector<std::array<Vec3, 4>> reference_shapes(const TetMesh& m, const std::vector<Tet>& tets, const BlockMap& bm) {
+/// The reference shape of each tet: its block-chart corners scaled per axis onto the cuboid, or (with
+/// `xyz_where_flat`), where that
+/// shape has under kCollapsedShare of the tet's XYZ volume at the cuboid's scale (a collapse left it flat in
+/// the chart while it keeps its extent in XYZ), the XYZ corners at that scale: a flat reference gives the
+/// tet neither weight nor room (coarsest, without → with: s15c_cylinder 3/5 → 5/5 blocks bijective,
+/// n04c_transition_prism 3/4 → 4/4).
+std::vector<std::array<Vec3, 4>> reference_shapes(const TetMesh& m, const std::vector<Tet>& tets, const BlockMap& bm,
+                                                  bool xyz_where_flat) {
     Vec3 lo = Vec3::Constant(1e300), hi = Vec3::Constant(-1e300);
     for (const Tet t : tets)
         for (int i = 0; i < 4; ++i) {
@@ -526,14 +616,35 @@ std::vector<std::array<Vec3, 4>> reference_shapes(const TetMesh& m, const std::v
         }
     Vec3 scale;
     for (int k = 0; k < 3; ++k) scale[k] = hi[k] > lo[k] ? double(bm.size[k]) / (hi[k] - lo[k]) : 1.0;
+    auto vol = [](const std::array<Vec3, 4>& r) { return (r[1] - r[0]).cross(r[2] - r[0]).dot(r[3] - r[0]); };
+    // XYZ shapes at the cuboid's scale, for the tets a collapse left flat in the chart
+    double xyz_total = 0;
+    for (const Tet t : tets) xyz_total += vol({m.pos(m.vert(t, 0)), m.pos(m.vert(t, 1)), m.pos(m.vert(t, 2)), m.pos(m.vert(t, 3))});
+    const double xyz_scale =
+        std::cbrt(6.0 * double(bm.size[0]) * double(bm.size[1]) * double(bm.size[2]) / std::max(xyz_total, 1e-300));
     std::vector<std::array<Vec3, 4>> ref;
     ref.reserve(tets.size());
     for (const Tet t : tets) {
-        std::array<Vec3, 4> r;
-        for (int i = 0; i < 4; ++i) r[i] = (m.tet_uvw[4 * t.v + i] - lo).cwiseProduct(scale);
-        ref.push_back(r);
+        std::array<Vec3, 4> r, x;
+        for (int i = 0; i < 4; ++i) {
+            r[i] = (m.tet_uvw[4 * t.v + i] - lo).cwiseProduct(scale);
+            x[i] = m.pos(m.vert(t, i)) * xyz_scale;
+        }
+        ref.push_back(!xyz_where_flat || vol(r) > kCollapsedShare * vol(x) ? r : x);
     }
     return ref;
+}
+
+/// Untangles bm from its current map against `ref` with `opt`; keeps the result where it leaves fewer tets
+/// inverted (exact).
+void untangle_if_better(BlockMap& bm, const std::vector<std::array<Vec3, 4>>& ref, const IgmOptions& opt) {
+    std::vector<Vec3> x = bm.igm;
+    const std::uint32_t rounds = untangle(x, bm.tets, ref, bm.fixed, opt);
+    if (const std::uint32_t inv = count_inverted(x, bm.tets); inv < bm.inverted_final) {
+        bm.igm = std::move(x);
+        bm.inverted_final = inv;
+    }
+    bm.untangle_rounds += rounds;
 }
 
 void map_block(const TetMesh& m, const std::vector<Tet>& tets, BlockMap& bm, Block b, const IgmOptions& opt) {
@@ -541,8 +652,11 @@ void map_block(const TetMesh& m, const std::vector<Tet>& tets, BlockMap& bm, Blo
     bm.inverted_tutte = count_inverted(bm.igm, bm.tets);
     bm.inverted_final = bm.inverted_tutte;
     if (!opt.untangle || bm.free_verts == 0) return;
-    const auto ref = reference_shapes(m, tets, bm);
-    bm.untangle_rounds = untangle(bm.igm, bm.tets, ref, bm.fixed, opt);
+    // First the map that needs no collapse handling — chart references, L-BFGS only — so a block it makes
+    // bijective keeps exactly that map (every zero-free sample); the rest only where it leaves tets inverted.
+    IgmOptions plain = opt;
+    plain.vertex_rounds = 0;
+    bm.untangle_rounds = untangle(bm.igm, bm.tets, reference_shapes(m, tets, bm, false), bm.fixed, plain);
     bm.inverted_final = count_inverted(bm.igm, bm.tets);
     if (bm.inverted_final > 0) {
         // The chart shapes weight each tet by its chart volume: after a collapse the refinement it left
@@ -552,15 +666,10 @@ void map_block(const TetMesh& m, const std::vector<Tet>& tets, BlockMap& bm, Blo
         const double a = std::cbrt(6.0 * std::sqrt(2.0) * vol);  // edge of the regular tet of volume vol
         const std::array<Vec3, 4> regular{Vec3(0, 0, 0), Vec3(a, 0, 0), Vec3(a / 2, a * std::sqrt(3.0) / 2, 0),
                                           Vec3(a / 2, a * std::sqrt(3.0) / 6, a * std::sqrt(2.0 / 3.0))};
-        const std::vector<std::array<Vec3, 4>> uniform(bm.tets.size(), regular);
-        std::vector<Vec3> x = bm.igm;
-        const std::uint32_t rounds = untangle(x, bm.tets, uniform, bm.fixed, opt);
-        if (const std::uint32_t inv = count_inverted(x, bm.tets); inv < bm.inverted_final) {
-            bm.igm = std::move(x);
-            bm.inverted_final = inv;
-            bm.untangle_rounds += rounds;
-        }
+        untangle_if_better(bm, std::vector<std::array<Vec3, 4>>(bm.tets.size(), regular), plain);
     }
+    // Around a collapse: XYZ references for the tets flat in the chart, and the vertex sweeps
+    if (bm.inverted_final > 0 && opt.vertex_rounds > 0) untangle_if_better(bm, reference_shapes(m, tets, bm, true), opt);
 }
 
 /// Runs f(0..n-1) on up to `threads` threads; f writes only its own slot. Rethrows the lowest index's
@@ -600,215 +709,11 @@ struct Work {
 
 // ---------------------------------------------------------------- untangling (Garanzha et al. 2021)
 
-namespace {
-
-struct TetRef {
-    Eigen::Matrix3d rinv;
-    double vol;
-};
-
-double chi(double eps, double d) { return 0.5 * (d + std::sqrt(eps * eps + d * d)); }
-double chi_deriv(double eps, double d) { return 0.5 * (1 + d / std::sqrt(eps * eps + d * d)); }
-
-Eigen::Matrix3d cofactor(const Eigen::Matrix3d& J) {
-    Eigen::Matrix3d c;
-    c(0, 0) = J(1, 1) * J(2, 2) - J(1, 2) * J(2, 1);
-    c(0, 1) = J(1, 2) * J(2, 0) - J(1, 0) * J(2, 2);
-    c(0, 2) = J(1, 0) * J(2, 1) - J(1, 1) * J(2, 0);
-    c(1, 0) = J(2, 1) * J(0, 2) - J(2, 2) * J(0, 1);
-    c(1, 1) = J(2, 2) * J(0, 0) - J(2, 0) * J(0, 2);
-    c(1, 2) = J(2, 0) * J(0, 1) - J(2, 1) * J(0, 0);
-    c(2, 0) = J(0, 1) * J(1, 2) - J(0, 2) * J(1, 1);
-    c(2, 1) = J(0, 2) * J(1, 0) - J(0, 0) * J(1, 2);
-    c(2, 2) = J(0, 0) * J(1, 1) - J(0, 1) * J(1, 0);
-    return c;
-}
-
-class Untangler {
-public:
-    Untangler(std::vector<Vec3>& x, const std::vector<std::array<std::uint32_t, 4>>& tets,
-              const std::vector<std::array<Vec3, 4>>& ref, const std::vector<std::uint8_t>& fixed, double theta)
-        : x_(x), tets_(tets), theta_(theta) {
-        var_.assign(x.size(), NONE);
-        for (std::size_t i = 0; i < x.size(); ++i)
-            if (!fixed[i]) var_[i] = n_var_++;
-        double total = 0;
-        for (const auto& r : ref) {
-            Eigen::Matrix3d R;
-            R << r[1] - r[0], r[2] - r[0], r[3] - r[0];
-            TetRef tr;
-            tr.vol = R.determinant() / 6;
-            tr.rinv = R.inverse();
-            total += tr.vol;
-            refs_.push_back(tr);
-        }
-        // normalise the weights so energies are O(1) per unit of volume
-        for (auto& r : refs_) r.vol /= total;
-    }
-    [[nodiscard]] std::uint32_t n_var() const { return n_var_; }
-    Eigen::VectorXd pack() const {
-        Eigen::VectorXd X(3 * n_var_);
-        for (std::size_t i = 0; i < x_.size(); ++i)
-            if (var_[i] != NONE) X.segment<3>(3 * var_[i]) = x_[i];
-        return X;
-    }
-    void unpack(const Eigen::VectorXd& X) {
-        for (std::size_t i = 0; i < x_.size(); ++i)
-            if (var_[i] != NONE) x_[i] = X.segment<3>(3 * var_[i]);
-    }
-    /// Tets whose det J at X is not positive (floating point: the cheap progress measure between rounds).
-    std::uint32_t nonpositive(const Eigen::VectorXd& X) const {
-        std::uint32_t k = 0;
-        for (const auto& q : tets_) {
-            std::array<Vec3, 4> p;
-            for (int i = 0; i < 4; ++i) p[i] = var_[q[i]] != NONE ? Vec3(X.segment<3>(3 * var_[q[i]])) : x_[q[i]];
-            Eigen::Matrix3d D;
-            D << p[1] - p[0], p[2] - p[0], p[3] - p[0];
-            k += D.determinant() > 0 ? 0 : 1;
-        }
-        return k;
-    }
-    /// Energy at X (and its gradient into G when given); detmin receives the least det J.
-    double eval(const Eigen::VectorXd& X, double eps, Eigen::VectorXd* G, double& detmin) const {
-        if (G) G->setZero(X.size());
-        double E = 0;
-        detmin = 1e300;
-        for (std::size_t t = 0; t < tets_.size(); ++t) {
-            const auto& q = tets_[t];
-            std::array<Vec3, 4> p;
-            for (int i = 0; i < 4; ++i) p[i] = var_[q[i]] != NONE ? Vec3(X.segment<3>(3 * var_[q[i]])) : x_[q[i]];
-            Eigen::Matrix3d D;
-            D << p[1] - p[0], p[2] - p[0], p[3] - p[0];
-            const Eigen::Matrix3d J = D * refs_[t].rinv;
-            const double det = J.determinant();
-            detmin = std::min(detmin, det);
-            const double c = chi(eps, det), c23 = std::cbrt(c * c), tr = J.squaredNorm();
-            const double f = tr / c23, g = (1 + det * det) / c;
-            const double w = refs_[t].vol;
-            E += w * ((1 - theta_) * f + theta_ * g);
-            if (!G) continue;
-            const double dc = chi_deriv(eps, det);
-            const Eigen::Matrix3d cof = cofactor(J);
-            const Eigen::Matrix3d dJ =
-                w * ((1 - theta_) * (2 * J / c23 - (2.0 / 3.0) * tr / (c23 * c) * dc * cof) +
-                     theta_ * (2 * det / c - (1 + det * det) / (c * c) * dc) * cof);
-            const Eigen::Matrix3d dD = dJ * refs_[t].rinv.transpose();
-            for (int i = 1; i < 4; ++i) {
-                if (var_[q[i]] != NONE) G->segment<3>(3 * var_[q[i]]) += dD.col(i - 1);
-                if (var_[q[0]] != NONE) G->segment<3>(3 * var_[q[0]]) -= dD.col(i - 1);
-            }
-        }
-        return E;
-    }
-
-private:
-    std::vector<Vec3>& x_;
-    const std::vector<std::array<std::uint32_t, 4>>& tets_;
-    std::vector<TetRef> refs_;
-    std::vector<std::uint32_t> var_;
-    std::uint32_t n_var_ = 0;
-    double theta_;
-};
-
-/// Limited-memory BFGS with Armijo backtracking. Returns iterations run.
-std::uint32_t lbfgs(const Untangler& u, Eigen::VectorXd& X, double eps, std::uint32_t max_iter) {
-    constexpr int hist = 8;
-    std::vector<Eigen::VectorXd> S, Y;
-    std::vector<double> rho;
-    Eigen::VectorXd G, Gn;
-    double dm = 0;
-    double E = u.eval(X, eps, &G, dm);
-    std::uint32_t it = 0;
-    for (; it < max_iter; ++it) {
-        if (G.lpNorm<Eigen::Infinity>() < 1e-12) break;
-        // two-loop recursion
-        Eigen::VectorXd d = -G;
-        std::vector<double> alpha(S.size());
-        for (int i = static_cast<int>(S.size()) - 1; i >= 0; --i) {
-            alpha[i] = rho[i] * S[i].dot(d);
-            d -= alpha[i] * Y[i];
-        }
-        if (!S.empty()) d *= S.back().dot(Y.back()) / Y.back().squaredNorm();
-        for (std::size_t i = 0; i < S.size(); ++i) {
-            const double beta = rho[i] * Y[i].dot(d);
-            d += (alpha[i] - beta) * S[i];
-        }
-        double slope = G.dot(d);
-        if (!(slope < 0)) {
-            d = -G;
-            slope = -G.squaredNorm();
-            S.clear(), Y.clear(), rho.clear();
-        }
-        double step = S.empty() ? std::min(1.0, 1.0 / std::max(1e-300, G.lpNorm<Eigen::Infinity>())) : 1.0;
-        Eigen::VectorXd Xn;
-        double En = 0;
-        bool ok = false;
-        for (int ls = 0; ls < 60; ++ls, step *= 0.5) {
-            Xn = X + step * d;
-            En = u.eval(Xn, eps, nullptr, dm);
-            if (std::isfinite(En) && En <= E + 1e-4 * step * slope) {
-                ok = true;
-                break;
-            }
-        }
-        if (!ok) break;
-        u.eval(Xn, eps, &Gn, dm);
-        Eigen::VectorXd s = Xn - X, y = Gn - G;
-        const double sy = s.dot(y);
-        X = Xn;
-        G = Gn;
-        const double dE = E - En;
-        E = En;
-        if (sy > 1e-16 * s.norm() * y.norm()) {
-            S.push_back(std::move(s));
-            Y.push_back(std::move(y));
-            rho.push_back(1 / sy);
-            if (S.size() > hist) S.erase(S.begin()), Y.erase(Y.begin()), rho.erase(rho.begin());
-        }
-        if (dE <= 1e-13 * std::max(1.0, std::abs(E))) break;
-    }
-    return it;
-}
-
-}  // namespace
-
 std::uint32_t untangle(std::vector<Vec3>& x, const std::vector<std::array<std::uint32_t, 4>>& tets,
                        const std::vector<std::array<Vec3, 4>>& ref, const std::vector<std::uint8_t>& fixed,
                        const IgmOptions& opt) {
-    Untangler u(x, tets, ref, fixed, opt.theta);
-    if (u.n_var() == 0) return 0;
-    Eigen::VectorXd X = u.pack();
-    double detmin = 0;
-    u.eval(X, 1, nullptr, detmin);
-    double eps = std::sqrt(1e-6 + 0.04 * std::pow(std::min(detmin, 0.0), 2));
-    std::uint32_t round = 0;
-    Eigen::VectorXd best = X;
-    std::uint32_t best_bad = u.nonpositive(X), best_round = 0;
-    const std::uint32_t start_bad = best_bad;
-    for (; round < opt.max_rounds; ++round) {
-        const double E_prev = u.eval(X, eps, nullptr, detmin);
-        lbfgs(u, X, eps, opt.max_lbfgs);
-        const double E = u.eval(X, eps, nullptr, detmin);
-        if (const std::uint32_t bad = u.nonpositive(X); bad < best_bad || bad == 0) {
-            best = X, best_bad = bad, best_round = round;
-        } else if (round - best_round >= (best_bad < start_bad ? 2 * opt.stall_rounds : opt.stall_rounds)) {
-            // no progress: stop. A block that has made progress gets twice the rounds (cutsphere coarsest:
-            // 18/20 blocks bijective with 5, 19/20 with 10); one that never did is stuck where Tutte left it
-            // (s09c_bridge's blocks around the collapse, whose inverted tets are ~1e-30 in volume), and 10
-            // rounds for those too cost s09c > 150 s
-            ++round;
-            break;
-        }
-        const double sigma = std::max(1 - E / E_prev, 0.1);
-        const double mu = (1 - sigma) * chi(eps, detmin);
-        eps = detmin < mu ? 2 * std::sqrt(mu * (mu - detmin)) : 1e-13;
-        if (detmin > 0 && std::abs(E_prev - E) / E < 1e-5) {
-            ++round;
-            break;
-        }
-    }
-    u.unpack(best);
-    return round;
+    detail::Untangler<3> u(x, tets, ref, fixed, opt.theta);
+    return detail::untangle_loop(u, opt.max_rounds, opt.max_lbfgs, opt.stall_rounds, opt.vertex_rounds);
 }
 
 std::uint32_t count_inverted(const std::vector<Vec3>& x, const std::vector<std::array<std::uint32_t, 4>>& tets) {
@@ -833,25 +738,31 @@ Degeneracies forced_degeneracies(const TetMesh& m, const Embedding& emb, const C
 
 namespace {
 
-/// Splits of the inverted tets of the given blocks that give the untangler room: every edge off the
-/// patches with both ends fixed, else every face off the patches with three fixed corners, else the
-/// longest edge off the patches, else the tet (REFERENCE-NOTES §5 step 9.4).
+/// Splits that give the untangler room in the given blocks: every edge off the patches with both ends
+/// fixed (in every tet of the block); then per inverted tet without such an edge every face off the patches
+/// with three fixed corners, else the longest edge off the patches, else the tet (REFERENCE-NOTES §5 step 9.4).
 Degeneracies refinement_for_inverted(const TetMesh& m, const Embedding& emb, const Prepared& pr,
-                                     const std::vector<std::size_t>& blocks) {
+                                     const std::vector<std::size_t>& blocks, bool whole_block) {
     Degeneracies d;
     for (const std::size_t b : blocks) {
         const BlockMap& bm = pr.blocks[b];
         const auto& tets = pr.block_tets[b];
         for (std::size_t ti = 0; ti < tets.size(); ++ti) {
             const auto& q = bm.tets[ti];
-            if (orient3d(bm.igm[q[0]], bm.igm[q[1]], bm.igm[q[2]], bm.igm[q[3]]) > 0) continue;
             const Tet t = tets[ti];
             const std::size_t before = d.edges.size() + d.faces.size();
+            // with whole_block, every edge off the patches between two fixed vertices in the block: such an
+            // edge pins its tets between boundary points, and around a collapse nearly every tet has one
+            // (s09c_bridge coarsest block 5: 43 free vertices in 1083 tets). Splitting only the inverted
+            // tets' edges left the next round as stuck (s09c 6/8 blocks bijective; the whole block: 7/8)
+            const bool positive = orient3d(bm.igm[q[0]], bm.igm[q[1]], bm.igm[q[2]], bm.igm[q[3]]) > 0;
+            if (positive && !whole_block) continue;
             for (int k = 0; k < 6; ++k) {
                 const Edge e = m.edge(t, k);
                 if (!emb.on_patch(e) && bm.fixed[q[local::edge_vert[k][0]]] && bm.fixed[q[local::edge_vert[k][1]]])
                     d.edges.push_back(e);
             }
+            if (positive) continue;
             for (int lf = 0; lf < 4 && d.edges.size() + d.faces.size() == before; ++lf) {
                 const auto& fv = local::face_vert[lf];
                 if (!emb.halfpatch_of(hf(t, lf)).valid() && bm.fixed[q[fv[0]]] && bm.fixed[q[fv[1]]] && bm.fixed[q[fv[2]]])
@@ -932,7 +843,10 @@ IntegerGridMap compute_igm(const TetMesh& m, const Embedding& emb, const Complex
         if (bad.empty() || attempt == opt.max_refinements) break;
         // refine where the map stayed inverted and map those blocks again; the other blocks' tets are
         // untouched by splits inside these blocks (interior elements), so their maps stay valid
-        const Degeneracies d = refinement_for_inverted(*mp, *ep, pr, bad);
+        // the first round as before (inverted tets only), so a block it repairs keeps that map; the
+        // whole block from the second on (cutsphere --block-structured: 3 inverted hexes, 10 when the first
+        // round splits the whole block)
+        const Degeneracies d = refinement_for_inverted(*mp, *ep, pr, bad, attempt > 0);
         const std::uint32_t made = apply_splits(working_copy(), d);
         if (made == 0) break;
         out.splits += made;

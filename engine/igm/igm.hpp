@@ -21,12 +21,19 @@
 ///      block reads it through the integer affine map (origin, e_s, e_t) of its own frame, so both blocks
 ///      see the same patch map and the blockwise maps stitch. Where the mean-value map folds triangles
 ///      (double precision, chart triangles orders of magnitude apart after a collapse) it is solved again with uniform
-///      weights, kept if it folds fewer.
+///      weights, kept if it folds fewer. A patch that still folds, or has triangles whose chart shape has
+///      under 1% of the area of their XYZ triangle at the rectangle's scale (collapsed), is untangled in 2D
+///      (the same energy, boundary fixed) against the chart shapes, XYZ shapes where collapsed; kept only if
+///      it folds fewer triangles or as few and lifts the least mapped/reference area ratio.
 ///   5. blocks (in parallel, one block per task, deterministic): interior vertices by a 3D Tutte embedding
 ///      (uniform weights, SimplicialLDLT); then the foldover-free untangling of Garanzha et al. 2021:
 ///      minimise Σ vol_ref · [(1-θ)‖J‖²/χ^{2/3} + θ(det J² + 1)/χ], χ(D, ε) = (D + √(ε² + D²))/2, over the
 ///      interior vertices with L-BFGS, shrinking ε by the paper's rule; J is measured against the tet's
-///      shape in the block chart scaled per axis to the cuboid (the ideal map is then close to affine).
+///      shape in the block chart scaled per axis to the cuboid (the ideal map is then close to affine), or,
+///      for a tet with under 1% of its XYZ volume at the cuboid's scale (flat in the chart after a
+///      collapse), its XYZ shape at that scale. When L-BFGS stalls with tets inverted, vertex sweeps
+///      follow: each free vertex of an inverted tet untangled on its own star (local ε, Newton), then moved
+///      to the Chebyshev centre of its star's positivity half-spaces where that makes the star positive.
 ///      A block left inverted is untangled once more with equal weights (every reference the regular tet of
 ///      the mean volume): the chart-volume weights all but ignore the tiny tets a collapse's refinement
 ///      leaves; the result is kept only where it has fewer inverted tets.
@@ -34,9 +41,9 @@
 ///      after IgmOptions::stall_rounds rounds without progress (twice that once it has made some), so it
 ///      never leaves a block worse than Tutte.
 ///      Bijectivity (every tet positive, exact orient3d) is recorded after Tutte and after untangling.
-///   6. a block still inverted is refined at its inverted tets (edges off the patches between fixed
-///      vertices, else such faces, else the longest interior edge, else the tet; on the copy) and mapped
-///      again, up to max_refinements times; the other blocks keep their maps.
+///   6. a block still inverted is refined (every edge off the patches between fixed vertices in the block;
+///      at inverted tets without one, such faces, else the longest interior edge, else the tet; on the
+///      copy) and mapped again, up to max_refinements times; the other blocks keep their maps.
 #include <array>
 #include <cstdint>
 #include <string>
@@ -69,6 +76,7 @@ struct PatchMap {
     std::vector<Vec3> xyz;
     std::vector<std::array<std::uint32_t, 3>> tris;  ///< halfpatch 0's faces, local indices, counter-clockwise
     std::uint32_t inverted = 0;                   ///< triangles not strictly counter-clockwise (exact)
+    std::uint8_t optimised = 0;                   ///< 1: the 2D untangler's map replaced Tutte's (collapsed triangles)
 };
 
 /// The integer affine map of a patch's (s, t) into a block's frame: origin + s·es + t·et.
@@ -104,6 +112,8 @@ struct IgmOptions {
     /// made progress) and returns the best round's positions: a block stuck where Tutte left it otherwise
     /// spends every round and ends worse.
     std::uint32_t stall_rounds = 5;
+    /// ε rounds of vertex-by-vertex Newton sweeps after L-BFGS stalls with tets inverted (0: none).
+    std::uint32_t vertex_rounds = 20;
     /// Times a block that stays inverted is refined at its inverted tets and mapped again.
     std::uint32_t max_refinements = 4;
 };
@@ -145,8 +155,11 @@ struct Degeneracies {
 
 /// Garanzha et al.'s untangler on one tet mesh with fixed vertices: positions `x` (in/out), reference
 /// shapes `ref` (4 corners per tet, positive), `fixed[v]` nonzero for fixed vertices. Returns the rounds
-/// run. Post: x changed only at free vertices; x is the round's result with the fewest tets of det J <= 0
-/// (floating point), the start counting as round -1, so the untangler never returns more of them.
+/// run. When L-BFGS stalls with tets inverted, IgmOptions::vertex_rounds rounds of vertex sweeps follow
+/// (each free vertex of an inverted tet untangled on its own star, then placed at the Chebyshev centre of
+/// its star where that makes the star positive). Post: x changed only at free vertices; x is the round's
+/// result with the fewest tets of det J <= 0 (floating point), the start counting as round -1, so the
+/// untangler never returns more of them.
 std::uint32_t untangle(std::vector<Vec3>& x, const std::vector<std::array<std::uint32_t, 4>>& tets,
                        const std::vector<std::array<Vec3, 4>>& ref, const std::vector<std::uint8_t>& fixed,
                        const IgmOptions& opt);
