@@ -77,12 +77,13 @@ enum class RemeshWhen {
 
 /// The collapse options the meshing pipeline starts from (hexcollapse mesh, the demo, the API's defaults,
 /// which a test keeps equal): CollapseOptions' defaults with the geometry pass on (it lowers the inverted
-/// tets of the block maps; README, Geometry pass) and patch merges off (the block maps came out bijective
-/// less often after them; README, Collapse: patch merges).
+/// tets of the block maps; README, Geometry pass), patch and arc merges off (the block maps came out
+/// bijective less often after them; README, Collapse: patch merges, and Hex meshes).
 [[nodiscard]] inline collapse::CollapseOptions pipeline_collapse_options() {
     collapse::CollapseOptions o;
     o.relax = true;
     o.patch_merge = false;
+    o.arc_merge = false;
     return o;
 }
 

@@ -190,8 +190,11 @@ TEST_CASE("pipeline/the API's collapse and smoothing defaults are the meshing pi
     const collapse::CollapseOptions pipeline = io::pipeline_collapse_options();
     CHECK(api.relax == pipeline.relax);
     CHECK(api.patch_merge == pipeline.patch_merge);
+    CHECK(api.arc_merge == pipeline.arc_merge);
     CHECK(pipeline.relax);
     CHECK_FALSE(pipeline.patch_merge);
+    CHECK_FALSE(pipeline.arc_merge);
     CHECK(collapse::CollapseOptions{}.patch_merge);  // hexcollapse collapse keeps them on
+    CHECK(collapse::CollapseOptions{}.arc_merge);
     CHECK(hexcollapse::MapSettings{}.smooth == io::kPipelineSmoothRounds);
 }

@@ -65,6 +65,9 @@ struct CollapseOptions {
     /// Pillow-patch collapses first shrink the patch by edge collapses in the tet mesh (shrink_pillow_patch,
     /// shift.hpp) where that keeps the embedding valid; the zipper then has fewer faces to shift across.
     bool patch_merge = true;
+    /// With node_merge: an arc collapse first merges the arc's inner vertices along it (shrink_arc,
+    /// shift.hpp), so fewer NODEARCPATCHSHIFT steps remain.
+    bool arc_merge = true;
     /// Upper bound on operations (a guard against a bug cycling forever; never reached on valid input).
     std::uint64_t max_ops = 10'000'000;
     /// After all collapses, the geometry pass of Sec. 6.2.2 (collapse/relax.hpp): arcs towards shortest

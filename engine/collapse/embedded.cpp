@@ -102,7 +102,7 @@ void derefine_step(TetMesh& m, DirtyVerts& dirty, std::size_t from, ShiftStats& 
 }  // namespace
 
 std::string embed_arc_collapse(TetMesh& m, Embedding& emb, HalfArc h, Arc last, ShiftStats& st, DirtyVerts& dirty,
-                               bool* untouched, bool merge) {
+                               bool* untouched, bool merge, bool arc_merge) {
     if (untouched) *untouched = false;
     const Complex& cx = emb.complex();
     const Arc a = h.arc();
@@ -113,7 +113,7 @@ std::string embed_arc_collapse(TetMesh& m, Embedding& emb, HalfArc h, Arc last, 
     // one NODEARCPATCHSHIFT per edge; each shortens the arc by one edge at `from`'s end (bounded by the
     // arc's length, which refinement inside the operator never grows)
     const std::size_t dirty_before = dirty.size();
-    if (merge && !last.valid()) (void)shrink_arc(m, emb, a, st);  // fewer edges, fewer steps
+    if (merge && arc_merge && !last.valid()) (void)shrink_arc(m, emb, a, st);  // fewer edges, fewer steps
     for (std::uint32_t guard = 0; guard < (1u << 24); ++guard) {
         const Edge e = end == 0 ? emb.arc_first(a) : emb.arc_last(a);
         if (!e.valid() || !m.alive(e)) return str("arc ", a.v, " has no edge at node ", from.v);

@@ -30,9 +30,10 @@ namespace hexc::collapse {
 /// NODEARCPATCHSHIFT refused its preconditions: the node stays where the completed ones took it, part-way
 /// along the arc): the strategy then treats that direction as locked.
 /// `merge`: try node_merge (shift.hpp: the edge collapsed in the tet mesh, no refinement) before each
-/// NODEARCPATCHSHIFT; the shift runs where the merge refuses.
+/// NODEARCPATCHSHIFT; the shift runs where the merge refuses. `arc_merge` (with `merge`): shrink_arc first.
 [[nodiscard]] std::string embed_arc_collapse(TetMesh& m, Embedding& emb, HalfArc h, Arc last, ShiftStats& st,
-                                             DirtyVerts& dirty, bool* untouched = nullptr, bool merge = true);
+                                             DirtyVerts& dirty, bool* untouched = nullptr, bool merge = true,
+                                             bool arc_merge = true);
 
 /// Pillow-patch collapse: the zipper of ARCPATCHSHIFTs of `moving` across p's faces until it lies on the
 /// other arc. Pre: collapse::can_collapse_pillow_patch(cx, p, moving) is "".

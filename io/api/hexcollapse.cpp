@@ -88,6 +88,7 @@ hexc::collapse::CollapseOptions collapse_options(const CollapseSettings& s) {
                                       : hexc::collapse::CheckMode::end;
     o.relax = s.relax;
     o.patch_merge = s.patch_merge;
+    o.arc_merge = s.arc_merge;
     return o;
 }
 

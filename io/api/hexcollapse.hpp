@@ -115,6 +115,9 @@ struct CollapseSettings {
     /// --patch-merge). Off by default, as in hexcollapse mesh: on the samples compared, the block maps came
     /// out bijective less often with it (README, Collapse: patch merges).
     bool patch_merge = false;
+    /// Arc collapses first merge the arc's inner vertices along it (hexcollapse collapse --arc-merge). Off
+    /// by default, as in hexcollapse mesh: the block maps came out bijective less often with it (README).
+    bool arc_merge = false;
 };
 
 /// What collapse() did (the paper's Tables 1-3 row).

@@ -155,6 +155,9 @@ bool parse_collapse_option(ArgReader& r, std::string_view name, collapse::Collap
     } else if (name == "--patch-merge" || name == "--no-patch-merge") {
         r.no_value(name);
         c.patch_merge = name == "--patch-merge";
+    } else if (name == "--arc-merge" || name == "--no-arc-merge") {
+        r.no_value(name);
+        c.arc_merge = name == "--arc-merge";
     } else {
         return false;
     }
@@ -221,7 +224,8 @@ std::string collapse_json_members(const CollapseReport& r) {
                "  \"complex_after\": ", counts_json(r.after), ",\n",
                "  \"refinement\": {\"edge_splits\": ", st.shift.edge_splits, ", \"face_splits\": ", st.shift.face_splits,
                ", \"tet_splits\": ", st.shift.tet_splits, ", \"edge_collapses\": ", st.shift.collapses,
-               ", \"node_merges\": ", st.shift.node_merges, ", \"patch_merges\": ", st.shift.patch_merges, "},\n",
+               ", \"node_merges\": ", st.shift.node_merges, ", \"node_merges_inside\": ", st.shift.merges_inside,
+               ", \"patch_merges\": ", st.shift.patch_merges, ", \"arc_merges\": ", st.shift.arc_merges, "},\n",
                "  \"tets_after\": ", r.tets_after, ",\n  \"zero_remaining\": ", r.zero_left, ",\n",
                "  \"checks_run\": ", st.checks_run, ",\n", relax_json_member(st.relax));
 }
@@ -230,7 +234,7 @@ std::string collapse_usage() {
     return "Usage: hexcollapse collapse MODEL.hexex [--quantization Q.hexq | --coarsest | --hexes N]\n"
            "                            [--order smallest|random|coordinated]\n"
            "                            [--seed S] [--check every|end|off] [--stats S.json] [--before B.vtu]\n"
-           "                            [-o OUT.vtu] [--dry-run] [--trace] [--relax] [--no-node-merge] [--no-patch-merge] [--remesh [--remesh-target DEG]]\n"
+           "                            [-o OUT.vtu] [--dry-run] [--trace] [--relax] [--no-node-merge] [--no-patch-merge] [--no-arc-merge] [--remesh [--remesh-target DEG]]\n"
            "\n"
            "Read a tet mesh with charts and walls, rebuild the embedded complex, quantize it (coarsest) or import\n"
            "a quantization, and collapse every zero element (paper Sec. 6.2): pillow-block, cigar-block and\n"
@@ -264,6 +268,8 @@ std::string collapse_usage() {
            "  --patch-merge, --no-patch-merge  pillow-patch collapses first shrink the patch by edge collapses\n"
            "                        in the tet mesh where that keeps the embedding valid, then zip the rest\n"
            "                        (default on); off: the zipper across every face (paper Sec. 5.3)\n"
+           "  --arc-merge, --no-arc-merge  with node merges, an arc collapse first merges the arc's inner\n"
+           "                        vertices along it (fewer NODEARCPATCHSHIFT steps; default on)\n"
            "  --remesh              after the collapse, remesh the tet mesh keeping the embedding (paper App. A.3:\n"
            "                        relocation, 2-3/3-2 flips, edge collapses and splits on the worst tets) and\n"
            "                        print the min/avg dihedral angle, tets and time before and after\n"
@@ -290,7 +296,8 @@ void print_collapse_report(const CollapseReport& r, std::ostream& out) {
         << "node merges    " << st.shift.node_merges << "  refused: curve " << st.shift.merge_refused[0] << "  not flat "
         << st.shift.merge_refused[1] << "  pinch " << st.shift.merge_refused[2] << "  sliver " << st.shift.merge_refused[3]
         << "  mesh " << st.shift.merge_refused[4] << "\n"
-        << "patch merges   " << st.shift.patch_merges << "\n"
+        << "patch merges   " << st.shift.patch_merges << "  arc merges " << st.shift.arc_merges
+        << "  node merges at an inner point " << st.shift.merges_inside << "\n"
         << "tets after     " << r.tets_after << "\n"
         << "zero left      " << r.zero_left << "\n"
         << "checks run     " << st.checks_run << " (" << collapse::to_string(r.check)
