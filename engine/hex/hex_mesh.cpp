@@ -493,6 +493,11 @@ private:
     std::vector<std::vector<std::uint32_t>> cells_;
 };
 
+void sort_unique(std::vector<std::uint32_t>& n) {
+    std::sort(n.begin(), n.end());
+    n.erase(std::unique(n.begin(), n.end()), n.end());
+}
+
 /// Where a node vertex may slide (its cells into `cells`): a feature, singular or critical node stays; a
 /// node on exactly two fixed arcs (a crease, a feature or singular curve through it) slides along them; one
 /// with no fixed arc slides on its boundary and feature patches; otherwise it stays.
@@ -508,10 +513,8 @@ Slide node_slide(const Complex& cx, const igm::IntegerGridMap& map, Node n, std:
         for (const Patch p : cx.arc_patches[a.v])
             if (cx.is_boundary(p) || (cx.patch_flags[p.v] & flag_feature)) patches.push_back(p.v);
     }
-    std::sort(arcs.begin(), arcs.end());
-    arcs.erase(std::unique(arcs.begin(), arcs.end()), arcs.end());
-    std::sort(patches.begin(), patches.end());
-    patches.erase(std::unique(patches.begin(), patches.end()), patches.end());
+    sort_unique(arcs);
+    sort_unique(patches);
     if (!arcs.empty()) {
         if (arcs.size() != 2) return Slide::none;
         for (const std::uint32_t a : arcs)
@@ -541,10 +544,6 @@ std::uint32_t smooth_hexes(HexMesh& h, std::uint32_t rounds, const igm::IntegerG
             nbrs[h.hexes[i][e[1]]].push_back(h.hexes[i][e[0]]);
         }
     }
-    auto sort_unique = [](std::vector<std::uint32_t>& n) {
-        std::sort(n.begin(), n.end());
-        n.erase(std::unique(n.begin(), n.end()), n.end());
-    };
     for (auto& n : nbrs) sort_unique(n);
     // kept: vertices on the domain's boundary (a face of one hex only) and on features (their cell's
     // flags, or a quad of a feature patch); everything else may leave its cell's image, which inside the
@@ -603,29 +602,43 @@ std::uint32_t smooth_hexes(HexMesh& h, std::uint32_t rounds, const igm::IntegerG
         }
         for (auto& n : on_cell) sort_unique(n);
     }
-    // a vertex's hexes: minus how many are inverted, their least and their summed scaled Jacobian
+    // a vertex's hexes in one pass over their corners: minus how many are inverted, their least and summed
+    // scaled Jacobian, and how tangled they are — Σ over the corners of the squared shortfall below a
+    // small positive scaled Jacobian: it sees every corner, so a compass step can open one inverted corner
+    // while another hex of the vertex only gives up some slack
     struct Score {
         int valid = 0;
-        double least = std::numeric_limits<double>::infinity(), sum = 0;
+        double least = std::numeric_limits<double>::infinity(), sum = 0, tangle = 0;
     };
     auto score = [&](std::uint32_t v) {
+        constexpr double kMargin = 0.05;
         Score s;
         for (const std::uint32_t i : hexes_of[v]) {
             std::array<Vec3, 8> p;
             for (int c = 0; c < 8; ++c) p[c] = h.pos[h.hexes[i][c]];
-            const double sj = scaled_jacobian(p);
+            const std::array<double, 8> j = corner_jacobians(p);
+            const double sj = *std::min_element(j.begin(), j.end());
             s.valid -= sj > 0 ? 0 : 1;
             s.least = std::min(s.least, sj);
             s.sum += sj;
+            for (const double x : j) s.tangle += x < kMargin ? (kMargin - x) * (kMargin - x) : 0.0;
         }
         return s;
     };
-    // no more inverted hexes, and at the same count the least does not drop — for a node also the sum:
-    // a node shapes every hex around it (a coarse mesh is nodes only), and lifting the worst of a handful
-    // of hexes at the others' expense made coarsest averages fall (prism 0.099 -> 0.016)
-    auto not_worse = [&](std::uint32_t v, const Score& after, const Score& before) {
+    // never more inverted hexes; for a node also no lower sum: a node shapes every hex around it (a coarse
+    // mesh is nodes only), and lifting the worst of a handful of hexes at the others' expense made coarsest
+    // averages fall (prism 0.099 -> 0.016)
+    auto no_loss = [&](std::uint32_t v, const Score& after, const Score& before) {
+        return after.valid >= before.valid && (h.vert_dim[v] != 0 || after.sum >= before.sum);
+    };
+    // an averaging move: at the same count the least must not drop either
+    auto smoother = [&](std::uint32_t v, const Score& after, const Score& before) {
         if (after.valid != before.valid) return after.valid > before.valid;
-        return after.least >= before.least && (h.vert_dim[v] != 0 || after.sum >= before.sum);
+        return after.least >= before.least && no_loss(v, after, before);
+    };
+    // a compass step: strictly less tangled
+    auto untangler = [&](std::uint32_t v, const Score& after, const Score& before) {
+        return after.tangle < before.tangle && no_loss(v, after, before);
     };
     auto average = [&](const std::vector<std::uint32_t>& of) {
         Vec3 avg = Vec3::Zero();
@@ -653,36 +666,13 @@ std::uint32_t smooth_hexes(HexMesh& h, std::uint32_t rounds, const igm::IntegerG
         p = best;
         return true;
     };
-    // how tangled a vertex's hexes are: Σ over their corners of the squared shortfall below a small
-    // positive scaled Jacobian — it sees every corner, so a compass step can open one inverted corner
-    // while another hex of the vertex only gives up some slack
-    auto tangle = [&](std::uint32_t v) {
-        constexpr double kMargin = 0.05;
-        double e = 0;
-        for (const std::uint32_t i : hexes_of[v]) {
-            std::array<Vec3, 8> p;
-            for (int c = 0; c < 8; ++c) p[c] = h.pos[h.hexes[i][c]];
-            for (const double j : corner_jacobians(p)) e += j < kMargin ? (kMargin - j) * (kMargin - j) : 0.0;
-        }
-        return e;
-    };
-    auto try_untangle = [&](std::uint32_t v, const Vec3& target) {
-        const Vec3 old = h.pos[v];
-        if (target == old) return false;
-        const double before = tangle(v);
-        const Score was = score(v);
-        h.pos[v] = target;
-        const Score now = score(v);
-        if (tangle(v) < before && now.valid >= was.valid && (h.vert_dim[v] != 0 || now.sum >= was.sum)) return true;
-        h.pos[v] = old;
-        return false;
-    };
-    auto try_move = [&](std::uint32_t v, const Vec3& target) {
+    // v moved to target, kept when accept(v, after, before) holds, else put back
+    auto try_at = [&](std::uint32_t v, const Vec3& target, auto&& accept) {
         const Vec3 old = h.pos[v];
         if (target == old) return false;
         const Score before = score(v);
         h.pos[v] = target;
-        if (not_worse(v, score(v), before)) return true;
+        if (accept(v, score(v), before)) return true;
         h.pos[v] = old;
         return false;
     };
@@ -693,7 +683,7 @@ std::uint32_t smooth_hexes(HexMesh& h, std::uint32_t rounds, const igm::IntegerG
             const std::vector<std::uint32_t>& of = fixed[v] ? on_cell[v] : nbrs[v];
             if (of.empty() || (slide[v] == Slide::arc && of.size() != 2)) continue;
             Vec3 target = average(of);
-            if (constrain(v, target) && try_move(v, target)) ++kept;
+            if (constrain(v, target) && try_at(v, target, smoother)) ++kept;
         }
         // the corners of hexes still inverted: a compass search on each (axis and diagonal steps from half
         // the mean neighbour distance, halved when none helps) on the tangle measure, never adding an
@@ -718,7 +708,7 @@ std::uint32_t smooth_hexes(HexMesh& h, std::uint32_t rounds, const igm::IntegerG
                         target[d / 2] += d % 2 ? -step : step;
                     else  // the cube's diagonals: a corner is often opened most by a move across two axes
                         for (int k = 0; k < 3; ++k) target[k] += ((d - 6) >> k & 1 ? -step : step) * 0.57735026918962573;
-                    moved = constrain(v, target) && try_untangle(v, target);
+                    moved = constrain(v, target) && try_at(v, target, untangler);
                 }
                 if (moved)
                     ++kept;
