@@ -1,5 +1,6 @@
 #include "io/hexmesh_pipeline.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <climits>
 #include <stdexcept>
@@ -83,10 +84,16 @@ CollapseReport collapse_model(Model& m, const std::string& input, const collapse
     return rep;
 }
 
+std::uint64_t default_layout_hexes(std::uint64_t hexes) { return std::max<std::uint64_t>(1, hexes / 64); }
+
 std::optional<CollapseReport> prepare_model(Model& m, const std::string& input, const PrepareOptions& opt,
                                             PrepSeconds& prep) {
     QuantizationSource first = opt.quant;
-    if (opt.block_structured) first.q = QuantizeOptions{};  // collapse under the coarsest (Sec. 8.5)
+    if (opt.block_structured) {  // collapse under the layout's quantization (Sec. 8.5)
+        first.q = opt.layout;
+        if (first.q.mode == QuantizeOptions::Mode::hexes && first.q.hexes == 0)
+            first.q.hexes = default_layout_hexes(opt.quant.q.hexes);
+    }
     prep.quantize = quantize_or_import(m, first);
     std::optional<CollapseReport> rep;
     if (zero_counts(m.cx).arcs > 0) {

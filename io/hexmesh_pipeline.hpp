@@ -93,13 +93,22 @@ enum class RemeshWhen {
 /// 347 to 0 (README, Hex meshes); a move never adds an inverted hex to its vertex's hexes.
 inline constexpr std::uint32_t kPipelineSmoothRounds = 10;
 
+/// The default layout resolution of block-structured mode for N hexes: N / 64 (at least 1), so that a
+/// layout hex becomes about 4 x 4 x 4 hexes. "Moderately coarse" (paper Sec. 8.5): the coarsest layout
+/// ("maximal coarseness can imply excessive distortion", Fig. 21) left 163 inverted hexes on
+/// n04c_transition_prism at N = 10000 (README, Hex meshes).
+[[nodiscard]] std::uint64_t default_layout_hexes(std::uint64_t hexes);
+
 /// What prepare_model does after reading.
 struct PrepareOptions {
     QuantizationSource quant;
     collapse::CollapseOptions collapse;  ///< for quantizations with zero elements
-    /// Sec. 8.5: collapse under the coarsest quantization, then re-quantize the collapsed complex with
-    /// every arc >= 1 by quant.q (pre: quant.q is hexes mode and quant.hexq empty).
+    /// Sec. 8.5: collapse under a moderately coarse quantization (layout), then re-quantize the
+    /// collapsed complex with every arc >= 1 by quant.q (pre: quant.q is hexes mode and quant.hexq empty).
     bool block_structured = false;
+    /// The block layout's quantization in block-structured mode; hexes 0 means
+    /// default_layout_hexes(quant.q.hexes). Mode::coarsest collapses as much as the constraints allow.
+    QuantizeOptions layout{QuantizeOptions::Mode::hexes};
     std::int32_t scale = 1;  ///< multiplies every arc length at the end (pre: >= 1)
     RemeshWhen remesh = RemeshWhen::never;
     remesh::RemeshOptions remesh_opt;

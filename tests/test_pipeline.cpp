@@ -136,11 +136,36 @@ TEST_CASE("cli/mesh: zero elements are collapsed first; stats with the collapse'
                             "\"min_scaled_jacobian\"", "\"inverted\": 0", "\"conforming\": true",
                             "\"bijective_blocks_percent\""})
         CHECK_MESSAGE(js.find(key) != std::string::npos, key);
-    // block-structured: collapse under the coarsest quantization, then every arc of the reduced complex >= 1
-    const int rc2 = run({"mesh", model, "--block-structured", "--hexes", "60", "--stats", stats}, out, err);
+    // block-structured: collapse under the layout's quantization (default N/64 hexes, or the coarsest), then
+    // every arc of the reduced complex >= 1
+    const int rc2 = run({"mesh", model, "--block-structured", "--hexes", "640", "--stats", stats}, out, err);
     CHECK_MESSAGE(rc2 == 0, out, err);
     CHECK(out.find("requantize") != std::string::npos);
+    CHECK(out.find("layout         hexes 10\n") != std::string::npos);
     CHECK(slurp(stats).find("\"block_structured\": true") != std::string::npos);
+    CHECK(slurp(stats).find("\"layout\": \"hexes 10\"") != std::string::npos);
+    const int rc3 = run({"mesh", model, "--block-structured", "--hexes", "60", "--layout", "coarsest", "--stats", stats},
+                        out, err);
+    CHECK_MESSAGE(rc3 == 0, out, err);
+    CHECK(slurp(stats).find("\"layout\": \"coarsest\"") != std::string::npos);
+    // the collapse ran under the layout's quantization: its zero counts are those of quantizing the model so
+    auto zeros_of = [&](const QuantizeOptions& q) {
+        const auto m2 = cli::read_model(model);
+        (void)quantize(m2->cx, q);
+        const ZeroCounts zc = zero_counts(m2->cx);
+        return str("\"zero\": {\"blocks\": ", zc.blocks, ", \"patches\": ", zc.patches, ", \"arcs\": ", zc.arcs, "}");
+    };
+    CHECK_MESSAGE(slurp(stats).find(zeros_of(QuantizeOptions{})) != std::string::npos, zeros_of(QuantizeOptions{}));
+    QuantizeOptions ten{QuantizeOptions::Mode::hexes};
+    ten.hexes = 10;
+    REQUIRE(zeros_of(ten) != zeros_of(QuantizeOptions{}));  // else the two runs would not tell the layouts apart
+    CHECK(run({"mesh", model, "--block-structured", "--hexes", "640", "--stats", stats}, out, err) == 0);
+    CHECK_MESSAGE(slurp(stats).find(zeros_of(ten)) != std::string::npos, zeros_of(ten));
+    CHECK(io::default_layout_hexes(10000) == 156);
+    CHECK(io::default_layout_hexes(10) == 1);
+    CHECK(run({"mesh", model, "--hexes", "60", "--layout", "coarsest"}, out, err) == cli::exit_usage);
+    CHECK(err.find("--layout needs --block-structured") != std::string::npos);
+    CHECK(run({"mesh", model, "--block-structured", "--hexes", "60", "--layout", "0"}, out, err) == cli::exit_usage);
     // usage
     CHECK(run({"mesh", model}, out, err) == cli::exit_usage);
     CHECK(err.find("a quantization is required") != std::string::npos);

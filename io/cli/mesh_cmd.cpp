@@ -23,6 +23,8 @@ struct MeshOptions {
     QuantizationSource quant;
     collapse::CollapseOptions c;  ///< for quantizations with zero elements
     bool block_structured = false;
+    QuantizeOptions layout{QuantizeOptions::Mode::hexes};  ///< hexes 0: io::default_layout_hexes
+    bool layout_given = false;
     unsigned threads = 0;
     std::int32_t scale = 1;
     std::uint32_t smooth = io::kPipelineSmoothRounds;
@@ -52,6 +54,11 @@ std::optional<MeshOptions> parse_mesh(std::span<const std::string_view> args, st
         } else if (name == "--block-structured") {
             r.no_value(name);
             opt.block_structured = true;
+        } else if (name == "--layout") {
+            const std::string_view v = r.value(name);
+            opt.layout_given = true;
+            if (v == "coarsest") opt.layout.mode = QuantizeOptions::Mode::coarsest;
+            else opt.layout.hexes = parse_int<std::uint64_t>(r, name, v, 1, 1'000'000'000);
         } else if (name == "-o" || name == "--output") {
             file(opt.output);
             const std::string ext = std::filesystem::path(opt.output).extension().string();
@@ -82,10 +89,17 @@ std::optional<MeshOptions> parse_mesh(std::span<const std::string_view> args, st
     if (!opt.quant.given) r.fail("a quantization is required: --coarsest, --hexes N or --quantization Q.hexq");
     if (opt.block_structured && (!opt.quant.hexq.empty() || opt.quant.q.mode != QuantizeOptions::Mode::hexes))
         r.fail("--block-structured needs --hexes N (the resolution of the re-quantization)");
+    if (opt.layout_given && !opt.block_structured) r.fail("--layout needs --block-structured");
     return opt;
 }
 
 using io::PrepSeconds;
+
+/// The block layout's quantization as the report and the stats name it: "coarsest" or "hexes M".
+std::string layout_name(const MeshOptions& opt) {
+    if (opt.layout.mode == QuantizeOptions::Mode::coarsest) return "coarsest";
+    return str("hexes ", opt.layout.hexes ? opt.layout.hexes : io::default_layout_hexes(opt.quant.q.hexes));
+}
 
 std::string stats_json(const MeshOptions& opt, const io::HexRun& run, const PrepSeconds& prep,
                        const CollapseReport* rep) {
@@ -98,7 +112,9 @@ std::string stats_json(const MeshOptions& opt, const io::HexRun& run, const Prep
                                          ? std::string("coarsest")
                                          : str("hexes ", opt.quant.q.hexes);
     j << "{\n  \"input\": " << json_string(opt.input) << ",\n  \"quantization\": " << json_string(quantization)
-      << ",\n  \"block_structured\": " << (opt.block_structured ? "true" : "false") << ",\n  \"scale\": " << opt.scale
+      << ",\n  \"block_structured\": " << (opt.block_structured ? "true" : "false");
+    if (opt.block_structured) j << ",\n  \"layout\": " << json_string(layout_name(opt));
+    j << ",\n  \"scale\": " << opt.scale
       << ",\n  \"smooth\": " << opt.smooth << ",\n";
     if (rep) j << collapse_json_members(*rep) << "  \"collapse_error\": " << json_string(rep->result.error) << ",\n";
     if (prep.remeshed) j << remesh_json_member(*prep.remeshed);
@@ -153,7 +169,8 @@ void print_hex_report(const io::HexRun& run, std::ostream& out) {
 
 std::string mesh_usage() {
     return "Usage: hexcollapse mesh MODEL.hexex (--coarsest | --hexes N | --quantization Q.hexq)\n"
-           "                        [--block-structured] [--order O] [--seed S] [--check C]\n"
+           "                        [--block-structured [--layout M|coarsest]] [--order O] [--seed S]\n"
+           "                        [--check C]\n"
            "                        [-o OUT.{mesh,vtu,ovm}] [--stats S.json] [--scale K] [--smooth R]\n"
            "                        [--threads N] [--quiet] [--progress] [--remesh | --no-remesh]\n"
            "                        [--remesh-target DEG] [--relax | --no-relax] [--no-node-merge]\n"
@@ -169,8 +186,11 @@ std::string mesh_usage() {
            "  --coarsest              quantize as coarse as the constraints allow (zero elements are collapsed)\n"
            "  --hexes N               quantize towards N hexes\n"
            "  -q, --quantization Q    import a .hexq file (one integer length per arc, arcs named by vertex paths)\n"
-           "  --block-structured      with --hexes N (paper Sec. 8.5): collapse under the coarsest quantization,\n"
-           "                          then re-quantize the reduced complex with every arc >= 1 towards N hexes\n"
+           "  --block-structured      with --hexes N (paper Sec. 8.5): collapse under a moderately coarse\n"
+           "                          quantization (the block layout), then re-quantize the reduced complex\n"
+           "                          with every arc >= 1 towards N hexes\n"
+           "  --layout M|coarsest     the block layout's quantization: towards M hexes (default N/64, a layout\n"
+           "                          hex about 4x4x4 hexes) or the coarsest (more collapses, more distortion)\n"
            "  --order, --seed, --check  the collapse's options (hexcollapse collapse --help; default check: end)\n"
            "  --relax, --no-relax     after the collapses, shorten arcs and shrink patches in the parametric\n"
            "                          metric by shifts (paper Sec. 6.2.2; default: on)\n"
@@ -184,7 +204,8 @@ std::string mesh_usage() {
            "  --scale K               multiply every arc length by K after the collapse (a uniformly finer\n"
            "                          quantization, K^3 times the hexes; default 1)\n"
            "  --smooth R              R rounds of hex vertex smoothing: interior vertices move freely, boundary and\n"
-           "                          feature vertices slide on their own patch or arc (nodes stay); a move is\n"
+           "                          feature vertices slide on their own patch or arc, nodes along their crease\n"
+           "                          or on their boundary patches (feature, singular, corner nodes stay); a move is\n"
            "                          kept only if its hexes get no more inverted ones and their worst scaled\n"
            "                          Jacobian does not drop (default 10, 0: none)\n"
            "  --remesh                remesh the tet mesh before the map (paper App. A.3, engine/remesh; off by\n"
@@ -221,6 +242,7 @@ int run_mesh_command(std::span<const std::string_view> args, std::ostream& out) 
     popt.quant = opt->quant;
     popt.collapse = opt->c;
     popt.block_structured = opt->block_structured;
+    popt.layout = opt->layout;
     popt.scale = opt->scale;
     popt.remesh = opt->remesh;
     popt.remesh_opt = opt->rm;
@@ -251,6 +273,7 @@ int run_mesh_command(std::span<const std::string_view> args, std::ostream& out) 
     if (!opt->quiet || !ok) {
         const auto& s = run.seconds;
         out << "file           " << opt->input << "\n";
+        if (opt->block_structured) out << "layout         " << layout_name(*opt) << "\n";
         if (rep) print_collapse_report(*rep, out);
         if (prep.remeshed) print_remesh_report(*prep.remeshed, out);
         print_hex_report(run, out);
