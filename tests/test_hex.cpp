@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <map>
+#include <random>
 #include <set>
 #include <sstream>
 #include <string>
@@ -342,6 +343,61 @@ TEST_CASE("hex/smoothing moves vertices off the boundary and features only, and 
     CHECK(q.avg_scaled_jacobian > avg_before);
     for (std::uint32_t i = 0; i < h.n_verts(); ++i)
         if (on_boundary[i] || (h.vert_flags[i] & flag_feature)) CHECK(h.pos[i] == before[i]);
+}
+
+namespace {
+
+/// An n x n x n grid of unit hexes (VTK corner order), every vertex a block vertex of block 0.
+hex::HexMesh hex_grid(int n) {
+    hex::HexMesh h;
+    const auto id = [n](int i, int j, int k) { return std::uint32_t((k * (n + 1) + j) * (n + 1) + i); };
+    for (int k = 0; k <= n; ++k)
+        for (int j = 0; j <= n; ++j)
+            for (int i = 0; i <= n; ++i) {
+                h.pos.emplace_back(double(i), double(j), double(k));
+                h.vert_dim.push_back(3);
+                h.vert_cell.push_back(0);
+                h.vert_flags.push_back(0);
+            }
+    for (int k = 0; k < n; ++k)
+        for (int j = 0; j < n; ++j)
+            for (int i = 0; i < n; ++i) {
+                h.hexes.push_back({id(i, j, k), id(i + 1, j, k), id(i + 1, j + 1, k), id(i, j + 1, k), id(i, j, k + 1),
+                                   id(i + 1, j, k + 1), id(i + 1, j + 1, k + 1), id(i, j + 1, k + 1)});
+                h.hex_block.push_back(Block{0});
+            }
+    return h;
+}
+
+}  // namespace
+
+TEST_CASE("hex/smoothing repairs hexes that no single vertex move can open") {
+    // a 5^3 grid, its 64 inner vertices thrown up to 2.5 cells away (the boundary stays): ~115 of the 125
+    // hexes inverted. The single-vertex rules (no hex of the vertex more inverted) stall in tangles where
+    // every move of one vertex inverts a neighbour's hex; the rescue pass lets the compass trade them and
+    // keeps its result only where the mesh ends with fewer inverted hexes. Without it, 10 rounds leave 334
+    // inverted hexes over these 40 seeds (seed 6: 1); with it 293 (seed 6: 0).
+    std::uint32_t total = 0;
+    for (std::uint64_t seed = 0; seed < 40; ++seed) {
+        hex::HexMesh h = hex_grid(5);
+        std::mt19937_64 rng(seed);
+        std::uniform_real_distribution<double> d(-2.5, 2.5);
+        for (std::uint32_t v = 0; v < h.n_verts(); ++v) {
+            const Vec3 p = h.pos[v];
+            if (p.minCoeff() > 0 && p.maxCoeff() < 5) h.pos[v] += Vec3(d(rng), d(rng), d(rng));
+        }
+        const std::vector<Vec3> grid = hex_grid(5).pos, thrown = h.pos;
+        const std::uint32_t before = hex::hex_quality(h).inverted;
+        REQUIRE(before > 100);
+        (void)hex::smooth_hexes(h, 10);
+        const std::uint32_t after = hex::hex_quality(h).inverted;
+        CHECK(after < before);
+        if (seed == 6) CHECK(after == 0);
+        total += after;
+        for (std::uint32_t v = 0; v < h.n_verts(); ++v)
+            if (grid[v].minCoeff() == 0 || grid[v].maxCoeff() == 5) CHECK(h.pos[v] == thrown[v]);
+    }
+    CHECK(total <= 300);
 }
 
 TEST_CASE("hex/smoothing leaves feature vertices where they are") {

@@ -678,6 +678,40 @@ std::uint32_t smooth_hexes(HexMesh& h, std::uint32_t rounds, const igm::IntegerG
     };
     std::uint32_t kept = 0;
     std::vector<std::uint32_t> tangled;
+    auto compass = [&](std::uint32_t v, auto&& accept) {
+        double step = 0;
+        for (const std::uint32_t u : nbrs[v]) step += (h.pos[u] - h.pos[v]).norm();
+        step *= 0.5 / double(nbrs[v].size());
+        for (int level = 0, tries = 0; level < 6 && tries < 48; ++tries) {
+            bool moved = false;
+            for (int d = 0; d < 14 && !moved; ++d) {
+                Vec3 target = h.pos[v];
+                if (d < 6)
+                    target[d / 2] += d % 2 ? -step : step;
+                else  // the cube's diagonals: a corner is often opened most by a move across two axes
+                    for (int k = 0; k < 3; ++k) target[k] += ((d - 6) >> k & 1 ? -step : step) * 0.57735026918962573;
+                moved = constrain(v, target) && try_at(v, target, accept);
+            }
+            if (moved)
+                ++kept;
+            else
+                step *= 0.5, ++level;
+        }
+    };
+    // the corners of the hexes inverted now, sorted; returns how many hexes are inverted
+    auto gather_tangled = [&] {
+        tangled.clear();
+        std::uint64_t n = 0;
+        for (std::uint32_t i = 0; i < h.n_hexes(); ++i) {
+            std::array<Vec3, 8> p;
+            for (int c = 0; c < 8; ++c) p[c] = h.pos[h.hexes[i][c]];
+            if (scaled_jacobian(p) > 0) continue;
+            ++n;
+            tangled.insert(tangled.end(), h.hexes[i].begin(), h.hexes[i].end());
+        }
+        sort_unique(tangled);
+        return n;
+    };
     for (std::uint32_t r = 0; r < rounds; ++r) {
         for (std::uint32_t v = 0; v < nv; ++v) {
             const std::vector<std::uint32_t>& of = fixed[v] ? on_cell[v] : nbrs[v];
@@ -688,34 +722,36 @@ std::uint32_t smooth_hexes(HexMesh& h, std::uint32_t rounds, const igm::IntegerG
         // the corners of hexes still inverted: a compass search on each (axis and diagonal steps from half
         // the mean neighbour distance, halved when none helps) on the tangle measure, never adding an
         // inverted hex — the average alone stalls where every neighbour pulls the same wrong way
-        tangled.clear();
-        for (std::uint32_t i = 0; i < h.n_hexes(); ++i) {
-            std::array<Vec3, 8> p;
-            for (int c = 0; c < 8; ++c) p[c] = h.pos[h.hexes[i][c]];
-            if (scaled_jacobian(p) <= 0) tangled.insert(tangled.end(), h.hexes[i].begin(), h.hexes[i].end());
-        }
-        sort_unique(tangled);
-        for (const std::uint32_t v : tangled) {
-            if (nbrs[v].empty() || (fixed[v] && slide[v] == Slide::none)) continue;
-            double step = 0;
-            for (const std::uint32_t u : nbrs[v]) step += (h.pos[u] - h.pos[v]).norm();
-            step *= 0.5 / double(nbrs[v].size());
-            for (int level = 0, tries = 0; level < 6 && tries < 48; ++tries) {
-                bool moved = false;
-                for (int d = 0; d < 14 && !moved; ++d) {
-                    Vec3 target = h.pos[v];
-                    if (d < 6)
-                        target[d / 2] += d % 2 ? -step : step;
-                    else  // the cube's diagonals: a corner is often opened most by a move across two axes
-                        for (int k = 0; k < 3; ++k) target[k] += ((d - 6) >> k & 1 ? -step : step) * 0.57735026918962573;
-                    moved = constrain(v, target) && try_at(v, target, untangler);
-                }
-                if (moved)
-                    ++kept;
-                else
-                    step *= 0.5, ++level;
+        (void)gather_tangled();
+        for (const std::uint32_t v : tangled)
+            if (!nbrs[v].empty() && !(fixed[v] && slide[v] == Slide::none)) compass(v, untangler);
+    }
+    // where hexes stay inverted, every single move may invert a neighbour's hex: the rescue lets the compass
+    // trade inverted hexes for a lower tangle on the inverted hexes' corners and their neighbours, then
+    // keeps the whole attempt only if the mesh ends with fewer inverted hexes
+    const std::uint64_t before = gather_tangled();
+    if (rounds > 0 && before > 0) {
+        const std::vector<Vec3> saved = h.pos;
+        const std::uint32_t kept_before = kept;
+        auto tangle_only = [&](std::uint32_t v, const Score& after, const Score& prior) {
+            return after.tangle < prior.tangle && (h.vert_dim[v] != 0 || after.sum >= prior.sum);
+        };
+        std::uint64_t after = before;
+        for (std::uint32_t r = 0; r < rounds && after > 0; ++r) {
+            std::vector<std::uint32_t> ring = tangled;
+            for (const std::uint32_t v : tangled) ring.insert(ring.end(), nbrs[v].begin(), nbrs[v].end());
+            sort_unique(ring);
+            for (const std::uint32_t v : ring)
+                if (!nbrs[v].empty() && !(fixed[v] && slide[v] == Slide::none)) compass(v, tangle_only);
+            for (const std::uint32_t v : ring) {
+                const std::vector<std::uint32_t>& of = fixed[v] ? on_cell[v] : nbrs[v];
+                if (of.empty() || (slide[v] == Slide::arc && of.size() != 2)) continue;
+                Vec3 target = average(of);
+                if (constrain(v, target) && try_at(v, target, smoother)) ++kept;
             }
+            after = gather_tangled();
         }
+        if (after >= before) h.pos = saved, kept = kept_before;
     }
     return kept;
 }

@@ -77,7 +77,11 @@ struct Quality {
 /// not drop (for a node also their summed scaled Jacobian: at coarse resolutions nodes are most vertices)
 /// — so no hex gets inverted and inverted hexes can only get better. After each round the corners
 /// of hexes still inverted take compass steps (on their cells) that lower Σ over their hexes' corners of the
-/// squared shortfall below a scaled Jacobian of 0.05, again adding no inverted hex.
+/// squared shortfall below a scaled Jacobian of 0.05, again adding no inverted hex. Where hexes are still
+/// inverted after the rounds (a tangle in which every single move inverts a neighbour's hex), a rescue
+/// pass runs up to `rounds` more rounds of the compass on the inverted hexes' corners and their neighbours
+/// with only "less tangled" as the rule, then the averaging; it is kept only if the whole mesh ends with
+/// fewer inverted hexes, else every position is put back.
 /// Vertices in id order, `rounds` passes: deterministic. Returns the moves kept.
 /// Cost: O(rounds · (hexes + Σ over kept vertices of their cell's simplices) + hexes log hexes).
 std::uint32_t smooth_hexes(HexMesh& h, std::uint32_t rounds, const igm::IntegerGridMap* surfaces = nullptr,
