@@ -37,6 +37,7 @@ add_library(hexc_engine
   build/build_complex.cpp
   build/split_blocks.cpp
   igm/igm.cpp
+  igm/optimize.cpp
   hex/hex_mesh.cpp
   remesh/remesh.cpp
 )

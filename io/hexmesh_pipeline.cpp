@@ -142,10 +142,11 @@ std::unique_ptr<Model> read_quantized_model(const std::filesystem::path& hexex, 
 }
 
 void mesh_model(HexRun& run, const igm::IgmOptions& opt, std::uint32_t smooth,
-                const std::function<void(const igm::IntegerGridMap&)>& after_map) {
+                const std::function<void(const igm::IntegerGridMap&)>& after_map, bool optimize) {
     const Model& md = *run.model;
     auto t0 = Clock::now();
     run.map = igm::compute_igm(md.mesh, md.emb, md.cx, opt);
+    if (optimize) run.distortion = igm::optimize_distortion(run.map);
     run.seconds.igm = since(t0);
     if (after_map) after_map(run.map);
     t0 = Clock::now();

@@ -17,6 +17,7 @@
 #include "complex/model.hpp"
 #include "hex/hex_mesh.hpp"
 #include "igm/igm.hpp"
+#include "igm/optimize.hpp"
 #include "quantize/check_quantization.hpp"
 #include "quantize/quantize.hpp"
 
@@ -99,6 +100,13 @@ inline constexpr std::uint32_t kPipelineSmoothRounds = 10;
 /// n04c_transition_prism at N = 10000 (README, Hex meshes).
 [[nodiscard]] std::uint64_t default_layout_hexes(std::uint64_t hexes);
 
+/// Whether the meshing pipeline runs igm::optimize_distortion after the blockwise maps by default (hexcollapse
+/// mesh --optimize-map / --no-optimize-map, the demo, the API's MapSettings::optimize_map, kept equal by a
+/// test): measured on the 13 samples (README, Hex meshes) it removed the last 2 inverted hexes of the
+/// block-structured meshes and raised the least scaled Jacobian at --hexes 10000 (cylinder 0.003 -> 0.523)
+/// for under 3.5 s of optimisation per run.
+inline constexpr bool kPipelineOptimizeMap = true;
+
 /// What prepare_model does after reading.
 struct PrepareOptions {
     QuantizationSource quant;
@@ -133,6 +141,7 @@ struct HexRun {
     struct Seconds {
         double read = 0, build = 0, igm = 0, extract = 0, total = 0;
     } seconds;
+    std::optional<igm::DistortionStats> distortion;  ///< when mesh_model optimised the map (its seconds are in igm)
 };
 
 /// Reads and builds the model with its quantization applied. Throws io::ParseError / BuildError for bad
@@ -158,7 +167,8 @@ void scale_lengths(Complex& cx, std::int32_t scale, const std::string& source);
 /// The map, extraction (then `smooth` rounds of hex::smooth_hexes) and measurements on a model already
 /// quantized (generated inputs). `after_map`, when set, is called between the map and the extraction
 /// (progress reports).
+/// `optimize`: igm::optimize_distortion between the map and the extraction (mesh --optimize-map).
 void mesh_model(HexRun& run, const igm::IgmOptions& opt = {}, std::uint32_t smooth = 0,
-                const std::function<void(const igm::IntegerGridMap&)>& after_map = {});
+                const std::function<void(const igm::IntegerGridMap&)>& after_map = {}, bool optimize = false);
 
 }  // namespace hexc::io

@@ -132,10 +132,14 @@ TEST_CASE("cli/mesh: zero elements are collapsed first; stats with the collapse'
     CHECK(fs::exists(mesh));
     const std::string js = slurp(stats);
     for (const char* key : {"\"zero\"", "\"ops\"", "\"arc_collapses\"", "\"block_collapses\"", "\"complex_after\"",
-                            "\"collapse\"", "\"quantize\"", "\"igm\"", "\"extract\"", "\"hexes\"",
+                            "\"collapse\"", "\"quantize\"", "\"igm\"", "\"extract\"", "\"hexes\"", "\"optimize_map\"",
                             "\"min_scaled_jacobian\"", "\"inverted\": 0", "\"conforming\": true",
                             "\"bijective_blocks_percent\""})
         CHECK_MESSAGE(js.find(key) != std::string::npos, key);
+    CHECK(out.find("optimize map   symmetric Dirichlet") != std::string::npos);
+    CHECK(run({"mesh", model, "-q", hexq, "--no-optimize-map", "--stats", stats}, out, err) == 0);
+    CHECK(slurp(stats).find("\"optimize_map\"") == std::string::npos);
+    CHECK(out.find("optimize map") == std::string::npos);
     // block-structured: collapse under the layout's quantization (default N/64 hexes, or the coarsest), then
     // every arc of the reduced complex >= 1
     const int rc2 = run({"mesh", model, "--block-structured", "--hexes", "640", "--stats", stats}, out, err);
@@ -222,4 +226,5 @@ TEST_CASE("pipeline/the API's collapse and smoothing defaults are the meshing pi
     CHECK(collapse::CollapseOptions{}.patch_merge);  // hexcollapse collapse keeps them on
     CHECK(collapse::CollapseOptions{}.arc_merge);
     CHECK(hexcollapse::MapSettings{}.smooth == io::kPipelineSmoothRounds);
+    CHECK(hexcollapse::MapSettings{}.optimize_map == io::kPipelineOptimizeMap);
 }

@@ -347,7 +347,7 @@ HexMesh Pipeline::mesh(const MapSettings& settings, const ProgressFn& progress) 
         hexc::io::mesh_model(run, o, settings.smooth, [&](const hexc::igm::IntegerGridMap&) {
             report(progress, Stage::map, nb, nb, tets);
             report(progress, Stage::extract, 0, 1, tets);
-        });
+        }, settings.optimize_map);
         HexMesh h;
         const hexc::hex::HexMesh& x = run.hexes;
         h.positions.reserve(3 * x.pos.size());

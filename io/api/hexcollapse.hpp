@@ -147,6 +147,8 @@ struct MapSettings {
     /// (hexcollapse mesh --smooth, 10 there too)
     std::uint32_t smooth = 10;
     std::uint32_t max_refinements = 4;  ///< refine-and-map-again rounds for blocks left inverted
+    /// lower the assembled map's distortion before extracting (hexcollapse mesh --optimize-map, on there too)
+    bool optimize_map = true;
 };
 
 /// The hex mesh and its quality.

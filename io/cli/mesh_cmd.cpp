@@ -30,6 +30,7 @@ struct MeshOptions {
     std::uint32_t smooth = io::kPipelineSmoothRounds;
     bool quiet = false;
     bool progress = false;
+    bool optimize_map = io::kPipelineOptimizeMap;
     io::RemeshWhen remesh = io::RemeshWhen::never;  // opt-in until it pays (engine/DESIGN.md, Remeshing)
     remesh::RemeshOptions rm;
 };
@@ -72,6 +73,9 @@ std::optional<MeshOptions> parse_mesh(std::span<const std::string_view> args, st
             opt.smooth = parse_int<std::uint32_t>(r, name, r.value(name), 0, 1000);
         } else if (name == "--threads") {
             opt.threads = parse_int<unsigned>(r, name, r.value(name), 1, 256);
+        } else if (name == "--optimize-map" || name == "--no-optimize-map") {
+            r.no_value(name);
+            opt.optimize_map = name == "--optimize-map";
         } else if (name == "--quiet") {
             r.no_value(name);
             opt.quiet = true;
@@ -126,6 +130,11 @@ std::string stats_json(const MeshOptions& opt, const io::HexRun& run, const Prep
         j.flush();
         return os.str();
     }
+    if (run.distortion)
+        j << ",\n  \"optimize_map\": {\"energy_before\": " << run.distortion->energy_before << ", \"energy_after\": "
+          << run.distortion->energy_after << ", \"iterations\": " << run.distortion->iterations << ", \"variables\": "
+          << run.distortion->variables << ", \"reverted\": " << (run.distortion->reverted ? "true" : "false")
+          << ", \"seconds\": " << run.distortion->seconds << "}";
     j << ",\n  \"igm\": {\"blocks\": " << run.map.blocks.size() << ", \"bijective_blocks_tutte\": "
       << run.map.bijective_blocks_after_tutte() << ", \"bijective_blocks\": " << run.map.bijective_blocks()
       << ", \"splits\": " << run.map.splits << "},\n"
@@ -151,6 +160,10 @@ void print_hex_report(const io::HexRun& run, std::ostream& out) {
         << run.map.blocks.size() << ", after untangling " << run.map.bijective_blocks() << "/"
         << run.map.blocks.size() << " (" << run.map.bijective_blocks_percent() << "%), splits "
         << run.map.splits << "\n";
+    if (const auto& d = run.distortion)
+        out << "optimize map   symmetric Dirichlet " << d->energy_before << " -> " << d->energy_after << "  ("
+            << d->iterations << " L-BFGS iterations, " << d->variables << " free vertices"
+            << (d->reverted ? ", reverted: a tet inverted" : "") << ", " << d->seconds << " s)\n";
     for (std::size_t b = 0; b < run.map.blocks.size(); ++b) {
         const igm::BlockMap& bm = run.map.blocks[b];
         if (!bm.bijective())
@@ -172,7 +185,8 @@ std::string mesh_usage() {
            "                        [--block-structured [--layout M|coarsest]] [--order O] [--seed S]\n"
            "                        [--check C]\n"
            "                        [-o OUT.{mesh,vtu,ovm}] [--stats S.json] [--scale K] [--smooth R]\n"
-           "                        [--threads N] [--quiet] [--progress] [--remesh | --no-remesh]\n"
+           "                        [--no-optimize-map] [--threads N] [--quiet] [--progress]\n"
+           "                        [--remesh | --no-remesh]\n"
            "                        [--remesh-target DEG] [--relax | --no-relax] [--no-node-merge]\n"
            "                        [--patch-merge] [--arc-merge]\n"
            "\n"
@@ -213,6 +227,9 @@ std::string mesh_usage() {
            "                          of bijective block maps)\n"
            "  --no-remesh             never remesh (the default)\n"
            "  --remesh-target DEG     remesh until every tet's smallest dihedral angle is >= DEG (default 5)\n"
+           "  --optimize-map, --no-optimize-map  after the blockwise maps, lower their distortion (symmetric\n"
+           "                          Dirichlet against the XYZ shape, every block-interior and patch-interior\n"
+           "                          vertex free, nodes and arcs fixed, no tet flips; default: on)\n"
            "  --threads N             threads mapping blocks (default: all cores; results do not depend on it)\n"
            "  --quiet                 print nothing on success\n"
            "  --progress              print each stage, and the operator counts after every collapse operator,\n"
@@ -264,7 +281,7 @@ int run_mesh_command(std::span<const std::string_view> args, std::ostream& out) 
         return exit_violation;
     }
     stage("map and extract");
-    io::mesh_model(run, io_opt, opt->smooth);
+    io::mesh_model(run, io_opt, opt->smooth, {}, opt->optimize_map);
     stage("done");
     run.seconds.total = elapsed();
     if (!opt->output.empty()) io::write_hex_mesh(opt->output, run.hexes);
