@@ -103,8 +103,8 @@ inline constexpr std::uint32_t kPipelineSmoothRounds = 10;
 /// Whether the meshing pipeline runs igm::optimize_distortion after the blockwise maps by default (hexcollapse
 /// mesh --optimize-map / --no-optimize-map, the demo, the API's MapSettings::optimize_map, kept equal by a
 /// test): measured on the 13 samples (README, Hex meshes) it removed the last 2 inverted hexes of the
-/// block-structured meshes and raised the least scaled Jacobian at --hexes 10000 (cylinder 0.003 -> 0.523)
-/// for under 3.5 s of optimisation per run.
+/// block-structured meshes and raised the least scaled Jacobian at --hexes 10000 (cylinder 0.003 -> 0.550)
+/// for at most 6.7 s of optimisation per run.
 inline constexpr bool kPipelineOptimizeMap = true;
 
 /// What prepare_model does after reading.

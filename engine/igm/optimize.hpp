@@ -22,7 +22,7 @@
 namespace hexc::igm {
 
 struct DistortionOptions {
-    std::uint32_t max_iterations = 200;  ///< L-BFGS iterations
+    std::uint32_t max_iterations = 1000;  ///< L-BFGS iterations
     double rel_tolerance = 1e-7;         ///< stop when an iteration lowers E by less than this share
 };
 
