@@ -84,7 +84,7 @@ struct Problem {
     std::vector<std::vector<std::uint32_t>> var_of;  ///< per block, per local vertex: variable or kFixed
     std::vector<std::uint8_t> active;                ///< per block: bijective, so optimised
     std::vector<double> scale;                       ///< per block: (cuboid volume / XYZ volume)^(1/3)
-    std::vector<std::vector<Mat3>> ref_inv;          ///< per block, per tet: R⁻¹
+    std::vector<std::vector<Mat3>> ref, ref_inv;     ///< per block, per tet: R and R⁻¹
     std::vector<std::vector<double>> ref_vol;        ///< per block, per tet: det R / 6
     double total_vol = 0;
     Eigen::Index n = 0;
@@ -129,7 +129,7 @@ struct Problem {
                 const double det = P.determinant();
                 if (!(det > 0)) return std::numeric_limits<double>::infinity();
                 const Mat3& Ri = ref_inv[b][t];
-                const Mat3 J = P * Ri, M = P.inverse(), Jinv = Ri.inverse() * M;
+                const Mat3 J = P * Ri, M = P.inverse(), Jinv = ref[b][t] * M;
                 const double w = ref_vol[b][t] / 6.0;
                 e += w * (J.squaredNorm() + Jinv.squaredNorm());
                 if (!g) continue;
@@ -181,6 +181,7 @@ Eigen::VectorXd build(Problem& p) {
     p.var_of.resize(nb);
     p.active.assign(nb, 0);
     p.scale.assign(nb, 1.0);
+    p.ref.resize(nb);
     p.ref_inv.resize(nb);
     p.ref_vol.resize(nb);
     for (std::uint32_t b = 0; b < nb; ++b) {
@@ -200,6 +201,7 @@ Eigen::VectorXd build(Problem& p) {
         p.scale[b] = std::cbrt(vu / vx);
         for (const auto& c : bm.tets) {
             const Mat3 R = p.scale[b] * edges({bm.xyz[c[0]], bm.xyz[c[1]], bm.xyz[c[2]], bm.xyz[c[3]]});
+            p.ref[b].push_back(R);
             p.ref_inv[b].push_back(R.inverse());
             p.ref_vol[b].push_back(R.determinant() / 6.0);
             p.total_vol += R.determinant() / 6.0;
