@@ -529,93 +529,124 @@ Slide node_slide(const Complex& cx, const igm::IntegerGridMap& map, Node n, std:
     return Slide::patch;
 }
 
-}  // namespace
+/// smooth_hexes' state: the hex mesh's vertex adjacency, which vertices are kept on their cell and where
+/// they may slide, and the moves (hex_mesh.hpp states the rules).
+class Smoother {
+public:
+    Smoother(HexMesh& h, const igm::IntegerGridMap* surfaces, const Complex* cx)
+        : h_(h), surfaces_(surfaces), nv_(h.n_verts()), hexes_of_(nv_), nbrs_(nv_), fixed_(nv_, 0),
+          slide_(nv_, Slide::none), slide_cells_(nv_), on_cell_(nv_),
+          grids_(surfaces ? surfaces->patches.size() : 0) {
+        build_adjacency();
+        mark_kept();
+        if (surfaces_) find_slides(cx);
+    }
 
-std::uint32_t smooth_hexes(HexMesh& h, std::uint32_t rounds, const igm::IntegerGridMap* surfaces, const Complex* cx) {
-    // vertex -> hexes and vertex -> hex-edge neighbours, as sorted CSR-like lists
-    const std::uint32_t nv = h.n_verts();
-    std::vector<std::vector<std::uint32_t>> hexes_of(nv), nbrs(nv);
-    constexpr std::array<std::array<int, 2>, 12> kEdge{
-        {{0, 1}, {1, 2}, {2, 3}, {3, 0}, {4, 5}, {5, 6}, {6, 7}, {7, 4}, {0, 4}, {1, 5}, {2, 6}, {3, 7}}};
-    for (std::uint32_t i = 0; i < h.n_hexes(); ++i) {
-        for (const std::uint32_t v : h.hexes[i]) hexes_of[v].push_back(i);
-        for (const auto& e : kEdge) {
-            nbrs[h.hexes[i][e[0]]].push_back(h.hexes[i][e[1]]);
-            nbrs[h.hexes[i][e[1]]].push_back(h.hexes[i][e[0]]);
+    /// `rounds` rounds of averaging and compass steps, then the rescue where hexes stay inverted.
+    /// Returns the moves kept.
+    std::uint32_t run(std::uint32_t rounds) {
+        for (std::uint32_t r = 0; r < rounds; ++r) {
+            for (std::uint32_t v = 0; v < nv_; ++v) average_move(v);
+            // the corners of hexes still inverted: a compass search on each (axis and diagonal steps from half
+            // the mean neighbour distance, halved when none helps) on the tangle measure, never adding an
+            // inverted hex — the average alone stalls where every neighbour pulls the same wrong way
+            (void)gather_tangled();
+            for (const std::uint32_t v : tangled_)
+                if (movable(v)) compass(v, &Smoother::untangler);
         }
+        if (rounds > 0) rescue(rounds);
+        return kept_;
     }
-    for (auto& n : nbrs) sort_unique(n);
-    // kept: vertices on the domain's boundary (a face of one hex only) and on features (their cell's
-    // flags, or a quad of a feature patch); everything else may leave its cell's image, which inside the
-    // domain is no constraint on the hex mesh
-    std::vector<std::uint8_t> fixed(nv, 0);
-    const std::vector<QuadKey> faces = sorted_hex_faces(h);
-    for (std::size_t a = 0; a < faces.size();) {
-        std::size_t b = a + 1;
-        while (b < faces.size() && faces[b] == faces[a]) ++b;
-        if (b - a == 1)
-            for (const std::uint32_t v : faces[a]) fixed[v] = 1;
-        a = b;
-    }
-    for (std::uint32_t v = 0; v < nv; ++v)
-        if (h.vert_flags[v] & flag_feature) fixed[v] = 1;
-    for (std::size_t q = 0; q < h.quads.size(); ++q)
-        if (h.quad_flags[q] & flag_feature)
-            for (const std::uint32_t v : h.quads[q]) fixed[v] = 1;
-    // with the cells' images, a kept vertex slides on its own cell towards its neighbours on that cell:
-    // a patch vertex among the patch's quads, an arc vertex between its arc neighbours; with the complex,
-    // a node too (node_slide), else nodes stay
-    std::vector<Slide> slide(nv, Slide::none);
-    std::vector<std::vector<std::uint32_t>> slide_cells(nv), on_cell(nv);
-    if (surfaces) {
-        for (std::uint32_t v = 0; v < nv; ++v) {
-            if (!fixed[v]) continue;
-            const std::uint32_t c = h.vert_cell[v];
-            if (h.vert_dim[v] == 2 && c < surfaces->patches.size() && !surfaces->patches[c].tris.empty())
-                slide[v] = Slide::patch, slide_cells[v] = {c};
-            if (h.vert_dim[v] == 1 && c < surfaces->arcs.size() && surfaces->arcs[c].xyz.size() >= 2)
-                slide[v] = Slide::arc, slide_cells[v] = {c};
-            if (h.vert_dim[v] == 0 && cx) slide[v] = node_slide(*cx, *surfaces, Node{c}, slide_cells[v]);
-        }
-        // neighbours on the surface: the corners next to v in the quads of its patches
-        for (std::size_t q = 0; q < h.quads.size(); ++q)
-            for (int c = 0; c < 4; ++c) {
-                const std::uint32_t v = h.quads[q][c];
-                const auto& cells = slide_cells[v];
-                if (slide[v] != Slide::patch || std::find(cells.begin(), cells.end(), h.quad_patch[q].v) == cells.end()) continue;
-                on_cell[v].push_back(h.quads[q][(c + 1) % 4]);
-                on_cell[v].push_back(h.quads[q][(c + 3) % 4]);
-            }
-        // neighbours on the curve: points of its arcs, or the nodes where those arcs end
-        for (std::uint32_t v = 0; v < nv; ++v) {
-            if (slide[v] != Slide::arc) continue;
-            for (const std::uint32_t a : slide_cells[v]) {
-                const igm::ArcMap& am = surfaces->arcs[a];
-                const double tol = 1e-12 * (1.0 + am.xyz.front().norm() + am.xyz.back().norm());
-                for (const std::uint32_t u : nbrs[v]) {
-                    const bool same_arc = h.vert_dim[u] == 1 && h.vert_cell[u] == a;
-                    const bool end_node = h.vert_dim[u] == 0 && ((h.pos[u] - am.xyz.front()).norm() <= tol ||
-                                                                 (h.pos[u] - am.xyz.back()).norm() <= tol);
-                    if (same_arc || end_node) on_cell[v].push_back(u);
-                }
-            }
-        }
-        for (auto& n : on_cell) sort_unique(n);
-    }
-    // a vertex's hexes in one pass over their corners: minus how many are inverted, their least and summed
-    // scaled Jacobian, and how tangled they are — Σ over the corners of the squared shortfall below a
-    // small positive scaled Jacobian: it sees every corner, so a compass step can open one inverted corner
-    // while another hex of the vertex only gives up some slack
+
+private:
+    /// A vertex's hexes in one pass over their corners: minus how many are inverted, their least and summed
+    /// scaled Jacobian, and how tangled they are — Σ over the corners of the squared shortfall below a
+    /// small positive scaled Jacobian: it sees every corner, so a compass step can open one inverted corner
+    /// while another hex of the vertex only gives up some slack.
     struct Score {
         int valid = 0;
         double least = std::numeric_limits<double>::infinity(), sum = 0, tangle = 0;
     };
-    auto score = [&](std::uint32_t v) {
+    using Rule = bool (Smoother::*)(std::uint32_t, const Score&, const Score&) const;
+
+    /// vertex -> hexes and vertex -> hex-edge neighbours, sorted
+    void build_adjacency() {
+        constexpr std::array<std::array<int, 2>, 12> kEdge{
+            {{0, 1}, {1, 2}, {2, 3}, {3, 0}, {4, 5}, {5, 6}, {6, 7}, {7, 4}, {0, 4}, {1, 5}, {2, 6}, {3, 7}}};
+        for (std::uint32_t i = 0; i < h_.n_hexes(); ++i) {
+            for (const std::uint32_t v : h_.hexes[i]) hexes_of_[v].push_back(i);
+            for (const auto& e : kEdge) {
+                nbrs_[h_.hexes[i][e[0]]].push_back(h_.hexes[i][e[1]]);
+                nbrs_[h_.hexes[i][e[1]]].push_back(h_.hexes[i][e[0]]);
+            }
+        }
+        for (auto& n : nbrs_) sort_unique(n);
+    }
+
+    /// kept: vertices on the domain's boundary (a face of one hex only) and on features (their cell's flags,
+    /// or a quad of a feature patch); everything else may leave its cell's image, which inside the domain is
+    /// no constraint on the hex mesh
+    void mark_kept() {
+        const std::vector<QuadKey> faces = sorted_hex_faces(h_);
+        for (std::size_t a = 0; a < faces.size();) {
+            std::size_t b = a + 1;
+            while (b < faces.size() && faces[b] == faces[a]) ++b;
+            if (b - a == 1)
+                for (const std::uint32_t v : faces[a]) fixed_[v] = 1;
+            a = b;
+        }
+        for (std::uint32_t v = 0; v < nv_; ++v)
+            if (h_.vert_flags[v] & flag_feature) fixed_[v] = 1;
+        for (std::size_t q = 0; q < h_.quads.size(); ++q)
+            if (h_.quad_flags[q] & flag_feature)
+                for (const std::uint32_t v : h_.quads[q]) fixed_[v] = 1;
+    }
+
+    /// With the cells' images, a kept vertex slides on its own cell towards its neighbours on that cell: a
+    /// patch vertex among the patch's quads, an arc vertex between its arc neighbours; with the complex, a
+    /// node too (node_slide), else nodes stay.
+    void find_slides(const Complex* cx) {
+        for (std::uint32_t v = 0; v < nv_; ++v) {
+            if (!fixed_[v]) continue;
+            const std::uint32_t c = h_.vert_cell[v];
+            if (h_.vert_dim[v] == 2 && c < surfaces_->patches.size() && !surfaces_->patches[c].tris.empty())
+                slide_[v] = Slide::patch, slide_cells_[v] = {c};
+            if (h_.vert_dim[v] == 1 && c < surfaces_->arcs.size() && surfaces_->arcs[c].xyz.size() >= 2)
+                slide_[v] = Slide::arc, slide_cells_[v] = {c};
+            if (h_.vert_dim[v] == 0 && cx) slide_[v] = node_slide(*cx, *surfaces_, Node{c}, slide_cells_[v]);
+        }
+        // neighbours on the surface: the corners next to v in the quads of its patches
+        for (std::size_t q = 0; q < h_.quads.size(); ++q)
+            for (int c = 0; c < 4; ++c) {
+                const std::uint32_t v = h_.quads[q][c];
+                const auto& cells = slide_cells_[v];
+                if (slide_[v] != Slide::patch || std::find(cells.begin(), cells.end(), h_.quad_patch[q].v) == cells.end()) continue;
+                on_cell_[v].push_back(h_.quads[q][(c + 1) % 4]);
+                on_cell_[v].push_back(h_.quads[q][(c + 3) % 4]);
+            }
+        // neighbours on the curve: points of its arcs, or the nodes where those arcs end
+        for (std::uint32_t v = 0; v < nv_; ++v) {
+            if (slide_[v] != Slide::arc) continue;
+            for (const std::uint32_t a : slide_cells_[v]) {
+                const igm::ArcMap& am = surfaces_->arcs[a];
+                const double tol = 1e-12 * (1.0 + am.xyz.front().norm() + am.xyz.back().norm());
+                for (const std::uint32_t u : nbrs_[v]) {
+                    const bool same_arc = h_.vert_dim[u] == 1 && h_.vert_cell[u] == a;
+                    const bool end_node = h_.vert_dim[u] == 0 && ((h_.pos[u] - am.xyz.front()).norm() <= tol ||
+                                                                  (h_.pos[u] - am.xyz.back()).norm() <= tol);
+                    if (same_arc || end_node) on_cell_[v].push_back(u);
+                }
+            }
+        }
+        for (auto& n : on_cell_) sort_unique(n);
+    }
+
+    [[nodiscard]] Score score(std::uint32_t v) const {
         constexpr double kMargin = 0.05;
         Score s;
-        for (const std::uint32_t i : hexes_of[v]) {
+        for (const std::uint32_t i : hexes_of_[v]) {
             std::array<Vec3, 8> p;
-            for (int c = 0; c < 8; ++c) p[c] = h.pos[h.hexes[i][c]];
+            for (int c = 0; c < 8; ++c) p[c] = h_.pos[h_.hexes[i][c]];
             const std::array<double, 8> j = corner_jacobians(p);
             const double sj = *std::min_element(j.begin(), j.end());
             s.valid -= sj > 0 ? 0 : 1;
@@ -624,68 +655,88 @@ std::uint32_t smooth_hexes(HexMesh& h, std::uint32_t rounds, const igm::IntegerG
             for (const double x : j) s.tangle += x < kMargin ? (kMargin - x) * (kMargin - x) : 0.0;
         }
         return s;
-    };
+    }
+
     // never more inverted hexes; for a node also no lower sum: a node shapes every hex around it (a coarse
     // mesh is nodes only), and lifting the worst of a handful of hexes at the others' expense made coarsest
     // averages fall (prism 0.099 -> 0.016)
-    auto no_loss = [&](std::uint32_t v, const Score& after, const Score& before) {
-        return after.valid >= before.valid && (h.vert_dim[v] != 0 || after.sum >= before.sum);
-    };
+    [[nodiscard]] bool no_loss(std::uint32_t v, const Score& after, const Score& before) const {
+        return after.valid >= before.valid && node_keeps_sum(v, after, before);
+    }
+    [[nodiscard]] bool node_keeps_sum(std::uint32_t v, const Score& after, const Score& before) const {
+        return h_.vert_dim[v] != 0 || after.sum >= before.sum;
+    }
     // an averaging move: at the same count the least must not drop either
-    auto smoother = [&](std::uint32_t v, const Score& after, const Score& before) {
+    [[nodiscard]] bool smoother(std::uint32_t v, const Score& after, const Score& before) const {
         if (after.valid != before.valid) return after.valid > before.valid;
         return after.least >= before.least && no_loss(v, after, before);
-    };
+    }
     // a compass step: strictly less tangled
-    auto untangler = [&](std::uint32_t v, const Score& after, const Score& before) {
+    [[nodiscard]] bool untangler(std::uint32_t v, const Score& after, const Score& before) const {
         return after.tangle < before.tangle && no_loss(v, after, before);
-    };
-    auto average = [&](const std::vector<std::uint32_t>& of) {
+    }
+    // the rescue's compass step: less tangled, whatever the count (the rescue as a whole is checked)
+    [[nodiscard]] bool tangle_only(std::uint32_t v, const Score& after, const Score& before) const {
+        return after.tangle < before.tangle && node_keeps_sum(v, after, before);
+    }
+
+    [[nodiscard]] bool movable(std::uint32_t v) const { return !nbrs_[v].empty() && !(fixed_[v] && slide_[v] == Slide::none); }
+
+    [[nodiscard]] Vec3 average(const std::vector<std::uint32_t>& of) const {
         Vec3 avg = Vec3::Zero();
-        for (const std::uint32_t u : of) avg += h.pos[u];
+        for (const std::uint32_t u : of) avg += h_.pos[u];
         return Vec3(avg / double(of.size()));
-    };
-    std::vector<std::unique_ptr<TriangleGrid>> grids(surfaces ? surfaces->patches.size() : 0);
-    // p moved onto v's cells: the nearest point of their images (a kept vertex that cannot slide: false)
-    auto constrain = [&](std::uint32_t v, Vec3& p) {
-        if (!fixed[v]) return true;
-        if (slide[v] == Slide::none) return false;
+    }
+
+    /// p moved onto v's cells: the nearest point of their images (a kept vertex that cannot slide: false)
+    bool constrain(std::uint32_t v, Vec3& p) {
+        if (!fixed_[v]) return true;
+        if (slide_[v] == Slide::none) return false;
         Vec3 best = p;
         double d = std::numeric_limits<double>::infinity();
-        for (const std::uint32_t c : slide_cells[v]) {
+        for (const std::uint32_t c : slide_cells_[v]) {
             Vec3 q;
-            if (slide[v] == Slide::patch) {
-                auto& g = grids[c];
-                if (!g) g = std::make_unique<TriangleGrid>(surfaces->patches[c]);
+            if (slide_[v] == Slide::patch) {
+                auto& g = grids_[c];
+                if (!g) g = std::make_unique<TriangleGrid>(surfaces_->patches[c]);
                 q = g->project(p);
             } else {
-                q = project_on_arc(surfaces->arcs[c], p);
+                q = project_on_arc(surfaces_->arcs[c], p);
             }
             if (const double e = (q - p).squaredNorm(); e < d) d = e, best = q;
         }
         p = best;
         return true;
-    };
-    // v moved to target, kept when accept(v, after, before) holds, else put back
-    auto try_at = [&](std::uint32_t v, const Vec3& target, auto&& accept) {
-        const Vec3 old = h.pos[v];
+    }
+
+    /// v moved to target, kept when the rule holds, else put back
+    bool try_at(std::uint32_t v, const Vec3& target, Rule accept) {
+        const Vec3 old = h_.pos[v];
         if (target == old) return false;
         const Score before = score(v);
-        h.pos[v] = target;
-        if (accept(v, score(v), before)) return true;
-        h.pos[v] = old;
+        h_.pos[v] = target;
+        if ((this->*accept)(v, score(v), before)) return true;
+        h_.pos[v] = old;
         return false;
-    };
-    std::uint32_t kept = 0;
-    std::vector<std::uint32_t> tangled;
-    auto compass = [&](std::uint32_t v, auto&& accept) {
+    }
+
+    /// v to its neighbours' average (on its cell for a kept vertex), by the averaging rule
+    void average_move(std::uint32_t v) {
+        const std::vector<std::uint32_t>& of = fixed_[v] ? on_cell_[v] : nbrs_[v];
+        if (of.empty() || (slide_[v] == Slide::arc && of.size() != 2)) return;
+        Vec3 target = average(of);
+        if (constrain(v, target) && try_at(v, target, &Smoother::smoother)) ++kept_;
+    }
+
+    /// 6 axis and 8 diagonal steps from half the mean neighbour distance, halved when none is accepted
+    void compass(std::uint32_t v, Rule accept) {
         double step = 0;
-        for (const std::uint32_t u : nbrs[v]) step += (h.pos[u] - h.pos[v]).norm();
-        step *= 0.5 / double(nbrs[v].size());
+        for (const std::uint32_t u : nbrs_[v]) step += (h_.pos[u] - h_.pos[v]).norm();
+        step *= 0.5 / double(nbrs_[v].size());
         for (int level = 0, tries = 0; level < 6 && tries < 48; ++tries) {
             bool moved = false;
             for (int d = 0; d < 14 && !moved; ++d) {
-                Vec3 target = h.pos[v];
+                Vec3 target = h_.pos[v];
                 if (d < 6)
                     target[d / 2] += d % 2 ? -step : step;
                 else  // the cube's diagonals: a corner is often opened most by a move across two axes
@@ -693,67 +744,64 @@ std::uint32_t smooth_hexes(HexMesh& h, std::uint32_t rounds, const igm::IntegerG
                 moved = constrain(v, target) && try_at(v, target, accept);
             }
             if (moved)
-                ++kept;
+                ++kept_;
             else
                 step *= 0.5, ++level;
         }
-    };
-    // the corners of the hexes inverted now, sorted; returns how many hexes are inverted
-    auto gather_tangled = [&] {
-        tangled.clear();
+    }
+
+    /// The corners of the hexes inverted now into tangled_, sorted; returns how many hexes are inverted.
+    std::uint64_t gather_tangled() {
+        tangled_.clear();
         std::uint64_t n = 0;
-        for (std::uint32_t i = 0; i < h.n_hexes(); ++i) {
+        for (std::uint32_t i = 0; i < h_.n_hexes(); ++i) {
             std::array<Vec3, 8> p;
-            for (int c = 0; c < 8; ++c) p[c] = h.pos[h.hexes[i][c]];
+            for (int c = 0; c < 8; ++c) p[c] = h_.pos[h_.hexes[i][c]];
             if (scaled_jacobian(p) > 0) continue;
             ++n;
-            tangled.insert(tangled.end(), h.hexes[i].begin(), h.hexes[i].end());
+            tangled_.insert(tangled_.end(), h_.hexes[i].begin(), h_.hexes[i].end());
         }
-        sort_unique(tangled);
+        sort_unique(tangled_);
         return n;
-    };
-    for (std::uint32_t r = 0; r < rounds; ++r) {
-        for (std::uint32_t v = 0; v < nv; ++v) {
-            const std::vector<std::uint32_t>& of = fixed[v] ? on_cell[v] : nbrs[v];
-            if (of.empty() || (slide[v] == Slide::arc && of.size() != 2)) continue;
-            Vec3 target = average(of);
-            if (constrain(v, target) && try_at(v, target, smoother)) ++kept;
-        }
-        // the corners of hexes still inverted: a compass search on each (axis and diagonal steps from half
-        // the mean neighbour distance, halved when none helps) on the tangle measure, never adding an
-        // inverted hex — the average alone stalls where every neighbour pulls the same wrong way
-        (void)gather_tangled();
-        for (const std::uint32_t v : tangled)
-            if (!nbrs[v].empty() && !(fixed[v] && slide[v] == Slide::none)) compass(v, untangler);
     }
-    // where hexes stay inverted, every single move may invert a neighbour's hex: the rescue lets the compass
-    // trade inverted hexes for a lower tangle on the inverted hexes' corners and their neighbours, then
-    // keeps the whole attempt only if the mesh ends with fewer inverted hexes
-    const std::uint64_t before = gather_tangled();
-    if (rounds > 0 && before > 0) {
-        const std::vector<Vec3> saved = h.pos;
-        const std::uint32_t kept_before = kept;
-        auto tangle_only = [&](std::uint32_t v, const Score& after, const Score& prior) {
-            return after.tangle < prior.tangle && (h.vert_dim[v] != 0 || after.sum >= prior.sum);
-        };
+
+    /// Where hexes stay inverted, every single move may invert a neighbour's hex: the compass trades inverted
+    /// hexes for a lower tangle on the inverted hexes' corners and their neighbours, then the averaging; the
+    /// whole attempt is kept only if the mesh ends with fewer inverted hexes.
+    void rescue(std::uint32_t rounds) {
+        const std::uint64_t before = gather_tangled();
+        if (before == 0) return;
+        const std::vector<Vec3> saved = h_.pos;
+        const std::uint32_t kept_before = kept_;
         std::uint64_t after = before;
         for (std::uint32_t r = 0; r < rounds && after > 0; ++r) {
-            std::vector<std::uint32_t> ring = tangled;
-            for (const std::uint32_t v : tangled) ring.insert(ring.end(), nbrs[v].begin(), nbrs[v].end());
+            std::vector<std::uint32_t> ring = tangled_;
+            for (const std::uint32_t v : tangled_) ring.insert(ring.end(), nbrs_[v].begin(), nbrs_[v].end());
             sort_unique(ring);
             for (const std::uint32_t v : ring)
-                if (!nbrs[v].empty() && !(fixed[v] && slide[v] == Slide::none)) compass(v, tangle_only);
-            for (const std::uint32_t v : ring) {
-                const std::vector<std::uint32_t>& of = fixed[v] ? on_cell[v] : nbrs[v];
-                if (of.empty() || (slide[v] == Slide::arc && of.size() != 2)) continue;
-                Vec3 target = average(of);
-                if (constrain(v, target) && try_at(v, target, smoother)) ++kept;
-            }
+                if (movable(v)) compass(v, &Smoother::tangle_only);
+            for (const std::uint32_t v : ring) average_move(v);
             after = gather_tangled();
         }
-        if (after >= before) h.pos = saved, kept = kept_before;
+        if (after >= before) h_.pos = saved, kept_ = kept_before;
     }
-    return kept;
+
+    HexMesh& h_;
+    const igm::IntegerGridMap* surfaces_;
+    const std::uint32_t nv_;
+    std::vector<std::vector<std::uint32_t>> hexes_of_, nbrs_;
+    std::vector<std::uint8_t> fixed_;
+    std::vector<Slide> slide_;
+    std::vector<std::vector<std::uint32_t>> slide_cells_, on_cell_;
+    std::vector<std::unique_ptr<TriangleGrid>> grids_;
+    std::vector<std::uint32_t> tangled_;
+    std::uint32_t kept_ = 0;
+};
+
+}  // namespace
+
+std::uint32_t smooth_hexes(HexMesh& h, std::uint32_t rounds, const igm::IntegerGridMap* surfaces, const Complex* cx) {
+    return Smoother(h, surfaces, cx).run(rounds);
 }
 
 Conformity check_conforming(const HexMesh& h, const Complex& cx) {
