@@ -69,7 +69,7 @@ target_sources(hexc_tests PRIVATE test_refine.cpp)
 target_sources(hexc_tests PRIVATE test_quantize.cpp test_quantize_samples.cpp test_collapse_samples.cpp)
 # engine/igm and engine/hex: the blockwise integer-grid map, hex extraction, the hex writers, `hexcollapse
 # mesh`, and the zero-free shared samples under their reference quantizations.
-target_sources(hexc_tests PRIVATE test_igm.cpp test_igm_collapsed.cpp test_hex.cpp test_pipeline.cpp)
+target_sources(hexc_tests PRIVATE test_igm.cpp test_igm_collapsed.cpp test_igm_local.cpp test_hex.cpp test_pipeline.cpp)
 
 # The installed package, from outside: tests/consumer is a separate CMake project configured against
 # `cmake --install` of this build into a scratch prefix (find_package(hexcollapse CONFIG REQUIRED), link

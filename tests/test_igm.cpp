@@ -272,11 +272,14 @@ TEST_CASE("igm/a block the untangler leaves inverted is refined at its inverted 
     // the boundary pins (5 free vertices in 209 tets) until an edge between fixed vertices is split
     auto g = generated(35, synth::Domain::frame, 9, true, 6000);
     const Model& md = *g.model;
-    igm::IgmOptions no_refine;
+    // the block-local stage repairs this block without the mesh (next test): off here, to test the rounds
+    igm::IgmOptions no_local;
+    no_local.local_max_inverted = 0;
+    igm::IgmOptions no_refine = no_local;
     no_refine.max_refinements = 0;
     const igm::IntegerGridMap coarse = igm::compute_igm(md.mesh, md.emb, md.cx, no_refine);
     REQUIRE(coarse.bijective_blocks() < md.cx.n_blocks());
-    const igm::IntegerGridMap map = igm::compute_igm(md.mesh, md.emb, md.cx);
+    const igm::IntegerGridMap map = igm::compute_igm(md.mesh, md.emb, md.cx, no_local);
     CHECK(map.bijective_blocks() == md.cx.n_blocks());
     CHECK(map.splits > coarse.splits);
     std::uint32_t refined = 0;
@@ -289,4 +292,37 @@ TEST_CASE("igm/a block the untangler leaves inverted is refined at its inverted 
         }
     }
     CHECK(refined >= 1);
+}
+
+TEST_CASE("igm/the block-local stage repairs the block the refinement rounds needed, without touching the mesh") {
+    // the model of the previous test: without mesh refinement rounds, the stage (Newton around the inverted
+    // tets, splits in the block's own tet list) makes every block bijective; the other blocks keep the map
+    // they had without it
+    auto g = generated(35, synth::Domain::frame, 9, true, 6000);
+    const Model& md = *g.model;
+    igm::IgmOptions no_refine;
+    no_refine.max_refinements = 0;
+    igm::IgmOptions plain = no_refine;
+    plain.local_max_inverted = 0;
+    const igm::IntegerGridMap before = igm::compute_igm(md.mesh, md.emb, md.cx, plain);
+    const igm::IntegerGridMap map = igm::compute_igm(md.mesh, md.emb, md.cx, no_refine);
+    REQUIRE(before.bijective_blocks() < md.cx.n_blocks());
+    CHECK(map.bijective_blocks() == md.cx.n_blocks());
+    CHECK(map.splits == before.splits);  // no mesh splits beyond the forced ones
+    std::uint32_t local = 0;
+    for (std::size_t b = 0; b < map.blocks.size(); ++b) {
+        CAPTURE(b);
+        const igm::BlockMap& bm = map.blocks[b];
+        CHECK(bm.refinements == 0);
+        if (before.blocks[b].bijective()) {
+            CHECK(bm.igm == before.blocks[b].igm);
+            CHECK(bm.local_splits == 0);
+        } else {
+            ++local;
+            CHECK(bm.tets.size() >= before.blocks[b].tets.size());
+            CHECK(bm.verts.size() == bm.igm.size());
+            for (const auto& q : bm.tets) CHECK(orient3d(bm.xyz[q[0]], bm.xyz[q[1]], bm.xyz[q[2]], bm.xyz[q[3]]) > 0);
+        }
+    }
+    CHECK(local >= 1);
 }

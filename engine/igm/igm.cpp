@@ -647,6 +647,121 @@ void untangle_if_better(BlockMap& bm, const std::vector<std::array<Vec3, 4>>& re
     bm.untangle_rounds += rounds;
 }
 
+}  // namespace
+
+/// The block-local stage for a block the untanglers leave with a few tets inverted
+/// (IgmOptions::local_max_inverted): projected Newton (Untangler::newton_region) on the free vertices
+/// within IgmOptions::newton_rings rings of the inverted tets, every reference the regular tet of the mean
+/// volume (equal weights); while tets stay inverted, the longest edge (in the map) off the block's boundary of each is split
+/// at its midpoint in the block's own tet list (in the map and in XYZ, so the map stays piecewise linear
+/// over a refinement of the block's tets) and Newton runs again, up to IgmOptions::local_passes times.
+/// Why: those tets are stuck with every free vertex's star kernel empty (no single move helps) and,
+/// with the boundary as it is, no joint move either — Newton drives their det J to 0 from below as ε
+/// shrinks (s09c_bridge coarsest block 5 after two refinement rounds: 2 tets at det J → −3e-9). A split
+/// gives the fold a free vertex to bend around. Unlike the mesh refinement rounds it keeps the map it
+/// starts from, so it does not restart from Tutte. Where it fails bm is left exactly as it came, so the
+/// mesh refinement rounds see main's block (keeping Newton's fewer-inverted positions there changed which
+/// tets those rounds split: cylinder coarsest 5/5 -> 4/5 bijective).
+bool refine_block_locally(BlockMap& bm, const IgmOptions& opt) {
+    std::vector<Vec3> x = bm.igm, xyz = bm.xyz;
+    std::vector<std::uint8_t> fixed = bm.fixed;
+    std::vector<std::array<std::uint32_t, 4>> tets = bm.tets;
+    const double vol = double(bm.size[0]) * double(bm.size[1]) * double(bm.size[2]) / double(tets.size());
+    const double a = std::cbrt(6.0 * std::sqrt(2.0) * vol);  // edge of the regular tet of volume vol
+    const std::array<Vec3, 4> regular{Vec3(0, 0, 0), Vec3(a, 0, 0), Vec3(a / 2, a * std::sqrt(3.0) / 2, 0),
+                                      Vec3(a / 2, a * std::sqrt(3.0) / 6, a * std::sqrt(2.0 / 3.0))};
+    std::vector<std::array<Vec3, 4>> ref(tets.size(), regular);
+    // edges on the block's boundary: those of faces in one tet only
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> boundary;
+    {
+        std::vector<std::array<std::uint32_t, 3>> faces;
+        for (const auto& q : tets)
+            for (const auto& fv : local::face_vert) {
+                std::array<std::uint32_t, 3> f{q[fv[0]], q[fv[1]], q[fv[2]]};
+                std::sort(f.begin(), f.end());
+                faces.push_back(f);
+            }
+        std::sort(faces.begin(), faces.end());
+        for (std::size_t k = 0; k < faces.size();) {
+            std::size_t e = k;
+            while (e < faces.size() && faces[e] == faces[k]) ++e;
+            if (e - k == 1) {
+                const auto& f = faces[k];
+                boundary.insert(boundary.end(), {{f[0], f[1]}, {f[0], f[2]}, {f[1], f[2]}});
+            }
+            k = e;
+        }
+        std::sort(boundary.begin(), boundary.end());
+        boundary.erase(std::unique(boundary.begin(), boundary.end()), boundary.end());
+    }
+    std::uint32_t splits = 0;
+    for (std::uint32_t pass = 0;; ++pass) {
+        {
+            detail::Untangler<3> u(x, tets, ref, fixed, opt.theta);
+            Eigen::VectorXd X = u.pack();
+            u.newton_region(X, opt.newton_rings, opt.newton_rounds, opt.newton_iters);
+            u.unpack(X);
+        }
+        std::vector<std::pair<std::uint32_t, std::uint32_t>> split;
+        bool inverted = false;
+        for (const auto& q : tets) {
+            if (orient3d(x[q[0]], x[q[1]], x[q[2]], x[q[3]]) > 0) continue;
+            inverted = true;
+            // its longest edge (in the map) off the boundary: splitting all six of them grew the tets
+            // ~50% a pass and took longer (block 6 of the bridge: 1636 vs 1368 tets after, 2.0 vs 0.5 s)
+            double longest = -1;
+            std::pair<std::uint32_t, std::uint32_t> pick{NONE, NONE};
+            for (const auto& ev : local::edge_vert) {
+                const std::pair<std::uint32_t, std::uint32_t> e{std::min(q[ev[0]], q[ev[1]]), std::max(q[ev[0]], q[ev[1]])};
+                if (std::binary_search(boundary.begin(), boundary.end(), e)) continue;
+                if (const double l = (x[e.first] - x[e.second]).squaredNorm(); l > longest) longest = l, pick = e;
+            }
+            if (pick.first != NONE) split.push_back(pick);
+        }
+        if (!inverted) {
+            bm.igm = std::move(x);
+            bm.xyz = std::move(xyz);
+            bm.fixed = std::move(fixed);
+            bm.tets = std::move(tets);
+            bm.verts.resize(bm.igm.size(), Vert{});
+            bm.free_verts += splits;
+            bm.inverted_final = 0;
+            bm.local_splits = splits;
+            return true;
+        }
+        if (pass == opt.local_passes || split.empty()) return false;
+        std::sort(split.begin(), split.end());
+        split.erase(std::unique(split.begin(), split.end()), split.end());
+        // the tets around each edge, found once per pass (tets appended by this pass's earlier splits are
+        // searched too: an edge of a split tet's child is looked up in the current list)
+        for (const auto& [i, j] : split) {
+            const auto mid = static_cast<std::uint32_t>(x.size());
+            x.push_back(0.5 * (x[i] + x[j]));
+            xyz.push_back(0.5 * (xyz[i] + xyz[j]));
+            fixed.push_back(0);
+            const std::size_t n0 = tets.size();
+            for (std::size_t t = 0; t < n0; ++t) {
+                int ci = -1, cj = -1;
+                for (int k = 0; k < 4; ++k) {
+                    if (tets[t][k] == i) ci = k;
+                    if (tets[t][k] == j) cj = k;
+                }
+                if (ci < 0 || cj < 0) continue;
+                std::array<std::uint32_t, 4> q2 = tets[t];
+                std::array<Vec3, 4> r2 = ref[t];
+                const Vec3 rm = 0.5 * (ref[t][ci] + ref[t][cj]);
+                tets[t][cj] = mid, ref[t][cj] = rm;  // the child with i
+                q2[ci] = mid, r2[ci] = rm;            // the child with j
+                tets.push_back(q2);
+                ref.push_back(r2);
+            }
+            ++splits;
+        }
+    }
+}
+
+namespace {
+
 void map_block(const TetMesh& m, const std::vector<Tet>& tets, BlockMap& bm, Block b, const IgmOptions& opt) {
     tutte_3d(bm, b);
     bm.inverted_tutte = count_inverted(bm.igm, bm.tets);
@@ -670,6 +785,7 @@ void map_block(const TetMesh& m, const std::vector<Tet>& tets, BlockMap& bm, Blo
     }
     // Around a collapse: XYZ references for the tets flat in the chart, and the vertex sweeps
     if (bm.inverted_final > 0 && opt.vertex_rounds > 0) untangle_if_better(bm, reference_shapes(m, tets, bm, true), opt);
+    if (bm.inverted_final > 0 && bm.inverted_final <= opt.local_max_inverted) (void)refine_block_locally(bm, opt);
 }
 
 /// Runs f(0..n-1) on up to `threads` threads; f writes only its own slot. Rethrows the lowest index's
@@ -737,6 +853,7 @@ Degeneracies forced_degeneracies(const TetMesh& m, const Embedding& emb, const C
 }
 
 namespace {
+
 
 /// Splits that give the untangler room in the given blocks: every edge off the patches with both ends
 /// fixed (in every tet of the block); then per inverted tet without such an edge every face off the patches

@@ -41,6 +41,9 @@
 ///      after IgmOptions::stall_rounds rounds without progress (twice that once it has made some), so it
 ///      never leaves a block worse than Tutte.
 ///      Bijectivity (every tet positive, exact orient3d) is recorded after Tutte and after untangling.
+///      A block then left with at most IgmOptions::local_max_inverted tets inverted goes to the block-local
+///      stage (refine_block_locally): projected Newton around them, splitting their edges in the block's
+///      own tet list where they stay inverted; kept only if it makes the block bijective.
 ///   6. a block still inverted is refined (every edge off the patches between fixed vertices in the block;
 ///      at inverted tets without one, such faces, else the longest interior edge, else the tet; on the
 ///      copy) and mapped again, up to max_refinements times; the other blocks keep their maps.
@@ -88,10 +91,12 @@ struct SideMap {
 /// One block's map into its cuboid [0,size_u]×[0,size_v]×[0,size_w].
 struct BlockMap {
     IVec3 size{};
-    std::vector<Vert> verts;                       ///< sorted mesh vertices of the block's closure
+    std::vector<Vert> verts;                       ///< sorted mesh vertices of the block's closure, then NONE per
+                                                   ///< vertex of the block-local stage (refine_block_locally)
     std::vector<Vec3> igm, xyz;                    ///< per local vertex
     std::vector<std::uint8_t> fixed;               ///< 1: on the block's boundary (node, arc or patch)
-    std::vector<std::array<std::uint32_t, 4>> tets;  ///< local vertex indices, mesh order (positive in XYZ)
+    std::vector<std::array<std::uint32_t, 4>> tets;  ///< local vertex indices, mesh order (positive in XYZ), then
+                                                     ///< the block-local stage's children
     std::vector<std::pair<Node, IVec3>> nodes;     ///< node positions in the frame, sorted by node
     std::vector<SideMap> sides;                    ///< one per halfpatch facing the block
     // ---- report ----
@@ -99,6 +104,7 @@ struct BlockMap {
     std::uint32_t inverted_tutte = 0, inverted_final = 0;  ///< tets not strictly positive (exact orient3d)
     std::uint32_t untangle_rounds = 0;
     std::uint32_t refinements = 0;  ///< times the block was refined where it stayed inverted and mapped again
+    std::uint32_t local_splits = 0; ///< edges split in the block's own tet list by the block-local stage
     [[nodiscard]] bool bijective() const { return inverted_final == 0; }
 };
 
@@ -116,6 +122,15 @@ struct IgmOptions {
     std::uint32_t vertex_rounds = 20;
     /// Times a block that stays inverted is refined at its inverted tets and mapped again.
     std::uint32_t max_refinements = 4;
+    /// The block-local stage (refine_block_locally in igm.cpp) on a block the untanglers leave with at most
+    /// this many tets inverted (0: never): projected Newton around them, splitting their edges off the
+    /// boundary in the block's own tet list and solving again, up to local_passes times.
+    std::uint32_t local_max_inverted = 30;
+    std::uint32_t local_passes = 6;
+    /// The stage's Newton: ε rounds, steps per round, rings of free vertices around the inverted tets.
+    std::uint32_t newton_rounds = 30;
+    std::uint32_t newton_iters = 8;
+    std::uint32_t newton_rings = 3;
 };
 
 struct IntegerGridMap {
@@ -163,6 +178,15 @@ struct Degeneracies {
 std::uint32_t untangle(std::vector<Vec3>& x, const std::vector<std::array<std::uint32_t, 4>>& tets,
                        const std::vector<std::array<Vec3, 4>>& ref, const std::vector<std::uint8_t>& fixed,
                        const IgmOptions& opt);
+
+/// The block-local stage of compute_igm (step 5, last): on a block left with tets inverted, projected
+/// Newton around them (equal-weight references), then while tets stay inverted the longest edge off the
+/// block's boundary of each is split at its midpoint in bm's own tet list (map and XYZ) and Newton runs
+/// again, up to IgmOptions::local_passes times. Pre: bm as compute_igm leaves it (fixed boundary
+/// positions, tets positive in XYZ). Post: either bm is bijective, its tets and vertices extended
+/// (appended vertices: verts NONE, fixed 0, XYZ the edge midpoint; local_splits set), or bm is unchanged.
+/// Returns whether bm is bijective.
+bool refine_block_locally(BlockMap& bm, const IgmOptions& opt);
 
 /// Tets of `tets` at positions `x` that are not strictly positive (exact orient3d).
 [[nodiscard]] std::uint32_t count_inverted(const std::vector<Vec3>& x,

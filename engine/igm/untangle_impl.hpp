@@ -14,6 +14,8 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
+#include <Eigen/SparseCholesky>
+#include <Eigen/SparseCore>
 
 #include "core/ids.hpp"
 
@@ -244,8 +246,220 @@ public:
         return moved;
     }
 
+
+    /// Projected Newton on the free vertices within `rings` rings of a non-positive simplex (all of them
+    /// with rings = NONE), the rest held: per simplex the Hessian of its term with respect to J (analytic,
+    /// term_hessian) clamped to positive semi-definite, pulled back to its corners and assembled sparse,
+    /// solved by SimplicialLDLT with a diagonal shift that grows until the factorisation succeeds and the
+    /// step descends; Armijo backtracking; ε by the paper's rule after each round of at most `max_iter`
+    /// steps, from the region's least det J (so a hopeless tet elsewhere in the block does not set it).
+    /// Why: L-BFGS stalls on the refined blocks around a collapse with a few tets inverted (s09c_bridge
+    /// coarsest block 5: 3 of 3203 after every refinement round, each free vertex of them with an empty
+    /// star kernel, so the vertex sweeps cannot move them either), where the energy's curvature spans the
+    /// tets' 4 orders of magnitude in size. X is left at the round with the fewest non-positive simplices
+    /// of the region (the start included). Returns that count. D = 3 only.
+    std::uint32_t newton_region(Eigen::VectorXd& X, std::uint32_t rings, std::uint32_t max_rounds,
+                                std::uint32_t max_iter) const {
+        static_assert(D == 3, "newton_region: 3D only");
+        if (star_.empty()) build_stars();
+        // the region's variables and simplices
+        std::vector<std::uint8_t> in(n_var_, 0);
+        std::vector<std::uint32_t> vars;
+        for (std::uint32_t t = 0; t < simplices_.size(); ++t)
+            if (!(edges(X, simplices_[t]).determinant() > 0))
+                for (const std::uint32_t i : simplices_[t])
+                    if (var_[i] != NONE && !in[var_[i]]) in[var_[i]] = 1, vars.push_back(var_[i]);
+        if (vars.empty()) return 0;
+        for (std::uint32_t r = 0; rings == NONE ? vars.size() < n_var_ : r < rings; ++r) {
+            const std::size_t n0 = vars.size();
+            for (std::size_t a = 0; a < n0; ++a)
+                for (const std::uint32_t t : star_[vars[a]])
+                    for (const std::uint32_t i : simplices_[t])
+                        if (var_[i] != NONE && !in[var_[i]]) in[var_[i]] = 1, vars.push_back(var_[i]);
+            if (vars.size() == n0) break;
+        }
+        std::sort(vars.begin(), vars.end());
+        std::vector<std::uint32_t> slot(n_var_, NONE), simp;
+        for (std::uint32_t a = 0; a < vars.size(); ++a) slot[vars[a]] = a;
+        for (const std::uint32_t v : vars)
+            for (const std::uint32_t t : star_[v]) simp.push_back(t);
+        std::sort(simp.begin(), simp.end());
+        simp.erase(std::unique(simp.begin(), simp.end()), simp.end());
+        const Eigen::Index n = D * static_cast<Eigen::Index>(vars.size());
+        auto gather = [&](const Eigen::VectorXd& Y) {
+            Eigen::VectorXd z(n);
+            for (std::size_t a = 0; a < vars.size(); ++a) z.template segment<D>(D * a) = Y.template segment<D>(D * vars[a]);
+            return z;
+        };
+        auto scatter = [&](const Eigen::VectorXd& z, Eigen::VectorXd& Y) {
+            for (std::size_t a = 0; a < vars.size(); ++a) Y.template segment<D>(D * vars[a]) = z.template segment<D>(D * a);
+        };
+        auto bad_count = [&](const Eigen::VectorXd& Y, double& detmin) {
+            std::uint32_t k = 0;
+            detmin = 1e300;
+            for (const std::uint32_t t : simp) {
+                const double d = (edges(Y, simplices_[t]) * refs_[t].rinv).determinant();
+                detmin = std::min(detmin, d);
+                k += d > 0 ? 0 : 1;
+            }
+            return k;
+        };
+        // the region's energy at Y; with g, its gradient over the region's variables; with H, the
+        // clamped Hessian (lower triangle unused: full triplets)
+        auto energy = [&](const Eigen::VectorXd& Y, double eps, Eigen::VectorXd* g,
+                          std::vector<Eigen::Triplet<double>>* H) {
+            if (g) g->setZero(n);
+            if (H) H->clear();
+            double E = 0;
+            MatD dE;
+            for (const std::uint32_t t : simp) {
+                double det = 0;
+                E += term(Y, t, eps, g ? &dE : nullptr, det);
+                const auto& q = simplices_[t];
+                // d J / d corner c (per axis): r_c, J = edges · rinv
+                std::array<VecD, D + 1> rc;
+                rc[0].setZero();
+                for (int c = 1; c <= D; ++c) rc[c] = refs_[t].rinv.row(c - 1).transpose(), rc[0] -= rc[c];
+                if (g)
+                    for (int c = 0; c <= D; ++c)
+                        if (var_[q[c]] != NONE && slot[var_[q[c]]] != NONE) {
+                            VecD gc = VecD::Zero();
+                            // dE/dx_c = dE/dedges · d edges/dx_c: column c-1 for c >= 1, minus all for c = 0
+                            if (c > 0) gc = dE.col(c - 1);
+                            else for (int k = 0; k < D; ++k) gc -= dE.col(k);
+                            g->template segment<D>(D * slot[var_[q[c]]]) += gc;
+                        }
+                if (!H) continue;
+                const MatD J = edges(Y, q) * refs_[t].rinv;
+                const Eigen::Matrix<double, D * D, D * D> HJ = term_hessian(J, eps, refs_[t].vol);
+                for (int c = 0; c <= D; ++c) {
+                    if (var_[q[c]] == NONE || slot[var_[q[c]]] == NONE) continue;
+                    for (int c2 = 0; c2 <= D; ++c2) {
+                        if (var_[q[c2]] == NONE || slot[var_[q[c2]]] == NONE) continue;
+                        for (int a = 0; a < D; ++a)
+                            for (int a2 = 0; a2 < D; ++a2) {
+                                double h = 0;
+                                for (int b = 0; b < D; ++b)
+                                    for (int b2 = 0; b2 < D; ++b2) h += rc[c](b) * rc[c2](b2) * HJ(a * D + b, a2 * D + b2);
+                                H->emplace_back(D * slot[var_[q[c]]] + a, D * slot[var_[q[c2]]] + a2, h);
+                            }
+                    }
+                }
+            }
+            return E;
+        };
+        Eigen::VectorXd Y = X;
+        double detmin = 0;
+        std::uint32_t best_bad = bad_count(Y, detmin);
+        Eigen::VectorXd best = Y;
+        double eps = std::sqrt(1e-6 + 0.04 * std::pow(std::min(detmin, 0.0), 2));
+        std::vector<Eigen::Triplet<double>> trips;
+        Eigen::VectorXd g, gn;
+        Eigen::SparseMatrix<double> Hs(n, n);
+        Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt;
+        std::uint32_t best_round = 0;
+        for (std::uint32_t round = 0; round < max_rounds && best_bad > 0; ++round) {
+            const double E_prev = energy(Y, eps, nullptr, nullptr);
+            double E = E_prev;
+            for (std::uint32_t it = 0; it < max_iter; ++it) {
+                E = energy(Y, eps, &g, &trips);
+                Hs.setFromTriplets(trips.begin(), trips.end());
+                double diag = 0;
+                for (Eigen::Index k = 0; k < n; ++k) diag = std::max(diag, Hs.coeff(k, k));
+                Eigen::VectorXd d;
+                bool solved = false;
+                for (double shift = 1e-10 * std::max(diag, 1e-300); shift < 1e6 * std::max(diag, 1e-300); shift *= 100) {
+                    Eigen::SparseMatrix<double> A = Hs;
+                    for (Eigen::Index k = 0; k < n; ++k) A.coeffRef(k, k) += shift;
+                    ldlt.compute(A);
+                    if (ldlt.info() != Eigen::Success) continue;
+                    d = -ldlt.solve(g);
+                    if (d.allFinite() && g.dot(d) < 0) {
+                        solved = true;
+                        break;
+                    }
+                }
+                if (!solved) d = -g;
+                const double slope = g.dot(d);
+                const Eigen::VectorXd z0 = gather(Y);
+                double step = 1;
+                bool ok = false;
+                double En = E;
+                for (int ls = 0; ls < 50; ++ls, step *= 0.5) {
+                    scatter(z0 + step * d, Y);
+                    En = energy(Y, eps, nullptr, nullptr);
+                    if (std::isfinite(En) && En <= E + 1e-4 * step * slope) {
+                        ok = true;
+                        break;
+                    }
+                }
+                if (!ok) {
+                    scatter(z0, Y);
+                    break;
+                }
+                const bool small = E - En <= 1e-12 * std::max(1.0, std::abs(E));
+                E = En;
+                if (small) break;
+            }
+            if (const std::uint32_t bad = bad_count(Y, detmin); bad < best_bad) {
+                best = Y, best_bad = bad, best_round = round;
+            } else if (round - best_round >= kNewtonStall) {
+                break;  // no fewer inverted for kNewtonStall rounds: split instead
+            }
+            const double sigma = std::max(1 - E / E_prev, 0.1);
+            const double mu = (1 - sigma) * chi(eps, detmin);
+            eps = detmin < mu ? 2 * std::sqrt(mu * (mu - detmin)) : 1e-13;
+        }
+        X = best;
+        return best_bad;
+    }
+
 private:
     static constexpr std::size_t kMaxLpStar = 40;
+    static constexpr std::uint32_t kNewtonStall = 8;
+
+    /// The Hessian of a simplex term w · [(1-θ) ‖J‖² χ^{-2/3} + θ (1 + d²) / χ] (d = det J) with respect to
+    /// J (index a·D + b for J(a, b)), clamped to positive semi-definite (eigenvalues below 0 set to 0).
+    /// Derivatives: ∂d/∂J = cof J, ∂²d/∂J_ij∂J_kl = Σ_mn ε_ikm ε_jln J_mn; χ' and χ'' in d.
+    Eigen::Matrix<double, D * D, D * D> term_hessian(const MatD& J, double eps, double w) const {
+        using MatH = Eigen::Matrix<double, D * D, D * D>;
+        using VecH = Eigen::Matrix<double, D * D, 1>;
+        const double d = J.determinant(), r = std::sqrt(eps * eps + d * d);
+        const double c = chi(eps, d), c1 = chi_deriv(eps, d), c2 = 0.5 * eps * eps / (r * r * r);
+        const MatD cofm = cofactor(J);
+        VecH cv, jv;
+        for (int a = 0; a < D; ++a)
+            for (int b = 0; b < D; ++b) cv(a * D + b) = cofm(a, b), jv(a * D + b) = J(a, b);
+        MatH Hd = MatH::Zero();
+        auto lc = [](int i, int k, int m) {  // Levi-Civita
+            return (i == k || k == m || i == m) ? 0 : ((i + 1) % 3 == k ? 1 : -1);
+        };
+        for (int i = 0; i < 3; ++i)
+            for (int j = 0; j < 3; ++j)
+                for (int k = 0; k < 3; ++k)
+                    for (int l = 0; l < 3; ++l) {
+                        if (i == k || j == l) continue;
+                        const int m = 3 - i - k, nn = 3 - j - l;
+                        Hd(i * 3 + j, k * 3 + l) = lc(i, k, m) * lc(j, l, nn) * J(m, nn);
+                    }
+        const double tr = J.squaredNorm();
+        // f1 = tr · s(d), s = χ^{-2/3}
+        const double s = 1.0 / std::cbrt(c * c);
+        const double s1 = -(2.0 / 3.0) * s / c * c1;
+        const double s2 = (10.0 / 9.0) * s / (c * c) * c1 * c1 - (2.0 / 3.0) * s / c * c2;
+        MatH H1 = 2 * s * MatH::Identity() + 2 * s1 * (jv * cv.transpose() + cv * jv.transpose()) +
+                  tr * (s2 * cv * cv.transpose() + s1 * Hd);
+        // f2 = (1 + d²) / χ
+        const double q1 = 2 * d / c - (1 + d * d) * c1 / (c * c);
+        const double q2 = 2 / c - 4 * d * c1 / (c * c) - (1 + d * d) * c2 / (c * c) + 2 * (1 + d * d) * c1 * c1 / (c * c * c);
+        const MatH H2 = q2 * cv * cv.transpose() + q1 * Hd;
+        MatH H = w * ((1 - theta_) * H1 + theta_ * H2);
+        H = 0.5 * (H + H.transpose()).eval();
+        Eigen::SelfAdjointEigenSolver<MatH> es(H);
+        const VecH lam = es.eigenvalues().cwiseMax(0.0);
+        return es.eigenvectors() * lam.asDiagonal() * es.eigenvectors().transpose();
+    }
+
     void build_stars() const {
         star_.assign(n_var_, {});
         for (std::uint32_t t = 0; t < simplices_.size(); ++t)
