@@ -267,17 +267,29 @@ TEST_CASE("igm/degeneracies forced by the boundary are split on a copy, and the 
     CHECK(mapped_verts > 0);
 }
 
+namespace {
+
+/// Found by a sweep over generated models: one block of this one keeps an inverted tet whose corners the
+/// boundary pins (5 free vertices in 209 tets) until an edge between fixed vertices is split.
+auto pinned_block_model() { return generated(35, synth::Domain::frame, 9, true, 6000); }
+
+/// No mesh refinement rounds; with `local`, the block-local stage as by default, else off.
+igm::IgmOptions without_refinement(bool local) {
+    igm::IgmOptions o;
+    o.max_refinements = 0;
+    if (!local) o.local_max_inverted = 0;
+    return o;
+}
+
+}  // namespace
+
 TEST_CASE("igm/a block the untangler leaves inverted is refined at its inverted tets and mapped again") {
-    // found by a sweep over generated models: one block of this one keeps an inverted tet whose corners
-    // the boundary pins (5 free vertices in 209 tets) until an edge between fixed vertices is split
-    auto g = generated(35, synth::Domain::frame, 9, true, 6000);
+    auto g = pinned_block_model();
     const Model& md = *g.model;
     // the block-local stage repairs this block without the mesh (next test): off here, to test the rounds
     igm::IgmOptions no_local;
     no_local.local_max_inverted = 0;
-    igm::IgmOptions no_refine = no_local;
-    no_refine.max_refinements = 0;
-    const igm::IntegerGridMap coarse = igm::compute_igm(md.mesh, md.emb, md.cx, no_refine);
+    const igm::IntegerGridMap coarse = igm::compute_igm(md.mesh, md.emb, md.cx, without_refinement(false));
     REQUIRE(coarse.bijective_blocks() < md.cx.n_blocks());
     const igm::IntegerGridMap map = igm::compute_igm(md.mesh, md.emb, md.cx, no_local);
     CHECK(map.bijective_blocks() == md.cx.n_blocks());
@@ -298,14 +310,10 @@ TEST_CASE("igm/the block-local stage repairs the block the refinement rounds nee
     // the model of the previous test: without mesh refinement rounds, the stage (Newton around the inverted
     // tets, splits in the block's own tet list) makes every block bijective; the other blocks keep the map
     // they had without it
-    auto g = generated(35, synth::Domain::frame, 9, true, 6000);
+    auto g = pinned_block_model();
     const Model& md = *g.model;
-    igm::IgmOptions no_refine;
-    no_refine.max_refinements = 0;
-    igm::IgmOptions plain = no_refine;
-    plain.local_max_inverted = 0;
-    const igm::IntegerGridMap before = igm::compute_igm(md.mesh, md.emb, md.cx, plain);
-    const igm::IntegerGridMap map = igm::compute_igm(md.mesh, md.emb, md.cx, no_refine);
+    const igm::IntegerGridMap before = igm::compute_igm(md.mesh, md.emb, md.cx, without_refinement(false));
+    const igm::IntegerGridMap map = igm::compute_igm(md.mesh, md.emb, md.cx, without_refinement(true));
     REQUIRE(before.bijective_blocks() < md.cx.n_blocks());
     CHECK(map.bijective_blocks() == md.cx.n_blocks());
     CHECK(map.splits == before.splits);  // no mesh splits beyond the forced ones
