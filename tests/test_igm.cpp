@@ -267,16 +267,31 @@ TEST_CASE("igm/degeneracies forced by the boundary are split on a copy, and the 
     CHECK(mapped_verts > 0);
 }
 
+namespace {
+
+/// Found by a sweep over generated models: one block of this one keeps an inverted tet whose corners the
+/// boundary pins (5 free vertices in 209 tets) until an edge between fixed vertices is split.
+auto pinned_block_model() { return generated(35, synth::Domain::frame, 9, true, 6000); }
+
+/// No mesh refinement rounds; with `local`, the block-local stage as by default, else off.
+igm::IgmOptions without_refinement(bool local) {
+    igm::IgmOptions o;
+    o.max_refinements = 0;
+    if (!local) o.local_max_inverted = 0;
+    return o;
+}
+
+}  // namespace
+
 TEST_CASE("igm/a block the untangler leaves inverted is refined at its inverted tets and mapped again") {
-    // found by a sweep over generated models: one block of this one keeps an inverted tet whose corners
-    // the boundary pins (5 free vertices in 209 tets) until an edge between fixed vertices is split
-    auto g = generated(35, synth::Domain::frame, 9, true, 6000);
+    auto g = pinned_block_model();
     const Model& md = *g.model;
-    igm::IgmOptions no_refine;
-    no_refine.max_refinements = 0;
-    const igm::IntegerGridMap coarse = igm::compute_igm(md.mesh, md.emb, md.cx, no_refine);
+    // the block-local stage repairs this block without the mesh (next test): off here, to test the rounds
+    igm::IgmOptions no_local;
+    no_local.local_max_inverted = 0;
+    const igm::IntegerGridMap coarse = igm::compute_igm(md.mesh, md.emb, md.cx, without_refinement(false));
     REQUIRE(coarse.bijective_blocks() < md.cx.n_blocks());
-    const igm::IntegerGridMap map = igm::compute_igm(md.mesh, md.emb, md.cx);
+    const igm::IntegerGridMap map = igm::compute_igm(md.mesh, md.emb, md.cx, no_local);
     CHECK(map.bijective_blocks() == md.cx.n_blocks());
     CHECK(map.splits > coarse.splits);
     std::uint32_t refined = 0;
@@ -289,4 +304,33 @@ TEST_CASE("igm/a block the untangler leaves inverted is refined at its inverted 
         }
     }
     CHECK(refined >= 1);
+}
+
+TEST_CASE("igm/the block-local stage repairs the block the refinement rounds needed, without touching the mesh") {
+    // the model of the previous test: without mesh refinement rounds, the stage (Newton around the inverted
+    // tets, splits in the block's own tet list) makes every block bijective; the other blocks keep the map
+    // they had without it
+    auto g = pinned_block_model();
+    const Model& md = *g.model;
+    const igm::IntegerGridMap before = igm::compute_igm(md.mesh, md.emb, md.cx, without_refinement(false));
+    const igm::IntegerGridMap map = igm::compute_igm(md.mesh, md.emb, md.cx, without_refinement(true));
+    REQUIRE(before.bijective_blocks() < md.cx.n_blocks());
+    CHECK(map.bijective_blocks() == md.cx.n_blocks());
+    CHECK(map.splits == before.splits);  // no mesh splits beyond the forced ones
+    std::uint32_t local = 0;
+    for (std::size_t b = 0; b < map.blocks.size(); ++b) {
+        CAPTURE(b);
+        const igm::BlockMap& bm = map.blocks[b];
+        CHECK(bm.refinements == 0);
+        if (before.blocks[b].bijective()) {
+            CHECK(bm.igm == before.blocks[b].igm);
+            CHECK(bm.local_splits == 0);
+        } else {
+            ++local;
+            CHECK(bm.tets.size() >= before.blocks[b].tets.size());
+            CHECK(bm.verts.size() == bm.igm.size());
+            for (const auto& q : bm.tets) CHECK(orient3d(bm.xyz[q[0]], bm.xyz[q[1]], bm.xyz[q[2]], bm.xyz[q[3]]) > 0);
+        }
+    }
+    CHECK(local >= 1);
 }
