@@ -14,6 +14,8 @@
 /// (the model after the run: the operators random-walk the same model across iterations). The share of
 /// the split operations themselves is read off a callgrind profile of these cases (README).
 /// The random draws come from a fixed seed per case, so the operator sequence is the same every run.
+/// The *_fixed variants walk a fixed number of iterations from a fresh model, so two builds run the
+/// same operator sequence (the plain ones walk as far as --benchmark_min_time allows).
 #include <benchmark/benchmark.h>
 
 #include <map>
@@ -71,8 +73,9 @@ void timed_call(Run& r, TetMesh& m, Op&& op) {
     r.derefine_s += now_seconds() - t0;
 }
 
-void BM_patch_shift(benchmark::State& state) {
-    Model& md = *cached_model(0, static_cast<std::uint32_t>(state.range(0)));
+/// `which` keys the cached model, so each registered variant walks its own.
+void patch_shift_walk(benchmark::State& state, int which) {
+    Model& md = *cached_model(which, static_cast<std::uint32_t>(state.range(0)));
     TetMesh& m = md.mesh;
     std::vector<Patch> interior;
     for (std::uint32_t p = 0; p < md.cx.n_patches(); ++p)
@@ -93,8 +96,8 @@ void BM_patch_shift(benchmark::State& state) {
     report(state, r, md);
 }
 
-void BM_arc_patch_shift(benchmark::State& state) {
-    Model& md = *cached_model(1, static_cast<std::uint32_t>(state.range(0)));
+void arc_patch_shift_walk(benchmark::State& state, int which) {
+    Model& md = *cached_model(which, static_cast<std::uint32_t>(state.range(0)));
     TetMesh& m = md.mesh;
     std::mt19937_64 rng(12);
     std::vector<Edge> edges;
@@ -114,8 +117,8 @@ void BM_arc_patch_shift(benchmark::State& state) {
     report(state, r, md);
 }
 
-void BM_node_arc_patch_shift(benchmark::State& state) {
-    Model& md = *cached_model(2, static_cast<std::uint32_t>(state.range(0)));
+void node_arc_patch_shift_walk(benchmark::State& state, int which) {
+    Model& md = *cached_model(which, static_cast<std::uint32_t>(state.range(0)));
     TetMesh& m = md.mesh;
     std::mt19937_64 rng(13);
     Run r;
@@ -132,8 +135,21 @@ void BM_node_arc_patch_shift(benchmark::State& state) {
     report(state, r, md);
 }
 
+void BM_patch_shift(benchmark::State& state) { patch_shift_walk(state, 0); }
+void BM_arc_patch_shift(benchmark::State& state) { arc_patch_shift_walk(state, 1); }
+void BM_node_arc_patch_shift(benchmark::State& state) { node_arc_patch_shift_walk(state, 2); }
+/// The same walks over a fixed number of iterations (about a second each at 10^4-10^5 tets): the runs
+/// above walk as far as --benchmark_min_time allows, so two builds end on different models and their
+/// figures mix the change with the walk's length; these compare two builds on the same operator sequence.
+void BM_patch_shift_fixed(benchmark::State& state) { patch_shift_walk(state, 3); }
+void BM_arc_patch_shift_fixed(benchmark::State& state) { arc_patch_shift_walk(state, 4); }
+void BM_node_arc_patch_shift_fixed(benchmark::State& state) { node_arc_patch_shift_walk(state, 5); }
+
 }  // namespace
 
 BENCHMARK(BM_node_arc_patch_shift)->ArgName("tets")->Arg(10000)->Arg(100000)->Arg(1000000)->UseManualTime()->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_patch_shift)->ArgName("tets")->Arg(10000)->Arg(100000)->Arg(1000000)->UseManualTime()->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_arc_patch_shift)->ArgName("tets")->Arg(10000)->Arg(100000)->Arg(1000000)->UseManualTime()->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_node_arc_patch_shift_fixed)->ArgName("tets")->Arg(10000)->Arg(100000)->Iterations(40)->UseManualTime()->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_patch_shift_fixed)->ArgName("tets")->Arg(10000)->Arg(100000)->Iterations(1000)->UseManualTime()->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_arc_patch_shift_fixed)->ArgName("tets")->Arg(10000)->Arg(100000)->Iterations(300)->UseManualTime()->Unit(benchmark::kMicrosecond);

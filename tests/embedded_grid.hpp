@@ -208,4 +208,16 @@ inline std::string violations(const Model& md) {
     return first_violation(v);
 }
 
+/// 2 x 2 x 2 coarse cells, one block each, the mesh listening to the embedding: the centre node has 6
+/// arcs and 12 patches around it.
+inline std::unique_ptr<Model> octants(int s = 2) {
+    GridSpec g;
+    g.gx = g.gy = g.gz = 2;
+    g.s = s;
+    g.block_of_cell = [](int i, int j, int k) { return static_cast<std::uint32_t>(i + 2 * j + 4 * k); };
+    auto md = grid_model(g);
+    md->mesh.listener = &md->emb;
+    return md;
+}
+
 }  // namespace hexc::fixtures

@@ -18,6 +18,7 @@
 using namespace hexc;
 using fixtures::grid_model;
 using fixtures::GridSpec;
+using fixtures::octants;
 using fixtures::violations;
 using shift_detail::Wheel;
 using test_files::data_root;
@@ -361,17 +362,6 @@ TEST_CASE("arc_patch_shift/on a real sample with chart transitions: tets moved b
 }
 
 namespace {
-
-/// 2 x 2 x 2 coarse cells, one block each: the centre node has 6 arcs and 12 patches around it.
-std::unique_ptr<Model> octants(int s = 2) {
-    GridSpec g;
-    g.gx = g.gy = g.gz = 2;
-    g.s = s;
-    g.block_of_cell = [](int i, int j, int k) { return static_cast<std::uint32_t>(i + 2 * j + 4 * k); };
-    auto md = grid_model(g);
-    md->mesh.listener = &md->emb;
-    return md;
-}
 
 Node centre_node(const Model& md) {
     for (std::uint32_t n = 0; n < md.cx.n_nodes(); ++n)

@@ -138,6 +138,30 @@ public:
         merge_from_ = from;
     }
     void clear_node_merge() { merge_edge_ = Edge{}, merge_from_ = Vert{}; }
+    /// The half of allow_collapse that depends on `from` alone (its cell rules), for callers that try
+    /// several collapses of one vertex (de-refinement): nowhere (a node; an arc vertex whose edges lie on
+    /// two arcs; a patch vertex whose faces lie in two patches), only along its arc `arc`, only along
+    /// patch edges on no arc, or anywhere (a block vertex). `merge`: the edge permit_node_merge lets
+    /// `from` collapse along whatever its cells.
+    struct MoveRule {
+        enum Kind : std::uint8_t { nowhere, along_arc, in_patch, anywhere } kind = anywhere;
+        std::uint32_t arc = NONE;
+        Edge merge;
+    };
+    /// Pre: `star` is star(from). O(|star|) for arc and patch vertices, O(1) otherwise.
+    [[nodiscard]] MoveRule move_rule(const TetMesh& m, Vert from, const std::vector<Tet>& star) const;
+    /// Whether rule r (of e's end `from`) lets a collapse move `from` along e; allow_collapse(e, from)
+    /// refuses exactly when this does or its merge rules do. O(1).
+    [[nodiscard]] bool admits(const MoveRule& r, Edge e) const {
+        if (e == r.merge) return true;
+        switch (r.kind) {
+            case MoveRule::nowhere: return false;
+            case MoveRule::along_arc: return tags_.edge[e.v] == r.arc;
+            case MoveRule::in_patch: return tags_.edge[e.v] == NONE && edge_patch_faces[e.v] > 0;
+            case MoveRule::anywhere: return true;
+        }
+        return false;
+    }
     /// A flip keeps the embedding when its cavity lies in the image of one block: every cavity tet in the
     /// same block, no face between two cavity tets in a patch, and the removed edge (3-2) in no arc and
     /// no patch. The new inner faces and edge then lie in that block's open image too.

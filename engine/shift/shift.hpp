@@ -70,6 +70,9 @@ struct ShiftStats {
     std::uint64_t arc_patch_shifts = 0, node_arc_patch_shifts = 0;      ///< main operators completed
     std::uint64_t tet_splits = 0, face_splits = 0, edge_splits = 0;
     std::uint64_t collapses = 0;  ///< de-refinement edge collapses
+    /// de-refinement: vertices tried, and retries left out (refused by their own star and tags last
+    /// time, and no collapse touched them since)
+    std::uint64_t derefine_tries = 0, derefine_skips = 0;
     std::uint64_t node_merges = 0;  ///< node_merge: nodes moved by an edge collapse instead of NODEARCPATCHSHIFT
     std::array<std::uint64_t, 5> merge_refused{};  ///< node_merge refusals by NodeMergeRefusal
     std::uint64_t patch_merges = 0;  ///< shrink_pillow_patch: vertices of a pillow patch merged away
@@ -252,13 +255,16 @@ std::uint32_t shrink_pillow_patch(TetMesh& m, Embedding& emb, Patch p, Arc movin
 /// Removes the vertices of `dirty` that refinement introduced and the embedding no longer needs, by edge
 /// collapses the embedding allows (nodes never move; arc vertices only along their arc, patch vertices
 /// only within their patch) that leave no sliver. Keeps the vertices it could not remove, up to
-/// DirtyVerts::kMaxDerefineTries calls each (dead ids are dropped).
-/// Cost O(sum of the stars tried).
+/// DirtyVerts::kMaxDerefineTries calls each (dead ids are dropped). Within a call, a vertex whose try
+/// was refused by its own star and tags alone (no collapse tried) is not tried again until a collapse
+/// touches its star; candidates the embedding's cell rules refuse (Embedding::move_rule) are not scored.
+/// Both change no decision. Cost O(sum of the stars tried).
 void derefine(TetMesh& m, DirtyVerts& dirty, ShiftStats& st);
 
 /// One more de-refinement over a run's refinement vertices (`refined`: ids may repeat or have died; it is
 /// sorted and deduplicated in place), newest first, repeated up to max_passes times while a pass removes
 /// any: vertices that stayed needed through kMaxDerefineTries calls are often free once the run is done.
+/// The passes share derefine's "not tried again until touched" state (nothing else runs in between).
 void derefine_listed(TetMesh& m, std::vector<Vert>& refined, ShiftStats& st, int max_passes);
 
 }  // namespace hexc
