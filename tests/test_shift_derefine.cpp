@@ -88,7 +88,7 @@ TEST_CASE("shift/derefine's move rule refuses only collapses the embedding vetoe
     for (std::uint32_t v = 0; v < m.vert_capacity(); ++v) {
         if (!m.alive(Vert{v})) continue;
         m.vert_star(Vert{v}, star);
-        const Embedding::MoveRule rule = md->emb.move_rule(m, Vert{v}, star);
+        const Embedding::MoveRule rule = md->emb.move_rule(Vert{v});
         ++kinds[rule.kind];
         for (const Tet t : star)
             for (int c = 0; c < 4; ++c) {

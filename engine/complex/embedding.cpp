@@ -509,53 +509,37 @@ bool Embedding::allow_flip(const TetMesh& m, std::span<const Tet> tets, Edge rem
     return !removed.valid() || (tags_.edge[removed.v] == NONE && edge_patch_faces[removed.v] == 0);
 }
 
-Embedding::MoveRule Embedding::move_rule(const TetMesh& m, Vert from, const std::vector<Tet>& star) const {
-    MoveRule r;
-    if (from == merge_from_) r.merge = merge_edge_;
-    if (tags_.vert[from.v] != NONE) {
-        r.kind = MoveRule::nowhere;  // nodes never move
-    } else if (vert_arc_edges[from.v] > 0) {
-        // an arc vertex moves only along its own arc, and not at all when it is on two
-        r.kind = MoveRule::along_arc;
-        for (const Tet t : star)
+bool Embedding::allow_collapse(const TetMesh& m, Edge e, Vert from, Vert to) {
+    (void)to;
+    // nodes never move; an arc vertex moves along an arc edge, a patch vertex along a patch edge on no arc
+    const MoveRule rule = move_rule(from);
+    if (!admits(rule, e)) return false;
+    // a node merge: the caller checked where the node's cells go (shift/node_merge.cpp); only the merge
+    // rules below
+    const bool node_merge = e == rule.merge;
+    if (!node_merge && rule.kind == MoveRule::along_arc) {
+        // ... along its own arc only
+        const std::uint32_t a = tags_.edge[e.v];
+        m.vert_star(from, star_);
+        bool other = false;
+        for (const Tet t : star_)
             for_edges_at(m, t, from, [&](Edge f, int) {
-                const std::uint32_t a = tags_.edge[f.v];
-                if (a == NONE || r.kind == MoveRule::nowhere) return;
-                if (r.arc == NONE) r.arc = a;
-                else if (a != r.arc) r.kind = MoveRule::nowhere;
+                if (tags_.edge[f.v] != NONE && tags_.edge[f.v] != a) other = true;
             });
-        if (r.arc == NONE) r.kind = MoveRule::nowhere;
-    } else if (vert_patch_faces[from.v] > 0) {
-        // a patch vertex moves only inside its one patch
-        r.kind = MoveRule::in_patch;
+        if (other) return false;
+    } else if (!node_merge && rule.kind == MoveRule::in_patch) {
+        // ... inside its one patch only
+        m.vert_star(from, star_);
         std::uint32_t p = NONE;
-        for (const Tet t : star) {
+        for (const Tet t : star_) {
             const int lv = m.local_vert(t, from);
             for (int lf = 0; lf < 4; ++lf) {
                 const std::uint32_t hp = tags_.hf[4 * t.v + lf];
                 if (lf == lv || hp == NONE) continue;
                 if (p == NONE) p = hp >> 1;
-                if ((hp >> 1) != p) r.kind = MoveRule::nowhere;
+                if ((hp >> 1) != p) return false;
             }
         }
-    }
-    return r;
-}
-
-bool Embedding::allow_collapse(const TetMesh& m, Edge e, Vert from, Vert to) {
-    (void)to;
-    const bool node_merge = e == merge_edge_ && from == merge_from_;
-    if (node_merge) {
-        // the caller checked where the node's cells go (shift/node_merge.cpp); only the merge rules below
-    } else if (tags_.vert[from.v] != NONE) {
-        return false;  // nodes never move
-    } else if (vert_arc_edges[from.v] > 0 || vert_patch_faces[from.v] > 0) {
-        // what e alone decides first (an arc vertex moves along an arc edge, a patch vertex along a patch
-        // edge on no arc), then the rule from the star
-        const bool on_arc = vert_arc_edges[from.v] > 0;
-        if (on_arc ? tags_.edge[e.v] == NONE : tags_.edge[e.v] != NONE || edge_patch_faces[e.v] == 0) return false;
-        m.vert_star(from, star_);
-        if (!admits(move_rule(m, from, star_), e)) return false;
     }
     // No two elements of the complex may be merged, and the link condition must hold inside every cell's
     // closure: two arc edges (from, c), (to, c) merging, two patch faces (from, c, d), (to, c, d) gluing, or

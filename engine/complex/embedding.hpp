@@ -138,25 +138,31 @@ public:
         merge_from_ = from;
     }
     void clear_node_merge() { merge_edge_ = Edge{}, merge_from_ = Vert{}; }
-    /// The half of allow_collapse that depends on `from` alone (its cell rules), for callers that try
-    /// several collapses of one vertex (de-refinement): nowhere (a node; an arc vertex whose edges lie on
-    /// two arcs; a patch vertex whose faces lie in two patches), only along its arc `arc`, only along
-    /// patch edges on no arc, or anywhere (a block vertex). `merge`: the edge permit_node_merge lets
-    /// `from` collapse along whatever its cells.
+    /// The cell rules of allow_collapse that need no star, for callers that try several collapses of one
+    /// vertex (de-refinement): `from` may not move at all (a node), only along an arc edge (an arc
+    /// vertex), only along a patch edge on no arc (a patch vertex), or anywhere (a block vertex).
+    /// `merge`: the edge permit_node_merge lets `from` collapse along whatever its cells. O(1).
     struct MoveRule {
         enum Kind : std::uint8_t { nowhere, along_arc, in_patch, anywhere } kind = anywhere;
-        std::uint32_t arc = NONE;
         Edge merge;
     };
-    /// Pre: `star` is star(from). O(|star|) for arc and patch vertices, O(1) otherwise.
-    [[nodiscard]] MoveRule move_rule(const TetMesh& m, Vert from, const std::vector<Tet>& star) const;
-    /// Whether rule r (of e's end `from`) lets a collapse move `from` along e; allow_collapse(e, from)
-    /// refuses exactly when this does or its merge rules do. O(1).
+    [[nodiscard]] MoveRule move_rule(Vert from) const {
+        MoveRule r;
+        if (from == merge_from_) r.merge = merge_edge_;
+        r.kind = tags_.vert[from.v] != NONE    ? MoveRule::nowhere
+                 : vert_arc_edges[from.v] > 0   ? MoveRule::along_arc
+                 : vert_patch_faces[from.v] > 0 ? MoveRule::in_patch
+                                                : MoveRule::anywhere;
+        return r;
+    }
+    /// Whether rule r of e's end `from` lets a collapse move `from` along e. allow_collapse(e, from)
+    /// refuses whenever this does (it also checks, on the star, that the arc or patch is the only one at
+    /// `from`, and the merge rules). O(1).
     [[nodiscard]] bool admits(const MoveRule& r, Edge e) const {
         if (e == r.merge) return true;
         switch (r.kind) {
             case MoveRule::nowhere: return false;
-            case MoveRule::along_arc: return tags_.edge[e.v] == r.arc;
+            case MoveRule::along_arc: return tags_.edge[e.v] != NONE;
             case MoveRule::in_patch: return tags_.edge[e.v] == NONE && edge_patch_faces[e.v] > 0;
             case MoveRule::anywhere: return true;
         }

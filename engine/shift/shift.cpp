@@ -268,19 +268,18 @@ enum class Attempt { removed, pinned, refused };
 /// Removes refinement vertex v by the allowed edge collapse that leaves the best-shaped star, unless that
 /// star would be worse than both the current one and kMinQuality (slivers would make later splits fail
 /// in floating point).
-/// `emb`: the mesh's listener when it is the embedding. Its cell rules (Embedding::move_rule) are read
-/// once from the star before anything is scored: a vertex they pin (a node, a vertex on two arcs or two
-/// patches) is not scored at all, and only the edges they admit (an arc vertex's two arc edges, a patch
-/// vertex's patch edges on no arc) are scored and tried. Every other candidate would be vetoed inside
-/// collapse_edge after its full check, so the choice is the same, at a fraction of the cost (s15c's
-/// collapse: 5 238 collapse_edge calls in de-refinement before, 2 225 now).
+/// `emb`: the mesh's listener when it is the embedding. Its cell rules (Embedding::move_rule, O(1)) are
+/// read once before anything is scored: a node is not scored at all, and only the edges they admit (an
+/// arc vertex's arc edges, a patch vertex's patch edges on no arc) are scored and tried. Every other
+/// candidate would be vetoed inside collapse_edge after its full check, so the choice is the same, at a
+/// fraction of the cost (s15c's collapse: 5 238 collapse_edge calls in de-refinement before, 2 225 now).
 Attempt remove_refinement_vertex(TetMesh& m, const Embedding* emb, Vert v, std::vector<Tet>& star, StarCorners& sc,
                                  std::vector<Edge>& cand, std::vector<std::pair<double, Edge>>& ranked) {
     constexpr double kMinQuality = 1e-2;
-    m.vert_star(v, star);
     Embedding::MoveRule rule;  // anywhere: no embedding listens
-    if (emb && (rule = emb->move_rule(m, v, star)).kind == Embedding::MoveRule::nowhere && !rule.merge.valid())
+    if (emb && (rule = emb->move_rule(v)).kind == Embedding::MoveRule::nowhere && !rule.merge.valid())
         return Attempt::pinned;
+    m.vert_star(v, star);
     cand.clear();
     for (const Tet t : star) {
         const int lv = m.local_vert(t, v);
@@ -320,29 +319,34 @@ struct DerefineSession {
     StarCorners sc;
     std::vector<Edge> cand;
     std::vector<std::pair<double, Edge>> ranked;
-    SmallMap slot;                     ///< vertex -> index into `pinned`
+    SmallMap slot;                     ///< vertex -> index into `pinned` (only vertices that were pinned once)
     std::vector<std::uint8_t> pinned;  ///< 1: its last try ended pinned, and no collapse touched it since
+    std::size_t n_pinned = 0;          ///< entries of `pinned` that are 1
 
     explicit DerefineSession(const TetMesh& m) : emb(dynamic_cast<const Embedding*>(m.listener)) {}
-    /// v's index into `pinned` (a new entry, not pinned, on first sight).
-    std::uint32_t slot_of(Vert v) {
-        const std::uint32_t i = slot.insert(v.v, static_cast<std::uint32_t>(pinned.size()));
-        if (i == pinned.size()) pinned.push_back(0);
-        return i;
+    void set_pinned(std::uint32_t k, std::uint8_t p) {
+        n_pinned += p;
+        n_pinned -= pinned[k];
+        pinned[k] = p;
     }
     /// Tries to remove v unless it is pinned and untouched; true when it was removed.
     bool try_remove(TetMesh& m, Vert v, ShiftStats& st) {
-        const std::uint32_t k = slot_of(v);
-        if (pinned[k]) return ++st.derefine_skips, false;
+        std::uint32_t k = slot.find(v.v);
+        if (k != NONE && pinned[k]) return ++st.derefine_skips, false;
         ++st.derefine_tries;
         const Attempt a = remove_refinement_vertex(m, emb, v, star, sc, cand, ranked);
+        if (a == Attempt::pinned && k == NONE) {
+            k = slot.insert(v.v, static_cast<std::uint32_t>(pinned.size()));
+            pinned.push_back(0);
+        }
         if (a != Attempt::removed) {
-            pinned[k] = a == Attempt::pinned ? 1 : 0;
+            if (k != NONE) set_pinned(k, a == Attempt::pinned ? 1 : 0);
             return false;
         }
-        for (const auto& ids : sc.ids)  // star(v) before the collapse: v, `to` and v's link
-            for (const Vert u : ids)
-                if (const std::uint32_t i = slot.find(u.v); i != NONE) pinned[i] = 0;
+        if (n_pinned > 0)  // a collapse touches star(v) before it: v, `to` and v's link
+            for (const auto& ids : sc.ids)
+                for (const Vert u : ids)
+                    if (const std::uint32_t i = slot.find(u.v); i != NONE) set_pinned(i, 0);
         return true;
     }
 };
