@@ -511,15 +511,15 @@ bool Embedding::allow_flip(const TetMesh& m, std::span<const Tet> tets, Edge rem
 
 bool Embedding::allow_collapse(const TetMesh& m, Edge e, Vert from, Vert to) {
     (void)to;
-    const bool node_merge = e == merge_edge_ && from == merge_from_;
-    if (node_merge) {
-        // the caller checked where the node's cells go (shift/node_merge.cpp); only the merge rules below
-    } else if (tags_.vert[from.v] != NONE) {
-        return false;  // nodes never move
-    } else if (vert_arc_edges[from.v] > 0) {
-        // an arc vertex moves only along its own arc
+    // nodes never move; an arc vertex moves along an arc edge, a patch vertex along a patch edge on no arc
+    const MoveRule rule = move_rule(from);
+    if (!admits(rule, e)) return false;
+    // a node merge: the caller checked where the node's cells go (shift/node_merge.cpp); only the merge
+    // rules below
+    const bool node_merge = e == rule.merge;
+    if (!node_merge && rule.kind == MoveRule::along_arc) {
+        // ... along its own arc only
         const std::uint32_t a = tags_.edge[e.v];
-        if (a == NONE) return false;
         m.vert_star(from, star_);
         bool other = false;
         for (const Tet t : star_)
@@ -527,9 +527,8 @@ bool Embedding::allow_collapse(const TetMesh& m, Edge e, Vert from, Vert to) {
                 if (tags_.edge[f.v] != NONE && tags_.edge[f.v] != a) other = true;
             });
         if (other) return false;
-    } else if (vert_patch_faces[from.v] > 0) {
-        // a patch vertex moves only inside its one patch
-        if (tags_.edge[e.v] != NONE || edge_patch_faces[e.v] == 0) return false;
+    } else if (!node_merge && rule.kind == MoveRule::in_patch) {
+        // ... inside its one patch only
         m.vert_star(from, star_);
         std::uint32_t p = NONE;
         for (const Tet t : star_) {

@@ -138,6 +138,36 @@ public:
         merge_from_ = from;
     }
     void clear_node_merge() { merge_edge_ = Edge{}, merge_from_ = Vert{}; }
+    /// The cell rules of allow_collapse that need no star, for callers that try several collapses of one
+    /// vertex (de-refinement): `from` may not move at all (a node), only along an arc edge (an arc
+    /// vertex), only along a patch edge on no arc (a patch vertex), or anywhere (a block vertex).
+    /// `merge`: the edge permit_node_merge lets `from` collapse along whatever its cells. O(1).
+    struct MoveRule {
+        enum Kind : std::uint8_t { nowhere, along_arc, in_patch, anywhere } kind = anywhere;
+        Edge merge;
+    };
+    [[nodiscard]] MoveRule move_rule(Vert from) const {
+        MoveRule r;
+        if (from == merge_from_) r.merge = merge_edge_;
+        r.kind = tags_.vert[from.v] != NONE    ? MoveRule::nowhere
+                 : vert_arc_edges[from.v] > 0   ? MoveRule::along_arc
+                 : vert_patch_faces[from.v] > 0 ? MoveRule::in_patch
+                                                : MoveRule::anywhere;
+        return r;
+    }
+    /// Whether rule r of e's end `from` lets a collapse move `from` along e. allow_collapse(e, from)
+    /// refuses whenever this does (it also checks, on the star, that the arc or patch is the only one at
+    /// `from`, and the merge rules). O(1).
+    [[nodiscard]] bool admits(const MoveRule& r, Edge e) const {
+        if (e == r.merge) return true;
+        switch (r.kind) {
+            case MoveRule::nowhere: return false;
+            case MoveRule::along_arc: return tags_.edge[e.v] != NONE;
+            case MoveRule::in_patch: return tags_.edge[e.v] == NONE && edge_patch_faces[e.v] > 0;
+            case MoveRule::anywhere: return true;
+        }
+        return false;
+    }
     /// A flip keeps the embedding when its cavity lies in the image of one block: every cavity tet in the
     /// same block, no face between two cavity tets in a patch, and the removed edge (3-2) in no arc and
     /// no patch. The new inner faces and edge then lie in that block's open image too.
