@@ -23,9 +23,11 @@ struct FaceOnArc {
 FaceOnArc face_on_arc(const TetMesh& m, const Embedding& emb, HalfFace h, Arc a) {
     FaceOnArc r;
     const auto vs = m.hf_verts(h);
-    std::array<int, 3> touches{};  // arc edges at each corner
+    const auto& f = local::face_vert[lf_of(h)];  // the face's edges, read off its tet (no star search)
+    std::array<int, 3> touches{};                 // arc edges at each corner
     for (int i = 0; i < 3; ++i)
-        if (emb.arc_of(m.find_edge(vs[i], vs[(i + 1) % 3])) == a) ++r.n, ++touches[i], ++touches[(i + 1) % 3];
+        if (emb.arc_of(m.edge(tet_of(h), local::edge_of[f[i]][f[(i + 1) % 3]])) == a)
+            ++r.n, ++touches[i], ++touches[(i + 1) % 3];
     for (int i = 0; i < 3; ++i) {
         if (r.n == 1 && touches[i] == 0) r.apex = vs[i];
         if (r.n == 2 && touches[i] == 2) r.middle = vs[i];
