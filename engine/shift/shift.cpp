@@ -284,8 +284,9 @@ Attempt remove_refinement_vertex(TetMesh& m, const Embedding* emb, Vert v, std::
     for (const Tet t : star) {
         const int lv = m.local_vert(t, v);
         for (int c = 0; c < 4; ++c) {
+            if (c == lv) continue;  // edge_of[lv][lv] is no edge (0xff): never read it
             const Edge e = m.edge(t, edge_of[lv][c]);
-            if (c != lv && (!emb || emb->admits(rule, e)) && std::find(cand.begin(), cand.end(), e) == cand.end())
+            if ((!emb || emb->admits(rule, e)) && std::find(cand.begin(), cand.end(), e) == cand.end())
                 cand.push_back(e);
         }
     }
