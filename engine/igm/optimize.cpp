@@ -3,10 +3,13 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <deque>
 #include <limits>
+#include <numbers>
 
 #include <Eigen/Dense>
+
+#include "igm/lbfgs.hpp"
+#include "igm/untangle_impl.hpp"
 
 namespace hexc::igm {
 
@@ -19,15 +22,6 @@ Mat3 edges(const std::array<Vec3, 4>& p) {
     Mat3 e;
     for (int k = 0; k < 3; ++k) e.col(k) = p[std::size_t(k + 1)] - p[0];
     return e;
-}
-
-/// Adjugate of a 3x3 matrix with columns a, b, c: rows b×c, c×a, a×b (adj(M) = det(M) M⁻¹).
-Mat3 adjugate(const Mat3& m) {
-    Mat3 r;
-    r.row(0) = m.col(1).cross(m.col(2)).transpose();
-    r.row(1) = m.col(2).cross(m.col(0)).transpose();
-    r.row(2) = m.col(0).cross(m.col(1)).transpose();
-    return r;
 }
 
 /// Smallest positive root of c3 α³ + c2 α² + c1 α + c0 (c0 > 0), or +inf when there is none.
@@ -56,7 +50,7 @@ double first_positive_root(double c3, double c2, double c1, double c0) {
         } else {
             const double r = std::sqrt(std::max(0.0, -p / 3));
             const double phi = r > 0 ? std::acos(std::clamp(-q / (2 * r * r * r), -1.0, 1.0)) : 0.0;
-            for (int k = 0; k < 3; ++k) roots[std::size_t(n++)] = 2 * r * std::cos((phi + 2 * M_PI * k) / 3) - a / 3;
+            for (int k = 0; k < 3; ++k) roots[std::size_t(n++)] = 2 * r * std::cos((phi + 2 * std::numbers::pi * k) / 3) - a / 3;
         }
     }
     double best = std::numeric_limits<double>::infinity();
@@ -166,8 +160,8 @@ struct Problem {
                                       displacement(d, b, c[3])});
                 if (B.isZero(0)) continue;
                 // det(A + αB) = det A + α tr(adj(A) B) + α² tr(A adj(B)) + α³ det B
-                best = std::min(best, first_positive_root(B.determinant(), (A * adjugate(B)).trace(),
-                                                          (adjugate(A) * B).trace(), A.determinant()));
+                best = std::min(best, first_positive_root(B.determinant(), (A * detail::cofactor(B).transpose()).trace(),
+                                                          (detail::cofactor(A).transpose() * B).trace(), A.determinant()));
             }
         }
         return best;
@@ -300,41 +294,31 @@ DistortionStats optimize_distortion(IntegerGridMap& map, const DistortionOptions
     double e = p.energy(&g);
     st.energy_before = st.energy_after = e;
     if (!std::isfinite(e)) return st;
-    // L-BFGS, two-loop recursion with the last 8 pairs
-    std::deque<std::pair<Eigen::VectorXd, Eigen::VectorXd>> mem;
+    detail::LbfgsMemory mem(8);
     for (; st.iterations < opt.max_iterations; ++st.iterations) {
-        Eigen::VectorXd d = -g;
-        std::vector<double> alpha(mem.size());
-        for (std::size_t k = mem.size(); k-- > 0;) {
-            const auto& [s, y] = mem[k];
-            alpha[k] = s.dot(d) / y.dot(s);
-            d -= alpha[k] * y;
-        }
-        if (!mem.empty()) d *= mem.back().first.dot(mem.back().second) / mem.back().second.squaredNorm();
-        for (std::size_t k = 0; k < mem.size(); ++k) {
-            const auto& [s, y] = mem[k];
-            d += s * (alpha[k] - y.dot(d) / y.dot(s));
-        }
+        Eigen::VectorXd d = mem.direction(g);
         if (!(d.dot(g) < 0)) d = -g, mem.clear();  // not a descent direction: restart
-        // flip-preventing line search: below the first flip, then Armijo backtracking
+        // flip-preventing line search: below the first flip, then Armijo backtracking on the energy alone
         double step = std::min(1.0, 0.9 * p.max_step(d));
         if (mem.empty()) step = std::min(step, 1.0 / std::max(1.0, g.lpNorm<Eigen::Infinity>()));
         const double slope = d.dot(g);
         double e_new = std::numeric_limits<double>::infinity();
         Eigen::VectorXd x_new;
-        for (int tries = 0; tries < 40; ++tries, step *= 0.5) {
+        bool accepted = false;
+        for (int tries = 0; tries < 40 && !accepted; ++tries) {
+            if (tries > 0) step *= 0.5;
             x_new = x + step * d;
             p.apply(x_new);
-            e_new = p.energy(&g_new);
-            if (std::isfinite(e_new) && e_new <= e + 1e-4 * step * slope) break;
+            // the first try, usually accepted, takes the gradient too; a later one only once accepted
+            e_new = p.energy(tries == 0 ? &g_new : nullptr);
+            accepted = std::isfinite(e_new) && e_new <= e + 1e-4 * step * slope;
+            if (accepted && tries > 0) (void)p.energy(&g_new);
         }
-        if (!(std::isfinite(e_new) && e_new <= e + 1e-4 * step * slope)) {
+        if (!accepted) {
             p.apply(x);
             break;
         }
-        mem.emplace_back(x_new - x, g_new - g);
-        if (mem.back().first.dot(mem.back().second) <= 0) mem.pop_back();
-        if (mem.size() > 8) mem.pop_front();
+        mem.push(x_new - x, g_new - g, 0.0);
         const double gain = e - e_new;
         x = x_new, g = g_new, e = e_new;
         if (gain < opt.rel_tolerance * e) {

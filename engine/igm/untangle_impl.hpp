@@ -18,6 +18,7 @@
 #include <Eigen/SparseCore>
 
 #include "core/ids.hpp"
+#include "igm/lbfgs.hpp"
 
 namespace hexc::igm::detail {
 
@@ -533,34 +534,21 @@ private:
 /// Limited-memory BFGS with Armijo backtracking. Returns iterations run.
 template <int D>
 std::uint32_t lbfgs(const Untangler<D>& u, Eigen::VectorXd& X, double eps, std::uint32_t max_iter) {
-    constexpr int hist = 8;
-    std::vector<Eigen::VectorXd> S, Y;
-    std::vector<double> rho;
+    LbfgsMemory mem(8);
     Eigen::VectorXd G, Gn;
     double dm = 0;
     double E = u.eval(X, eps, &G, dm);
     std::uint32_t it = 0;
     for (; it < max_iter; ++it) {
         if (G.template lpNorm<Eigen::Infinity>() < 1e-12) break;
-        // two-loop recursion
-        Eigen::VectorXd d = -G;
-        std::vector<double> alpha(S.size());
-        for (int i = static_cast<int>(S.size()) - 1; i >= 0; --i) {
-            alpha[i] = rho[i] * S[i].dot(d);
-            d -= alpha[i] * Y[i];
-        }
-        if (!S.empty()) d *= S.back().dot(Y.back()) / Y.back().squaredNorm();
-        for (std::size_t i = 0; i < S.size(); ++i) {
-            const double beta = rho[i] * Y[i].dot(d);
-            d += (alpha[i] - beta) * S[i];
-        }
+        Eigen::VectorXd d = mem.direction(G);
         double slope = G.dot(d);
         if (!(slope < 0)) {
             d = -G;
             slope = -G.squaredNorm();
-            S.clear(), Y.clear(), rho.clear();
+            mem.clear();
         }
-        double step = S.empty() ? std::min(1.0, 1.0 / std::max(1e-300, G.template lpNorm<Eigen::Infinity>())) : 1.0;
+        double step = mem.empty() ? std::min(1.0, 1.0 / std::max(1e-300, G.template lpNorm<Eigen::Infinity>())) : 1.0;
         Eigen::VectorXd Xn;
         double En = 0;
         bool ok = false;
@@ -576,18 +564,11 @@ std::uint32_t lbfgs(const Untangler<D>& u, Eigen::VectorXd& X, double eps, std::
         }
         if (!ok) break;
         if (ls > 0) u.eval(Xn, eps, &Gn, dm);
-        Eigen::VectorXd s = Xn - X, y = Gn - G;
-        const double sy = s.dot(y);
+        mem.push(Xn - X, Gn - G, 1e-16);
         X = Xn;
         G = Gn;
         const double dE = E - En;
         E = En;
-        if (sy > 1e-16 * s.norm() * y.norm()) {
-            S.push_back(std::move(s));
-            Y.push_back(std::move(y));
-            rho.push_back(1 / sy);
-            if (S.size() > hist) S.erase(S.begin()), Y.erase(Y.begin()), rho.erase(rho.begin());
-        }
         if (dE <= 1e-13 * std::max(1.0, std::abs(E))) break;
     }
     return it;
