@@ -86,13 +86,17 @@ CollapseReport collapse_model(Model& m, const std::string& input, const collapse
 
 std::uint64_t default_layout_hexes(std::uint64_t hexes) { return std::max<std::uint64_t>(1, hexes / 64); }
 
+QuantizeOptions layout_quantization(const QuantizeOptions& layout, const QuantizeOptions& target) {
+    QuantizeOptions q = layout;
+    if (q.mode == QuantizeOptions::Mode::hexes && q.hexes == 0) q.hexes = default_layout_hexes(target.hexes);
+    return q;
+}
+
 std::optional<CollapseReport> prepare_model(Model& m, const std::string& input, const PrepareOptions& opt,
                                             PrepSeconds& prep) {
     QuantizationSource first = opt.quant;
     if (opt.block_structured) {  // collapse under the layout's quantization (Sec. 8.5)
-        first.q = opt.layout;
-        if (first.q.mode == QuantizeOptions::Mode::hexes && first.q.hexes == 0)
-            first.q.hexes = default_layout_hexes(opt.quant.q.hexes);
+        first.q = layout_quantization(opt.layout, opt.quant.q);
     }
     prep.quantize = quantize_or_import(m, first);
     std::optional<CollapseReport> rep;
@@ -141,17 +145,16 @@ std::unique_ptr<Model> read_quantized_model(const std::filesystem::path& hexex, 
     return md;
 }
 
-void mesh_model(HexRun& run, const igm::IgmOptions& opt, std::uint32_t smooth,
-                const std::function<void(const igm::IntegerGridMap&)>& after_map, bool optimize) {
+void mesh_model(HexRun& run, const MeshStages& stages) {
     const Model& md = *run.model;
     auto t0 = Clock::now();
-    run.map = igm::compute_igm(md.mesh, md.emb, md.cx, opt);
-    if (optimize) run.distortion = igm::optimize_distortion(run.map);
+    run.map = igm::compute_igm(md.mesh, md.emb, md.cx, stages.igm);
+    if (stages.optimize) run.distortion = igm::optimize_distortion(run.map);
     run.seconds.igm = since(t0);
-    if (after_map) after_map(run.map);
+    if (stages.after_map) stages.after_map(run.map);
     t0 = Clock::now();
     run.hexes = hex::extract_hexes(run.map, md.cx);
-    if (smooth > 0) (void)hex::smooth_hexes(run.hexes, smooth, &run.map, &md.cx);
+    if (stages.smooth > 0) (void)hex::smooth_hexes(run.hexes, stages.smooth, &run.map, &md.cx);
     run.seconds.extract = since(t0);
     run.quality = hex::hex_quality(run.hexes);
     run.conformity = hex::check_conforming(run.hexes, md.cx);
@@ -162,7 +165,7 @@ HexRun run_hex_pipeline(const std::filesystem::path& hexex, const std::filesyste
     const auto t0 = Clock::now();
     HexRun run;
     run.model = read_quantized_model(hexex, hexq, scale, &run.seconds.read, &run.seconds.build);
-    mesh_model(run, opt, smooth);
+    mesh_model(run, {.igm = opt, .smooth = smooth});
     run.seconds.total = since(t0);
     return run;
 }

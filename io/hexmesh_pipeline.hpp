@@ -100,6 +100,11 @@ inline constexpr std::uint32_t kPipelineSmoothRounds = 10;
 /// n04c_transition_prism at N = 10000 (README, Hex meshes).
 [[nodiscard]] std::uint64_t default_layout_hexes(std::uint64_t hexes);
 
+/// The block layout's quantization for the final quantization `target`: `layout` itself, except that
+/// hexes mode with hexes 0 (the default) becomes default_layout_hexes(target.hexes). The one place that
+/// reads the default (prepare_model collapses under it, the CLI reports it).
+[[nodiscard]] QuantizeOptions layout_quantization(const QuantizeOptions& layout, const QuantizeOptions& target);
+
 /// Whether the meshing pipeline runs igm::optimize_distortion after the blockwise maps by default (hexcollapse
 /// mesh --optimize-map / --no-optimize-map, the demo, the API's MapSettings::optimize_map, kept equal by a
 /// test): measured on the 13 samples (README, Hex meshes) it removed the last 2 inverted hexes of the
@@ -114,8 +119,8 @@ struct PrepareOptions {
     /// Sec. 8.5: collapse under a moderately coarse quantization (layout), then re-quantize the
     /// collapsed complex with every arc >= 1 by quant.q (pre: quant.q is hexes mode and quant.hexq empty).
     bool block_structured = false;
-    /// The block layout's quantization in block-structured mode; hexes 0 means
-    /// default_layout_hexes(quant.q.hexes). Mode::coarsest collapses as much as the constraints allow.
+    /// The block layout's quantization in block-structured mode, resolved by layout_quantization (hexes
+    /// 0: N / 64). Mode::coarsest collapses as much as the constraints allow.
     QuantizeOptions layout{QuantizeOptions::Mode::hexes};
     std::int32_t scale = 1;  ///< multiplies every arc length at the end (pre: >= 1)
     RemeshWhen remesh = RemeshWhen::never;
@@ -164,11 +169,16 @@ void scale_lengths(Complex& cx, std::int32_t scale, const std::string& source);
                                       std::int32_t scale = 1, const igm::IgmOptions& opt = {},
                                       std::uint32_t smooth = 0);
 
-/// The map, extraction (then `smooth` rounds of hex::smooth_hexes) and measurements on a model already
-/// quantized (generated inputs). `after_map`, when set, is called between the map and the extraction
-/// (progress reports).
-/// `optimize`: igm::optimize_distortion between the map and the extraction (mesh --optimize-map).
-void mesh_model(HexRun& run, const igm::IgmOptions& opt = {}, std::uint32_t smooth = 0,
-                const std::function<void(const igm::IntegerGridMap&)>& after_map = {}, bool optimize = false);
+/// What mesh_model runs after the blockwise map (the defaults: the map and the extraction alone).
+struct MeshStages {
+    igm::IgmOptions igm;
+    bool optimize = false;    ///< igm::optimize_distortion between the map and the extraction (--optimize-map)
+    std::uint32_t smooth = 0; ///< rounds of hex::smooth_hexes after the extraction
+    /// Called between the map and the extraction when set (progress reports).
+    std::function<void(const igm::IntegerGridMap&)> after_map = {};
+};
+
+/// The map, extraction and measurements on a model already quantized (generated inputs).
+void mesh_model(HexRun& run, const MeshStages& stages = {});
 
 }  // namespace hexc::io

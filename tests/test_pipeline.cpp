@@ -106,7 +106,7 @@ TEST_CASE("pipeline/a generated grid with a zero slab: collapsed, mapped, the qu
     REQUIRE_MESSAGE(rep.result.ok, rep.result.error);
     CHECK(rep.zero_left == 0);
     CHECK(rep.st.block_collapses >= 9);
-    io::mesh_model(run, small_budget());
+    io::mesh_model(run, {.igm = small_budget()});
     check_mesh(run, hexes);
 }
 
@@ -167,6 +167,12 @@ TEST_CASE("cli/mesh: zero elements are collapsed first; stats with the collapse'
     CHECK_MESSAGE(slurp(stats).find(zeros_of(ten)) != std::string::npos, zeros_of(ten));
     CHECK(io::default_layout_hexes(10000) == 156);
     CHECK(io::default_layout_hexes(10) == 1);
+    QuantizeOptions target{QuantizeOptions::Mode::hexes};
+    target.hexes = 640;
+    CHECK(io::layout_quantization(QuantizeOptions{QuantizeOptions::Mode::hexes}, target).hexes == 10);
+    CHECK(io::layout_quantization(ten, target).hexes == 10);
+    CHECK(io::layout_quantization(QuantizeOptions{QuantizeOptions::Mode::coarsest}, target).mode ==
+          QuantizeOptions::Mode::coarsest);
     CHECK(run({"mesh", model, "--hexes", "60", "--layout", "coarsest"}, out, err) == cli::exit_usage);
     CHECK(err.find("--layout needs --block-structured") != std::string::npos);
     CHECK(run({"mesh", model, "--block-structured", "--hexes", "60", "--layout", "0"}, out, err) == cli::exit_usage);
@@ -210,7 +216,7 @@ TEST_CASE("pipeline/s07c_notch coarsest end to end (shared data)") {
     const std::uint64_t hexes = hex_count(m.cx);
     const cli::CollapseReport rep = cli::collapse_model(m, file.string(), collapse::CollapseOptions{}, false, "");
     REQUIRE_MESSAGE(rep.result.ok, rep.result.error);
-    io::mesh_model(run, small_budget());
+    io::mesh_model(run, {.igm = small_budget()});
     check_mesh(run, hexes);
 }
 

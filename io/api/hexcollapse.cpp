@@ -344,10 +344,13 @@ HexMesh Pipeline::mesh(const MapSettings& settings, const ProgressFn& progress) 
         o.threads = settings.threads;
         o.max_refinements = settings.max_refinements;
         report(progress, Stage::map, 0, nb, tets);
-        hexc::io::mesh_model(run, o, settings.smooth, [&](const hexc::igm::IntegerGridMap&) {
-            report(progress, Stage::map, nb, nb, tets);
-            report(progress, Stage::extract, 0, 1, tets);
-        }, settings.optimize_map);
+        hexc::io::mesh_model(run, {.igm = o,
+                                   .optimize = settings.optimize_map,
+                                   .smooth = settings.smooth,
+                                   .after_map = [&](const hexc::igm::IntegerGridMap&) {
+                                       report(progress, Stage::map, nb, nb, tets);
+                                       report(progress, Stage::extract, 0, 1, tets);
+                                   }});
         HexMesh h;
         const hexc::hex::HexMesh& x = run.hexes;
         h.positions.reserve(3 * x.pos.size());

@@ -358,7 +358,7 @@ int run_collapse_demo(std::uint32_t blocks, std::uint32_t tets, std::uint64_t se
         io.max_refinements = 0;
         io.max_rounds = 10;
         io.max_lbfgs = 300;
-        io::mesh_model(run, io, io::kPipelineSmoothRounds, {}, io::kPipelineOptimizeMap);
+        io::mesh_model(run, {.igm = io, .optimize = io::kPipelineOptimizeMap, .smooth = io::kPipelineSmoothRounds});
         print_hex_report(run, out);
         valid = run.quality.inverted == 0 && run.conformity.ok() &&
                 std::uint64_t{run.quality.hexes} == hex_count(m.cx);

@@ -23,7 +23,7 @@ struct MeshOptions {
     QuantizationSource quant;
     collapse::CollapseOptions c;  ///< for quantizations with zero elements
     bool block_structured = false;
-    QuantizeOptions layout{QuantizeOptions::Mode::hexes};  ///< hexes 0: io::default_layout_hexes
+    QuantizeOptions layout{QuantizeOptions::Mode::hexes};  ///< hexes 0: N / 64 (io::layout_quantization)
     bool layout_given = false;
     unsigned threads = 0;
     std::int32_t scale = 1;
@@ -101,8 +101,8 @@ using io::PrepSeconds;
 
 /// The block layout's quantization as the report and the stats name it: "coarsest" or "hexes M".
 std::string layout_name(const MeshOptions& opt) {
-    if (opt.layout.mode == QuantizeOptions::Mode::coarsest) return "coarsest";
-    return str("hexes ", opt.layout.hexes ? opt.layout.hexes : io::default_layout_hexes(opt.quant.q.hexes));
+    const QuantizeOptions q = io::layout_quantization(opt.layout, opt.quant.q);
+    return q.mode == QuantizeOptions::Mode::coarsest ? std::string("coarsest") : str("hexes ", q.hexes);
 }
 
 std::string stats_json(const MeshOptions& opt, const io::HexRun& run, const PrepSeconds& prep,
@@ -281,7 +281,7 @@ int run_mesh_command(std::span<const std::string_view> args, std::ostream& out) 
         return exit_violation;
     }
     stage("map and extract");
-    io::mesh_model(run, io_opt, opt->smooth, {}, opt->optimize_map);
+    io::mesh_model(run, {.igm = io_opt, .optimize = opt->optimize_map, .smooth = opt->smooth});
     stage("done");
     run.seconds.total = elapsed();
     if (!opt->output.empty()) io::write_hex_mesh(opt->output, run.hexes);
