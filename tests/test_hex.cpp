@@ -263,6 +263,10 @@ TEST_CASE("cli/mesh: generated model in, valid hex mesh and stats out") {
         CHECK_MESSAGE(js.find(key) != std::string::npos, key);
     CHECK(run({"mesh", model, "--quantization", hexq, "--quiet"}, out, err) == 0);
     CHECK(out.empty());
+    // nothing inverted: --explain-inverted adds no line
+    CHECK(run({"mesh", model, "--quantization", hexq, "--explain-inverted"}, out, err) == 0);
+    CHECK(out.find("inverted hex ") == std::string::npos);
+    CHECK(out.find("valid") != std::string::npos);
     CHECK(run({"mesh", model, "--quantization", hexq, "--scale", "2", "-o", (d.path / "h.ovm").string(), "--quiet"},
               out, err) == 0);
     // usage errors
@@ -503,4 +507,43 @@ TEST_CASE("hex/smoothing with the map slides boundary and feature vertices on th
         for (int k = 0; k < 3; ++k)
             if (flat[k]) CHECK(h.pos[v][k] == settled[v][k]);
     CHECK(hex::hex_quality(h).inverted == 0);
+}
+
+TEST_CASE("hex/explain_inverted: fixed corners are searched exactly, an arc corner over its polyline points") {
+    // one hex in VTK order whose corner 6 = (1,1,1) sits at (0.2,0.2,-0.5): inverted there
+    hex::HexMesh h;
+    h.pos = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(1, 1, 0), Vec3(0, 1, 0),
+             Vec3(0, 0, 1), Vec3(1, 0, 1), Vec3(0.2, 0.2, -0.5), Vec3(0, 1, 1)};
+    h.vert_dim.assign(8, 0);
+    h.vert_cell = {0, 1, 2, 3, 4, 5, 6, 7};
+    h.vert_flags.assign(8, 0);
+    h.hexes = {{0, 1, 2, 3, 4, 5, 6, 7}};
+    h.hex_block = {Block{0}};
+    const double sj = hex::scaled_jacobian({h.pos[0], h.pos[1], h.pos[2], h.pos[3], h.pos[4], h.pos[5], h.pos[6], h.pos[7]});
+    REQUIRE(sj <= 0);
+    // without the map every corner is kept (all on the boundary) and none slides: the one placement is it
+    auto r = hex::explain_inverted(h);
+    REQUIRE(r.size() == 1);
+    CHECK(r[0].hex == 0);
+    CHECK(r[0].searched);
+    CHECK(r[0].tried == 1);
+    CHECK(r[0].best == doctest::Approx(sj));
+    for (const auto& c : r[0].corners) CHECK(c.freedom == hex::InvertedHex::Freedom::fixed);
+    // corner 6 on arc 0, whose polyline passes through (1,1,1): the search finds the valid placement
+    igm::IntegerGridMap map;
+    map.arcs.resize(1);
+    map.arcs[0].xyz = {Vec3(0.2, 0.2, -0.5), Vec3(0.6, 0.6, 0.2), Vec3(1, 1, 1)};
+    h.vert_dim[6] = 1;
+    h.vert_cell[6] = 0;
+    r = hex::explain_inverted(h, &map);
+    REQUIRE(r.size() == 1);
+    CHECK(r[0].corners[6].freedom == hex::InvertedHex::Freedom::arc);
+    CHECK(r[0].searched);
+    CHECK(r[0].tried == 3);
+    CHECK(r[0].best == doctest::Approx(1.0));
+    CHECK(r[0].scaled_jacobian == doctest::Approx(sj));
+    // over the cap nothing is enumerated
+    r = hex::explain_inverted(h, &map, nullptr, 2);
+    CHECK_FALSE(r[0].searched);
+    CHECK(r[0].best == doctest::Approx(sj));
 }

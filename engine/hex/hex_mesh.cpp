@@ -558,7 +558,64 @@ public:
         return kept_;
     }
 
+    /// The diagnosis of explain_inverted (hex_mesh.hpp) at the current positions.
+    [[nodiscard]] std::vector<InvertedHex> explain(std::uint64_t max_tries) const {
+        std::vector<InvertedHex> out;
+        for (std::uint32_t i = 0; i < h_.n_hexes(); ++i) {
+            std::array<Vec3, 8> p;
+            for (int c = 0; c < 8; ++c) p[c] = h_.pos[h_.hexes[i][c]];
+            const std::array<double, 8> j = corner_jacobians(p);
+            const double sj = *std::min_element(j.begin(), j.end());
+            if (sj > 0) continue;
+            InvertedHex r;
+            r.hex = i;
+            r.block = i < h_.hex_block.size() ? h_.hex_block[i] : Block{};
+            r.scaled_jacobian = r.best = sj;
+            std::vector<int> moving;
+            bool arcs_only = true;
+            for (int c = 0; c < 8; ++c) {
+                const std::uint32_t v = h_.hexes[i][c];
+                auto& k = r.corners[std::size_t(c)];
+                k.vertex = v, k.dim = h_.vert_dim[v], k.jacobian = j[std::size_t(c)];
+                k.freedom = !movable(v)                  ? InvertedHex::Freedom::fixed
+                            : !fixed_[v]                 ? InvertedHex::Freedom::free
+                            : slide_[v] == Slide::arc    ? InvertedHex::Freedom::arc
+                                                         : InvertedHex::Freedom::patch;
+                if (k.freedom == InvertedHex::Freedom::fixed) continue;
+                moving.push_back(c);
+                arcs_only = arcs_only && k.freedom == InvertedHex::Freedom::arc;
+            }
+            if (arcs_only && moving.size() <= 3) search_arc_points(r, p, moving, max_tries);
+            out.push_back(r);
+        }
+        return out;
+    }
+
 private:
+    /// explain's enumeration: every combination of polyline points of the arcs the moving corners slide on.
+    void search_arc_points(InvertedHex& r, std::array<Vec3, 8> p, const std::vector<int>& moving,
+                           std::uint64_t max_tries) const {
+        std::vector<std::vector<Vec3>> cand(moving.size());
+        std::uint64_t total = 1;
+        for (std::size_t m = 0; m < moving.size(); ++m) {
+            const std::uint32_t v = h_.hexes[r.hex][std::size_t(moving[m])];
+            for (const std::uint32_t a : slide_cells_[v])
+                cand[m].insert(cand[m].end(), surfaces_->arcs[a].xyz.begin(), surfaces_->arcs[a].xyz.end());
+            total *= std::max<std::uint64_t>(1, cand[m].size());
+            if (total > max_tries) return;
+        }
+        std::vector<std::size_t> at(moving.size(), 0);
+        for (;;) {  // odometer over the candidates
+            for (std::size_t m = 0; m < moving.size(); ++m) p[std::size_t(moving[m])] = cand[m][at[m]];
+            r.best = std::max(r.best, scaled_jacobian(p));
+            ++r.tried;
+            std::size_t m = 0;
+            while (m < moving.size() && ++at[m] == cand[m].size()) at[m++] = 0;
+            if (m == moving.size()) break;
+        }
+        r.searched = true;
+    }
+
     /// A vertex's hexes in one pass over their corners: minus how many are inverted, their least and summed
     /// scaled Jacobian, and how tangled they are — Σ over the corners of the squared shortfall below a
     /// small positive scaled Jacobian: it sees every corner, so a compass step can open one inverted corner
@@ -802,6 +859,12 @@ private:
 
 std::uint32_t smooth_hexes(HexMesh& h, std::uint32_t rounds, const igm::IntegerGridMap* surfaces, const Complex* cx) {
     return Smoother(h, surfaces, cx).run(rounds);
+}
+
+std::vector<InvertedHex> explain_inverted(const HexMesh& h, const igm::IntegerGridMap* surfaces, const Complex* cx,
+                                          std::uint64_t max_tries) {
+    HexMesh copy = h;  // the Smoother holds a mutable mesh; explain() moves nothing
+    return Smoother(copy, surfaces, cx).explain(max_tries);
 }
 
 Conformity check_conforming(const HexMesh& h, const Complex& cx) {

@@ -87,6 +87,31 @@ struct Quality {
 std::uint32_t smooth_hexes(HexMesh& h, std::uint32_t rounds, const igm::IntegerGridMap* surfaces = nullptr,
                            const Complex* cx = nullptr);
 
+/// Why a hex stays inverted: each corner's freedom under smooth_hexes' rules, and, when the only corners
+/// that may move slide along arcs, the best scaled Jacobian over every combination of points of their
+/// arcs' polylines (a discrete search of what no smoothing can beat by more than the polylines' spacing).
+struct InvertedHex {
+    enum class Freedom : std::uint8_t { fixed, arc, patch, free };
+    struct Corner {
+        std::uint32_t vertex = 0;
+        std::uint8_t dim = 0;          ///< the vertex's cell dimension (0 node ... 3 block)
+        Freedom freedom = Freedom::fixed;
+        double jacobian = 0;           ///< the corner's scaled Jacobian now
+    };
+    std::uint32_t hex = 0;
+    Block block;
+    double scaled_jacobian = 0;
+    std::array<Corner, 8> corners{};
+    bool searched = false;   ///< every movable corner slides on arcs and the candidates were enumerated
+    double best = 0;         ///< when searched: the best scaled Jacobian over the arc points (>= scaled_jacobian)
+    std::uint64_t tried = 0; ///< candidate placements scored
+};
+/// Every inverted hex (scaled Jacobian <= 0) of h with the diagnosis above; `surfaces` and `cx` as for
+/// smooth_hexes (without them no kept vertex slides). The search runs when at most 3 corners are movable,
+/// all on arcs, and at most `max_tries` placements exist. Read-only. Cost: O(hexes + Σ tried).
+[[nodiscard]] std::vector<InvertedHex> explain_inverted(const HexMesh& h, const igm::IntegerGridMap* surfaces = nullptr,
+                                                        const Complex* cx = nullptr, std::uint64_t max_tries = 1'000'000);
+
 struct Conformity {
     std::uint32_t interior_quads = 0;   ///< shared by exactly two hexes
     std::uint32_t boundary_quads = 0;   ///< in exactly one hex

@@ -31,6 +31,7 @@ struct MeshOptions {
     bool quiet = false;
     bool progress = false;
     bool optimize_map = io::kPipelineOptimizeMap;
+    bool explain_inverted = false;
     io::RemeshWhen remesh = io::RemeshWhen::never;  // opt-in until it pays (engine/DESIGN.md, Remeshing)
     remesh::RemeshOptions rm;
 };
@@ -52,6 +53,9 @@ std::optional<MeshOptions> parse_mesh(std::span<const std::string_view> args, st
         };
         if (parse_quantization_option(r, name, opt.quant) || parse_collapse_option(r, name, opt.c) ||
             parse_remesh_option(r, name, opt.remesh, opt.rm)) {
+        } else if (name == "--explain-inverted") {
+            r.no_value(name);
+            opt.explain_inverted = true;
         } else if (name == "--block-structured") {
             r.no_value(name);
             opt.block_structured = true;
@@ -180,12 +184,35 @@ void print_hex_report(const io::HexRun& run, std::ostream& out) {
         << run.conformity.interior_quads << ", boundary quads " << run.conformity.boundary_quads << ")\n";
 }
 
+/// mesh --explain-inverted: two lines per inverted hex (hex::explain_inverted).
+void print_inverted(const io::HexRun& run, std::ostream& out) {
+    static constexpr std::array<const char*, 4> kDim{"node", "arc", "patch", "block"};
+    static constexpr std::array<const char*, 4> kFree{"fixed", "on-arc", "on-patch", "free"};
+    for (const hex::InvertedHex& r : hex::explain_inverted(run.hexes, &run.map, &run.model->cx)) {
+        std::array<int, 4> n{};
+        for (const auto& c : r.corners) ++n[std::size_t(c.freedom)];
+        out << "inverted hex   " << r.hex << " (block " << r.block.v << ")  scaled Jacobian " << r.scaled_jacobian
+            << "  corners fixed " << n[0] << ", on arcs " << n[1] << ", on patches " << n[2] << ", free " << n[3];
+        if (!r.searched)
+            out << "  (a corner on a patch or free: not searched)\n";
+        else
+            out << "  best over the arcs' polyline points " << r.best << " (" << r.tried << " placements)"
+                << (r.best > 0 ? ": a valid placement exists" : ": none valid") << "\n";
+        out << "  corners     ";
+        for (const auto& c : r.corners)
+            out << " " << c.vertex << ":" << kDim[std::min<std::size_t>(c.dim, 3)] << ":"
+                << kFree[std::size_t(c.freedom)] << ":" << c.jacobian;
+        out << "\n";
+    }
+}
+
 std::string mesh_usage() {
     return "Usage: hexcollapse mesh MODEL.hexex (--coarsest | --hexes N | --quantization Q.hexq)\n"
            "                        [--block-structured [--layout M|coarsest]] [--order O] [--seed S]\n"
            "                        [--check C]\n"
            "                        [-o OUT.{mesh,vtu,ovm}] [--stats S.json] [--scale K] [--smooth R]\n"
            "                        [--no-optimize-map] [--threads N] [--quiet] [--progress]\n"
+           "                        [--explain-inverted]\n"
            "                        [--remesh | --no-remesh]\n"
            "                        [--remesh-target DEG] [--relax | --no-relax] [--no-node-merge]\n"
            "                        [--patch-merge] [--arc-merge]\n"
@@ -230,6 +257,9 @@ std::string mesh_usage() {
            "  --optimize-map, --no-optimize-map  after the blockwise maps, lower their distortion (symmetric\n"
            "                          Dirichlet against the XYZ shape, every block-interior and patch-interior\n"
            "                          vertex free, nodes and arcs fixed, no tet flips; default: on)\n"
+           "  --explain-inverted      for every inverted hex: its corners' freedom under --smooth's rules and,\n"
+           "                          when only arc corners may move, the best scaled Jacobian over their\n"
+           "                          arcs' polyline points (whether any smoothing could make it valid)\n"
            "  --threads N             threads mapping blocks (default: all cores; results do not depend on it)\n"
            "  --quiet                 print nothing on success\n"
            "  --progress              print each stage, and the operator counts after every collapse operator,\n"
@@ -294,6 +324,7 @@ int run_mesh_command(std::span<const std::string_view> args, std::ostream& out) 
         if (rep) print_collapse_report(*rep, out);
         if (prep.remeshed) print_remesh_report(*prep.remeshed, out);
         print_hex_report(run, out);
+        if (opt->explain_inverted) print_inverted(run, out);
         out << "seconds        read " << s.read << "  build " << s.build << "  quantize " << prep.quantize
             << "  collapse " << prep.collapse << (prep.remeshed ? str("  remesh ", prep.remesh) : std::string())
             << (opt->block_structured ? str("  requantize ", prep.requantize) : "")
