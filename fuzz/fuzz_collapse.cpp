@@ -10,7 +10,8 @@
 /// --relax runs the geometry pass after the collapses (collapse/relax.hpp; checks after every shift too,
 /// and a rollback of the pass counts as a failure);
 /// --only K decodes cases 0..N-1 as usual but runs only case K (to replay one failure quickly);
-/// --trace prints the operator counts, the live tets and the splits after every operator (stderr).
+/// --trace prints the operator counts, the live tets and the splits after every operator, and at a stop
+/// every 2-cycle of zero arcs left with its patches and blocks (stderr).
 ///
 /// One case decodes generator parameters — domain, block count, target tets, conforming (3 in 4) or
 /// kd-split T-mesh, features (1 in 8), the zero probability of the random valid quantization (0.2..0.6),
@@ -20,7 +21,8 @@
 ///             valid, and the hex count (the quantization's volume) unchanged;
 ///   stopped   the strategy stopped at an element no operator applies to and named it: a lock (both
 ///             sides of a zero element fixed, as in the reference), a pinch, a 2-cycle of zero arcs
-///             bounding no patch, a bisection that is not executable, or a block bisection whose new
+///             bounding no patch that the bisection along it refuses (collapse/block_bisect.hpp:
+///             bisect_block_at_cycle), a bisection that is not executable, or a block bisection whose new
 ///             patch could not be embedded (counted apart); reported, not a failure;
 ///   failed    anything else: a violated invariant, an operator that could not complete (a block
 ///             bisection whose embedding failed included), an exception.
@@ -34,9 +36,11 @@
 
 #include "byte_source.hpp"
 #include "driver_args.hpp"
+#include "collapse/block_bisect.hpp"
 #include "collapse/collapse.hpp"
 #include "core/str.hpp"
 #include "io/vtu_complex.hpp"
+#include "quantize/block_geometry.hpp"
 #include "quantize/check_quantization.hpp"
 #include "synth/tmesh_gen.hpp"
 
@@ -88,7 +92,7 @@ Case decode(ByteSource& in, const Options& opt) {
 enum class Outcome { passed, stopped, failed };
 
 struct Stats {
-    std::uint64_t passed = 0, stopped = 0, arc = 0, patch = 0, block = 0, pbis = 0, bbis = 0, embed_stops = 0, checks = 0, tets0 = 0, tets1 = 0;
+    std::uint64_t passed = 0, stopped = 0, arc = 0, patch = 0, block = 0, pbis = 0, bbis = 0, cbis = 0, embed_stops = 0, checks = 0, tets0 = 0, tets1 = 0;
     std::uint64_t relax_arc = 0, relax_patch = 0;
     ShiftStats shift;
     std::string message;
@@ -107,6 +111,70 @@ bool expected_stop(const std::string& e) {
     if (bisection_embedding_stop(e)) return true;
     return e.find("not implemented yet") != std::string::npos ||
            e.find("cannot collapse") != std::string::npos || e.find("cannot be bisected") != std::string::npos;
+}
+
+
+/// --trace, at a stop: every pair of live arcs joining the same two nodes with a zero arc among them
+/// (a 2-cycle), their patches and the blocks they share (chart positions, frame places, and why the
+/// bisection along the cycle refuses).
+void print_two_cycles(const Complex& cx) {
+    for (std::uint32_t i = 0; i < cx.n_arcs(); ++i) {
+        if (!cx.alive(Arc{i}) || cx.arc_length[i] != 0) continue;
+        const Node A = cx.arc_node[i][0], B = cx.arc_node[i][1];
+        for (const HalfArc g : cx.node_halfarcs[A.v]) {
+            const Arc j = g.arc();
+            if (j.v == i || cx.halfarc_to(g) != B) continue;
+            std::fprintf(stderr, "2-cycle: arcs %u (len %d, flags %u) and %u (len %d, flags %u), nodes %u (flags %u) %u (flags %u)\n", i,
+                         cx.arc_length[i], unsigned(cx.arc_flags[i]), j.v, cx.arc_length[j.v], unsigned(cx.arc_flags[j.v]), A.v,
+                         unsigned(cx.node_flags[A.v]), B.v, unsigned(cx.node_flags[B.v]));
+            for (const Arc a : {Arc{i}, j})
+                for (const Patch p : cx.arc_patches[a.v]) {
+                    std::fprintf(stderr, "  arc %u on patch %u: %zu arcs, sides", a.v, p.v, cx.patch_arcs[p.v].size());
+                    for (int k = 0; k < 4; ++k) std::fprintf(stderr, " %zu/%lld", cx.patch_side_size(p, k), (long long)cx.patch_side_length(p, k));
+                    std::fprintf(stderr, ", blocks %d %d, flags %u\n", cx.patch_block[p.v][0].valid() ? int(cx.patch_block[p.v][0].v) : -1,
+                                 cx.patch_block[p.v][1].valid() ? int(cx.patch_block[p.v][1].v) : -1, unsigned(cx.patch_flags[p.v]));
+                }
+            for (std::uint32_t bi = 0; bi < cx.n_blocks(); ++bi) {
+                const Block b{bi};
+                if (!cx.alive(b)) continue;
+                bool has[2] = {false, false};
+                for (const HalfPatch hp : cx.block_patches[bi])
+                    for (const HalfArc h : cx.patch_arcs[hp.patch().v]) {
+                        has[0] = has[0] || h.arc().v == i;
+                        has[1] = has[1] || h.arc() == j;
+                    }
+                if (!has[0] && !has[1]) continue;
+                const BlockFrame& f = cx.block_frame[bi];
+                std::fprintf(stderr, "  block %u (%zu halfpatches, flags %u) has arc %u: %d, arc %u: %d; edge runs", bi,
+                             cx.block_patches[bi].size(), unsigned(cx.block_flags[bi]), i, int(has[0]), j.v, int(has[1]));
+                for (int ax = 0; ax < 3; ++ax) {
+                    long long s = 0;
+                    for (const HalfArc h : f.edge_arcs[4 * ax]) s += cx.arc_length[h.arc().v];
+                    std::fprintf(stderr, " %lld", s);
+                }
+                for (const Arc a : {Arc{i}, j}) {
+                    for (int e = 0; e < 12; ++e)
+                        for (const HalfArc h : f.edge_arcs[e])
+                            if (h.arc() == a) std::fprintf(stderr, "; arc %u on edge %d", a.v, e);
+                    for (int s = 0; s < 6; ++s)
+                        for (const Arc x : f.side_arcs[s])
+                            if (x == a) std::fprintf(stderr, "; arc %u inside side %d", a.v, s);
+                }
+                for (int s = 0; s < 6; ++s) std::fprintf(stderr, "; side %d: %zu patches", s, f.side_patches[s].size());
+                const BlockNodes bn = block_nodes(cx, b);
+                for (const Node n : {A, B})
+                    if (bn.find(n) != NONE)
+                        std::fprintf(stderr, "; node %u at (%lld %lld %lld)", n.v, (long long)bn.at(n)[0], (long long)bn.at(n)[1],
+                                     (long long)bn.at(n)[2]);
+                std::fprintf(stderr, "%s%s\n", bn.inconsistency.empty() ? "" : "; ", bn.inconsistency.c_str());
+                if (has[0] && has[1])
+                    std::fprintf(stderr, "    bisection along the 2-cycle: %s\n",
+                                 collapse::can_bisect_block_at_cycle(cx, b, Arc{i}, j).empty()
+                                     ? "executable"
+                                     : collapse::can_bisect_block_at_cycle(cx, b, Arc{i}, j).c_str());
+            }
+        }
+    }
 }
 
 Outcome run_case(const Case& c, const Options& opt, Stats& st, const std::string* dump_prefix) {
@@ -140,7 +208,7 @@ Outcome run_case(const Case& c, const Options& opt, Stats& st, const std::string
     const collapse::CollapseResult r = collapse::collapse_zeros(md.cx, opt.dry_run ? nullptr : &md.mesh,
                                                                 opt.dry_run ? nullptr : &md.emb, col, cs);
     st.arc += cs.arc_collapses, st.patch += cs.patch_collapses, st.block += cs.block_collapses, st.checks += cs.checks_run;
-    st.pbis += cs.patch_bisections, st.bbis += cs.block_bisections;
+    st.pbis += cs.patch_bisections, st.bbis += cs.block_bisections, st.cbis += cs.cycle_bisections;
     st.shift.edge_splits += cs.shift.edge_splits, st.shift.face_splits += cs.shift.face_splits;
     st.shift.tet_splits += cs.shift.tet_splits, st.shift.collapses += cs.shift.collapses;
     st.shift.node_merges += cs.shift.node_merges, st.shift.patch_merges += cs.shift.patch_merges;
@@ -148,6 +216,7 @@ Outcome run_case(const Case& c, const Options& opt, Stats& st, const std::string
     if (dump_prefix && !opt.dry_run) io::write_complex_vtu(*dump_prefix + "_state.vtu", md.mesh, md.cx, md.emb);
     if (!r.ok) {
         st.message = r.error;
+        if (opt.trace) print_two_cycles(md.cx);
         return expected_stop(r.error) ? Outcome::stopped : Outcome::failed;
     }
     st.relax_arc += cs.relax.arc_shifts, st.relax_patch += cs.relax.patch_shifts;
@@ -256,7 +325,7 @@ int main(int argc, char** argv) {
     }
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::cout << "  " << st.arc << " arc, " << st.patch << " pillow-patch, " << st.block << " block collapses, " << st.pbis << " patch and " << st.bbis
-              << " block bisections; "
+              << " block bisections (" << st.cbis << " along a 2-cycle of zero arcs); "
               << st.checks << (opt.dry_run ? " checks (check_tmesh" : " checks (check_embedding + check_tmesh") << " after every operator); splits: "
               << st.shift.edge_splits << " edge, " << st.shift.face_splits << " face, " << st.shift.tet_splits
               << " tet; de-refinement collapses " << st.shift.collapses << "; node merges " << st.shift.node_merges << " ("

@@ -518,3 +518,45 @@ TEST_CASE("bisect/hand-made Fig. 14: a zero block with a T-arc on one side only 
                                        {std::vector<std::int32_t>{0, 2, 4}, {0, 2}, {0, 2, 2, 4}}, 1, 3);
     CHECK(st[1].block_bisections >= 1);  // measured: 1 block and 3 patch bisections
 }
+
+TEST_CASE("bisect/hand-made: a cycle of two zero arcs bounding no patch is bisected off its line block, then collapses") {
+    // a corner column L = [0, 1] x [0, 2] x [0, 1] of zero extent along x and z (a line block along y), with
+    // its +x neighbours split at y = 1 (R1, R2), its +z neighbours too (T1, T2), and one block D beyond: once
+    // the zero arcs around L collapse, L's T-arcs at y = 1 on its +x and +z sides are two zero arcs between
+    // the same two nodes, on no common patch. Their collapse would leave a zero loop; the block bisection
+    // along them (Sec. 6.2) splits L at y = 1 with a pillow patch that collapses next. Without it (main
+    // before it) the run stopped there: "arc .. also joins nodes .. (it would become a loop)".
+    const auto st = collapse_hand_made({{0, 0, 0, 1, 2, 1}, {1, 0, 0, 2, 1, 1}, {1, 1, 0, 2, 2, 1},
+                                        {0, 0, 1, 1, 1, 2}, {0, 1, 1, 1, 2, 2}, {1, 0, 1, 2, 2, 2}},
+                                       {std::vector<std::int32_t>{0, 0, 2}, {0, 2, 4}, {0, 0, 2}}, 5, 1);
+    CHECK(st[0].cycle_bisections == 1);  // measured: 15 arc, 19 pillow-patch, 6 block collapses, 2 + 1 bisections
+    CHECK(st[1].cycle_bisections == 1);
+}
+
+TEST_CASE("bisect/block along a 2-cycle: refusals name why and change nothing") {
+    // a conforming grid has no two arcs between the same nodes: every pair of arcs at a node is refused
+    synth::TMeshOptions o;
+    o.boxes = {{0, 0, 0, 1, 2, 1}, {1, 0, 0, 2, 1, 1}, {1, 1, 0, 2, 2, 1}, {0, 0, 1, 1, 1, 2}, {0, 1, 1, 1, 2, 2}, {1, 0, 1, 2, 2, 2}};
+    o.target_tets = 800;
+    auto g = synth::generate_tmesh(o);
+    Complex& c = g.model->cx;
+    synth::quantization_from_maps(g.info, c, {std::vector<std::int32_t>{0, 0, 2}, {0, 2, 4}, {0, 0, 2}});
+    const auto before = std::make_tuple(c.arc_node, c.patch_arcs, c.block_patches);
+    int tried = 0;
+    for (std::uint32_t n = 0; n < c.n_nodes(); ++n) {
+        const auto& hs = c.node_halfarcs[n];
+        for (std::size_t i = 0; i + 1 < hs.size(); ++i) {
+            const Arc a1 = hs[i].arc(), a2 = hs[i + 1].arc();
+            const Block b = c.patch_block[c.arc_patches[a1.v].front().v][0];
+            const std::string why = collapse::can_bisect_block_at_cycle(c, b, a1, a2);
+            CHECK_MESSAGE(!why.empty(), a1.v, " ", a2.v);
+            ShiftStats sst;
+            DirtyVerts dirty;
+            CHECK(collapse::bisect_block_at_cycle(c, nullptr, nullptr, b, a1, a2, sst, dirty) == why);
+            ++tried;
+        }
+    }
+    CHECK(tried > 10);
+    CHECK(collapse::can_bisect_block_at_cycle(c, Block{0}, Arc{0}, Arc{0}) == "one arc, not a 2-cycle");
+    CHECK(before == std::make_tuple(c.arc_node, c.patch_arcs, c.block_patches));
+}

@@ -315,3 +315,40 @@ TEST_CASE("collapse/T-meshes with bisection (dry run): quasi-pillow patches are 
     CHECK(bisections >= 20);
     CHECK(finished >= runs / 4);
 }
+
+TEST_CASE("collapse/dry run: a pillow patch that is the last link between two parts of the domain waits") {
+    // fuzz_collapse --seed 2 --dry-run cases 12 and 34: the random order once collapsed an interior pillow
+    // patch whose two blocks nothing else joined (op 90 and op 52), leaving zero blocks bounded by two
+    // boundary patches with the same two arcs, which no operator removes (it stopped at "arc .. also joins
+    // nodes .. (it would become a loop)"); refused, the patch waits and both runs finish
+    struct Fuzzed {
+        synth::Domain d;
+        std::uint32_t blocks, tets, seed;
+        int zeros_percent;  // of the driver's 0.2 + 0.4 k / 100
+        std::uint32_t qseed, oseed;
+    };
+    for (const Fuzzed& f : {Fuzzed{synth::Domain::box, 26, 2819, 2142465271u, 77, 2779871289u, 2569769350u},
+                            Fuzzed{synth::Domain::U, 19, 1548, 2641843916u, 50, 280697485u, 2402784542u}}) {
+        CAPTURE(f.seed);
+        synth::TMeshOptions o;
+        o.domain = f.d;
+        o.blocks = f.blocks;
+        o.target_tets = f.tets;
+        o.seed = f.seed;
+        o.conforming = true;
+        auto g = synth::generate_tmesh(o);
+        Complex& cx = g.model->cx;
+        synth::random_quantization(g.info, cx, f.qseed, 0.2 + 0.4 * f.zeros_percent / 100.0);
+        REQUIRE(check_quantization(cx).empty());
+        const std::uint64_t hexes = hex_count(cx);
+        collapse::CollapseOptions opt;
+        opt.check = collapse::CheckMode::every;
+        opt.order = collapse::Order::random;
+        opt.seed = f.oseed;
+        collapse::CollapseStats st;
+        const auto r = collapse::collapse_zeros(cx, nullptr, nullptr, opt, st);
+        REQUIRE_MESSAGE(r.ok, r.error);
+        CHECK(hex_count(cx) == hexes);
+        CHECK(check_tmesh(cx, {.after_collapse = true}).empty());
+    }
+}

@@ -1151,6 +1151,33 @@ std::vector<Node> run_nodes(const Complex& cx, const std::vector<HalfArc>& run) 
     return out;
 }
 
+/// The halfpatches of a bisected block b: b keeps those of the patches marked in left_patch and the new
+/// patch np's side 0, the new block nb takes the others (their patch_block re-pointed) and np's side 1.
+void hand_over_halfpatches(Complex& cx, Block b, Block nb, Patch np, const std::vector<std::uint8_t>& left_patch) {
+    std::vector<HalfPatch> keep{HalfPatch(np, 0)}, give{HalfPatch(np, 1)};
+    for (const HalfPatch hp : cx.block_patches[b.v]) {
+        if (left_patch[hp.patch().v]) {
+            keep.push_back(hp);
+        } else {
+            give.push_back(hp);
+            cx.patch_block[hp.patch().v][hp.side()] = nb;
+        }
+    }
+    cx.block_patches[b.v] = std::move(keep);
+    cx.block_patches[nb.v] = std::move(give);
+}
+
+/// Sets blk's frame to f (normalized) and its flags: b's without the boundary bit, which blk has when one
+/// of its patches is on the boundary. Pre: blk's halfpatches are handed over.
+void install_frame(Complex& cx, Block b, Block blk, BlockFrame f) {
+    cx.block_frame[blk.v] = std::move(f);
+    detail::normalize_frame(cx.block_frame[blk.v], cx);
+    std::uint8_t flags = cx.block_flags[b.v] & static_cast<std::uint8_t>(~flag_boundary);
+    for (const HalfPatch hp : cx.block_patches[blk.v])
+        if (cx.is_boundary(hp.patch())) flags |= flag_boundary;
+    cx.block_flags[blk.v] = flags;
+}
+
 /// Splits b's frame at the cycle and adds the new patch and block. line_lo / line_hi: the cycle's arcs on
 /// sides -t / +t in +l order (X -> Y); left_patch marks b's patches with a <= a0.
 void split_block_connectivity(Complex& cx, const BlockView& v, const std::vector<HalfArc>& line_lo,
@@ -1182,18 +1209,7 @@ void split_block_connectivity(Complex& cx, const BlockView& v, const std::vector
     cx.patch_side_dir[np.v] = dirs;
     res.new_patch = np;
     res.new_block = nb;
-    // the halfpatches: b keeps the left ones, nb takes the right ones
-    std::vector<HalfPatch> keep{HalfPatch(np, 0)}, give{HalfPatch(np, 1)};
-    for (const HalfPatch hp : cx.block_patches[b.v]) {
-        if (left_patch[hp.patch().v]) {
-            keep.push_back(hp);
-        } else {
-            give.push_back(hp);
-            cx.patch_block[hp.patch().v][hp.side()] = nb;
-        }
-    }
-    cx.block_patches[b.v] = std::move(keep);
-    cx.block_patches[nb.v] = std::move(give);
+    hand_over_halfpatches(cx, b, nb, np, left_patch);
     // the frames: b = [0, a0] along a, nb = [a0, A]
     for (const bool right : {false, true}) {
         BlockFrame f;
@@ -1235,14 +1251,36 @@ void split_block_connectivity(Complex& cx, const BlockView& v, const std::vector
                 if (mine(n)) f.side_nodes[s].push_back(n);
         }
         f.side_patches[side_index(a, right)].push_back(np);
-        const Block blk = right ? nb : b;
-        cx.block_frame[blk.v] = std::move(f);
-        detail::normalize_frame(cx.block_frame[blk.v], cx);
-        std::uint8_t flags = cx.block_flags[b.v] & static_cast<std::uint8_t>(~flag_boundary);
-        for (const HalfPatch hp : cx.block_patches[blk.v])
-            if (cx.is_boundary(hp.patch())) flags |= flag_boundary;
-        cx.block_flags[blk.v] = flags;
+        install_frame(cx, b, right ? nb : b, std::move(f));
     }
+}
+
+/// The embedding of a split made by split_block_connectivity (or split_cycle_connectivity): b keeps
+/// left_tets, the new block takes b's other tets, the faces between them are the new patch's (halfpatch 0
+/// facing b). Pre: left_tets is the left part the Carver found.
+void adopt_split(const TetMesh& m, Embedding& emb, Block b, const BlockBisectResult& res, std::vector<Tet>& left_tets) {
+    emb.fit_cells();
+    std::vector<Tet> all;
+    emb.block_tets(m, b, all);
+    std::sort(left_tets.begin(), left_tets.end());
+    HalfFace anchor;
+    Tet right_anchor;
+    for (const Tet t : all) {
+        if (std::binary_search(left_tets.begin(), left_tets.end(), t)) continue;
+        emb.move_tet(t, res.new_block);
+        right_anchor = t;
+    }
+    for (const Tet t : left_tets)
+        for (int lf = 0; lf < 4; ++lf) {
+            const HalfFace h = hf(t, lf);
+            const HalfFace o = m.opp(h);
+            if (!o.valid() || emb.patch_of(h).valid() || emb.block_of(tet_of(o)) != res.new_block) continue;
+            emb.assign_face(m, h, HalfPatch(res.new_patch, 0));
+            anchor = h;
+        }
+    emb.set_patch_anchor(res.new_patch, anchor);
+    emb.set_block_anchor(b, left_tets.front());
+    emb.set_block_anchor(res.new_block, right_anchor);
 }
 
 }  // namespace
@@ -1341,30 +1379,246 @@ std::string bisect_block(Complex& cx, TetMesh* m, Embedding* emb, Block b, Shift
         res.surface = carver.method();
     }
     split_block_connectivity(cx, v, line_lo, line_hi, x, y, left_patch, res);
-    if (m) {
-        emb->fit_cells();
-        std::vector<Tet> all;
-        emb->block_tets(*m, b, all);
-        std::sort(left_tets.begin(), left_tets.end());
-        HalfFace anchor;
-        Tet right_anchor;
-        for (const Tet t : all) {
-            if (std::binary_search(left_tets.begin(), left_tets.end(), t)) continue;
-            emb->move_tet(t, res.new_block);
-            right_anchor = t;
+    if (m) adopt_split(*m, *emb, b, res, left_tets);
+    return "";
+}
+
+// ---- block bisection along a 2-cycle of zero arcs (Sec. 6.2) -----------------------------------------
+
+namespace {
+
+/// The cut of a line block (zero extent along two axes, L > 0 along a) at a = a0 through the 2-cycle.
+struct CycleCut {
+    int a = -1, l = -1, t = -1;  ///< e_l x e_t = +e_a
+    std::int64_t a0 = 0;
+    /// The node at a0 on the a-edge from corner c (a-bit 0), indexed by (l-bit) + 2 (t-bit).
+    std::array<Node, 4> cut;
+    /// The cut face's edge runs (empty or one halfarc, + axis order): along l at t = 0, 1; along t at l = 0, 1.
+    std::array<std::vector<HalfArc>, 2> run_l, run_t;
+    std::vector<std::uint8_t> left_patch;  ///< by patch id: b's patches with a <= a0
+};
+
+/// Whether arc x lies on a patch of side s of the frame.
+bool on_side(const Complex& cx, const BlockFrame& f, int s, Arc x) {
+    for (const Patch p : f.side_patches[s])
+        for (const HalfArc h : cx.patch_arcs[p.v])
+            if (h.arc() == x) return true;
+    return false;
+}
+
+std::string plan_cycle_cut(const Complex& cx, Block b, Arc a1, Arc a2, CycleCut& cut) {
+    if (!b.valid() || b.v >= cx.n_blocks() || !cx.alive(b)) return "not a live block";
+    for (const Arc x : {a1, a2})
+        if (!x.valid() || x.v >= cx.n_arcs() || !cx.alive(x)) return "not a live arc";
+    if (a1 == a2) return "one arc, not a 2-cycle";
+    const Node X = cx.arc_node[a1.v][0], Y = cx.arc_node[a1.v][1];
+    if (X == Y) return str("arc ", a1.v, " is a loop");
+    const auto& n2 = cx.arc_node[a2.v];
+    if (!((n2[0] == X && n2[1] == Y) || (n2[0] == Y && n2[1] == X)))
+        return str("arcs ", a1.v, " and ", a2.v, " do not join the same two nodes");
+    if (cx.arc_length[a1.v] != 0 || cx.arc_length[a2.v] != 0) return str("arcs ", a1.v, " and ", a2.v, " are not both zero arcs");
+    for (const Patch q : cx.arc_patches[a1.v])
+        for (const HalfArc h : cx.patch_arcs[q.v])
+            if (h.arc() == a2) return str("patch ", q.v, " holds both arcs ", a1.v, " and ", a2.v, " (a patch collapse, not a bisection)");
+    const auto& hps = cx.block_patches[b.v];
+    std::vector<Patch> ps;
+    for (const HalfPatch hp : hps) ps.push_back(hp.patch());
+    std::sort(ps.begin(), ps.end());
+    if (std::adjacent_find(ps.begin(), ps.end()) != ps.end())
+        return str("block ", b.v, " is self-adjacent (a patch on both sides): not supported");
+    const auto on_b = [&](Arc x) {
+        return std::any_of(cx.arc_patches[x.v].begin(), cx.arc_patches[x.v].end(),
+                           [&](Patch q) { return std::binary_search(ps.begin(), ps.end(), q); });
+    };
+    if (!on_b(a1) || !on_b(a2)) return str("arcs ", a1.v, " and ", a2.v, " are not both on block ", b.v);
+    const BlockFrame& f = cx.block_frame[b.v];
+    std::array<std::int64_t, 3> len{};
+    for (int ax = 0; ax < 3; ++ax) len[ax] = run_length(cx, f.edge_arcs[4 * ax]);
+    cut.a = -1;
+    for (int ax = 0; ax < 3; ++ax)
+        if (len[ax] != 0) {
+            if (cut.a >= 0) return str("block ", b.v, " is not a line block (zero extent along two axes)");
+            cut.a = ax;
         }
-        for (const Tet t : left_tets)
-            for (int lf = 0; lf < 4; ++lf) {
-                const HalfFace h = hf(t, lf);
-                const HalfFace o = m->opp(h);
-                if (!o.valid() || emb->patch_of(h).valid() || emb->block_of(tet_of(o)) != res.new_block) continue;
-                emb->assign_face(*m, h, HalfPatch(res.new_patch, 0));
-                anchor = h;
+    if (cut.a < 0) return str("block ", b.v, " has no extent: not a line block");
+    cut.l = (cut.a + 1) % 3;
+    cut.t = (cut.a + 2) % 3;
+    const BlockNodes bn = block_nodes(cx, b);
+    if (!bn.inconsistency.empty()) return str("block ", b.v, ": ", bn.inconsistency);
+    if (bn.find(X) == NONE || bn.find(Y) == NONE) return str("nodes ", X.v, " and ", Y.v, " are not on block ", b.v);
+    cut.a0 = bn.at(X)[cut.a];
+    if (!(0 < cut.a0 && cut.a0 < len[cut.a])) return str("the 2-cycle is at an end of block ", b.v);
+    // the two parts of the boundary: patches joined across arcs other than the cycle's, each on one side of a0
+    std::vector<int> comp(ps.size(), -1);
+    int parts = 0;
+    for (std::size_t s0 = 0; s0 < ps.size(); ++s0) {
+        if (comp[s0] >= 0) continue;
+        if (parts == 2) return str("the 2-cycle does not split the boundary of block ", b.v, " in two");
+        std::vector<std::size_t> queue{s0};
+        comp[s0] = parts;
+        while (!queue.empty()) {
+            const std::size_t i = queue.back();
+            queue.pop_back();
+            for (const HalfArc h : cx.patch_arcs[ps[i].v]) {
+                if (h.arc() == a1 || h.arc() == a2) continue;
+                for (const Patch q : cx.arc_patches[h.arc().v]) {
+                    const auto it = std::lower_bound(ps.begin(), ps.end(), q);
+                    if (it == ps.end() || *it != q) continue;
+                    const auto j = static_cast<std::size_t>(it - ps.begin());
+                    if (comp[j] < 0) comp[j] = parts, queue.push_back(j);
+                }
             }
-        emb->set_patch_anchor(res.new_patch, anchor);
-        emb->set_block_anchor(b, left_tets.front());
-        emb->set_block_anchor(res.new_block, right_anchor);
+        }
+        ++parts;
     }
+    if (parts != 2) return str("the 2-cycle does not split the boundary of block ", b.v, " in two");
+    std::array<bool, 2> below{true, true}, above{true, true};
+    for (std::size_t i = 0; i < ps.size(); ++i)
+        for (const HalfArc h : cx.patch_arcs[ps[i].v]) {
+            const std::int64_t pa = bn.at(cx.halfarc_from(h))[cut.a];
+            below[comp[i]] = below[comp[i]] && pa <= cut.a0;
+            above[comp[i]] = above[comp[i]] && pa >= cut.a0;
+        }
+    int left = -1;
+    if (below[0] && above[1]) left = 0;
+    else if (below[1] && above[0]) left = 1;
+    else return str("the parts of block ", b.v, "'s boundary cross the cycle's plane");
+    cut.left_patch.assign(cx.n_patches() + 1, 0);
+    for (std::size_t i = 0; i < ps.size(); ++i)
+        if (comp[i] == left) cut.left_patch[ps[i].v] = 1;
+    // each a-edge crosses a0 at X or Y, and only there
+    for (int k = 0; k < 4; ++k) {
+        const int c = (((k & 1) != 0) << cut.l) | (((k & 2) != 0) << cut.t);
+        const auto& run = f.edge_arcs[edge_index(cut.a, c)];
+        Node at;
+        int hits = 0;
+        for (std::size_t i = 0; i + 1 < run.size(); ++i) {
+            const Node n = cx.halfarc_to(run[i]);
+            if (bn.at(n)[cut.a] == cut.a0) at = n, ++hits;
+        }
+        if (hits != 1 || (at != X && at != Y))
+            return str("an edge of block ", b.v, " along its extent does not cross the cycle's plane at one of nodes ", X.v,
+                       " and ", Y.v);
+        cut.cut[k] = at;
+    }
+    // the cut face's four runs: two empty (equal ends), the two cycle arcs on the two others, each on a patch
+    // of the side of b its run borders
+    struct Slot {
+        std::vector<HalfArc>* run;
+        Node from, to;
+        int side;
+    };
+    std::array<Slot, 4> slots{{{&cut.run_l[0], cut.cut[0], cut.cut[1], side_index(cut.t, true)},
+                               {&cut.run_l[1], cut.cut[2], cut.cut[3], side_index(cut.t, false)},
+                               {&cut.run_t[0], cut.cut[0], cut.cut[2], side_index(cut.l, true)},
+                               {&cut.run_t[1], cut.cut[1], cut.cut[3], side_index(cut.l, false)}}};
+    std::vector<Slot*> busy;
+    for (Slot& sl : slots) {
+        sl.run->clear();
+        if (sl.from != sl.to) busy.push_back(&sl);
+    }
+    if (busy.size() != 2) return str("block ", b.v, ": the cut face does not close with the two arcs");
+    const auto fits = [&](const Slot& sl, Arc x) { return on_side(cx, f, sl.side, x); };
+    Arc first = a1, second = a2;
+    if (!(fits(*busy[0], first) && fits(*busy[1], second))) std::swap(first, second);
+    if (!(fits(*busy[0], first) && fits(*busy[1], second)))
+        return str("block ", b.v, ": the arcs ", a1.v, " and ", a2.v, " do not lie on the sides the cut face borders");
+    for (const auto& [sl, x] : {std::pair{busy[0], first}, std::pair{busy[1], second}})
+        sl->run->push_back(HalfArc(x, cx.arc_node[x.v][0] != sl->from));
+    return "";
+}
+
+/// Splits b at the cut: b keeps the left part and the new patch on its +a side, a new block the rest, both
+/// in b's chart. Post: check_tmesh (degenerate) holds when it held before.
+void split_cycle_connectivity(Complex& cx, Block b, const CycleCut& cut, BlockBisectResult& res) {
+    const int a = cut.a, l = cut.l, t = cut.t;
+    const BlockFrame old = cx.block_frame[b.v];
+    const Block nb = cx.add_block(cx.block_flags[b.v] & static_cast<std::uint8_t>(~flag_boundary));
+    // the new patch: normal +a out of b, cycle counter-clockwise about +a: +l at t = 0, +t at l = 1, -l at
+    // t = 1, -t at l = 0
+    std::vector<HalfArc> cyc = cut.run_l[0];
+    cyc.insert(cyc.end(), cut.run_t[1].begin(), cut.run_t[1].end());
+    for (const HalfArc h : reversed_line(cut.run_l[1])) cyc.push_back(h);
+    for (const HalfArc h : reversed_line(cut.run_t[0])) cyc.push_back(h);
+    const std::size_t n = cyc.size();
+    const std::size_t b1 = cut.run_l[0].size(), b2 = b1 + cut.run_t[1].size(), b3 = b2 + cut.run_l[1].size();
+    const Patch np = cx.add_patch(std::move(cyc), b, nb, 0);
+    cx.patch_side_begin[np.v] = {0, static_cast<std::uint8_t>(b1 % n), static_cast<std::uint8_t>(b2 % n),
+                                 static_cast<std::uint8_t>(b3 % n)};
+    cx.patch_side_dir[np.v] = {make_dir(l, false), make_dir(t, false), make_dir(l, true), make_dir(t, true)};
+    res.new_patch = np;
+    res.new_block = nb;
+    hand_over_halfpatches(cx, b, nb, np, cut.left_patch);
+    const auto cut_node = [&](int c) { return cut.cut[((c >> l) & 1) + 2 * ((c >> t) & 1)]; };
+    for (const bool right : {false, true}) {
+        const auto mine = [&](Patch p) { return (cut.left_patch[p.v] != 0) != right; };
+        BlockFrame f;
+        for (int c = 0; c < 8; ++c) f.corner[c] = (((c >> a) & 1) != 0) != right ? cut_node(c) : old.corner[c];
+        for (int c = 0; c < 8; ++c) {
+            if ((c >> a) & 1) continue;
+            const int e = edge_index(a, c);
+            const auto& run = old.edge_arcs[e];
+            std::size_t i = 0;
+            while (i < run.size() && cx.halfarc_to(run[i]) != cut_node(c)) ++i;
+            const auto mid = run.begin() + static_cast<std::ptrdiff_t>(std::min(i + 1, run.size()));
+            if (right) f.edge_arcs[e].assign(mid, run.end());
+            else f.edge_arcs[e].assign(run.begin(), mid);
+        }
+        for (int c = 0; c < 8; ++c) {
+            const bool at_cut = (((c >> a) & 1) != 0) != right;
+            if (!((c >> l) & 1)) f.edge_arcs[edge_index(l, c)] = at_cut ? cut.run_l[(c >> t) & 1] : old.edge_arcs[edge_index(l, c)];
+            if (!((c >> t) & 1)) f.edge_arcs[edge_index(t, c)] = at_cut ? cut.run_t[(c >> l) & 1] : old.edge_arcs[edge_index(t, c)];
+        }
+        for (int e = 0; e < 12; ++e) f.edge_nodes[e] = run_nodes(cx, f.edge_arcs[e]);
+        for (int s = 0; s < 6; ++s) {
+            if (s == side_index(a, !right)) {  // the cut: the new patch alone
+                f.side_patches[s].push_back(np);
+                continue;
+            }
+            std::vector<Patch> here;
+            for (const Patch p : old.side_patches[s])
+                if (mine(p)) here.push_back(p);
+            const auto on_here = [&](auto&& pred) {
+                return std::any_of(here.begin(), here.end(), [&](Patch p) {
+                    return std::any_of(cx.patch_arcs[p.v].begin(), cx.patch_arcs[p.v].end(), pred);
+                });
+            };
+            for (const Arc x : old.side_arcs[s])
+                if (on_here([&](HalfArc h) { return h.arc() == x; })) f.side_arcs[s].push_back(x);
+            for (const Node x : old.side_nodes[s])
+                if (on_here([&](HalfArc h) { return cx.halfarc_from(h) == x; })) f.side_nodes[s].push_back(x);
+            f.side_patches[s] = std::move(here);
+        }
+        install_frame(cx, b, right ? nb : b, std::move(f));
+    }
+}
+
+}  // namespace
+
+std::string can_bisect_block_at_cycle(const Complex& cx, Block b, Arc a1, Arc a2) {
+    CycleCut cut;
+    return plan_cycle_cut(cx, b, a1, a2, cut);
+}
+
+std::string bisect_block_at_cycle(Complex& cx, TetMesh* m, Embedding* emb, Block b, Arc a1, Arc a2, ShiftStats& st,
+                                  DirtyVerts& dirty, BlockBisectResult* out) {
+    BlockBisectResult local;
+    BlockBisectResult& res = out ? *out : local;
+    res = {};
+    if ((m == nullptr) != (emb == nullptr)) return "bisect_block_at_cycle: a mesh without its embedding (or the reverse)";
+    CycleCut cut;
+    if (const std::string why = plan_cycle_cut(cx, b, a1, a2, cut); !why.empty()) return why;
+    std::vector<Tet> left_tets;
+    if (m) {
+        std::vector<std::uint8_t> cycle_arc(cx.n_arcs(), 0);
+        cycle_arc[a1.v] = cycle_arc[a2.v] = 1;
+        Carver carver(*m, *emb, b, cut.left_patch, cycle_arc, cut.a, st, dirty);
+        if (const std::string why = carver.run(left_tets); !why.empty())
+            return str("block bisection of ", b.v, " along the 2-cycle of arcs ", a1.v, " and ", a2.v, " failed: ", why);
+        res.surface = carver.method();
+    }
+    split_cycle_connectivity(cx, b, cut, res);
+    if (m) adopt_split(*m, *emb, b, res, left_tets);
     return "";
 }
 

@@ -74,4 +74,25 @@ struct BlockBisectResult {
 [[nodiscard]] std::string bisect_block(Complex& cx, TetMesh* m, Embedding* emb, Block b, ShiftStats& st,
                                        DirtyVerts& dirty, BlockBisectResult* out = nullptr);
 
+/// Block bisection along a 2-cycle of zero arcs that bounds no patch (paper Sec. 6.2: "a cycle of two
+/// zero-arcs will be treated by means of a pillow-patch collapse (if it bounds a patch) or a block
+/// bisection (otherwise), before one of these zero-arcs would be collapsed leaving a zero-loop-arc").
+/// A° = {a1, a2}. The case the strategy meets (fuzz_collapse's dry runs: every such stop on seeds 1-4) is a
+/// line block: zero extent along two axes, L > 0 along the third, a, and the two arcs cross it at a = a0,
+/// 0 < a0 < L, each inside one of two adjacent sides. The cycle then splits b's boundary in two (the
+/// patches with a <= a0 and those with a >= a0, each edge-connected across other arcs), and a new patch
+/// bounded by A° splits b at a0 as Alg. 4 does: b keeps a <= a0 with the new patch on its +a side, a new
+/// block takes the rest, both in b's chart. The new patch is a pillow patch of two zero arcs: the strategy
+/// collapses it next (its arcs merge), then the remaining zero arc.
+/// Refused (the reason returned, nothing changed): the arcs are not two live zero arcs between the same
+/// two distinct nodes, a patch holds both (a pillow patch: collapse it instead), not both on b, b
+/// self-adjacent or not a line block, the cycle at an end of b, the boundary not split in two parts on the
+/// two sides of a0, an edge of b along a crossing a0 at another node or more than once (a zero arc along
+/// a there: ambiguous), the arcs not on the sides the cut face borders.
+/// Embedding (when a mesh is given): bisect_block's carving (the minimal cut, collar and sweep) with the
+/// part a <= a0 as the left half; a failure there leaves everything unchanged (only refined).
+[[nodiscard]] std::string can_bisect_block_at_cycle(const Complex& cx, Block b, Arc a1, Arc a2);
+[[nodiscard]] std::string bisect_block_at_cycle(Complex& cx, TetMesh* m, Embedding* emb, Block b, Arc a1, Arc a2,
+                                                ShiftStats& st, DirtyVerts& dirty, BlockBisectResult* out = nullptr);
+
 }  // namespace hexc::collapse

@@ -317,6 +317,10 @@ private:
                 if (!can_collapse_arc(cx_, h).empty() || !arc_lock(cx_, h).empty()) continue;
                 if (const int did = do_arc(h, err); did != 0) return did;  // 0: refused untouched
             }
+            // neither way: a 2-cycle of zero arcs that bounds no patch is cut off by a block bisection
+            // (Sec. 6.2), never collapsed into a zero loop
+            if (opt_.bisect)
+                if (const int did = do_cycle_bisect(a); did != 0) return did;
         }
         // 4 executable zero-patch bisection (after the arc collapses: the reference's order, REFERENCE-NOTES
         //   4.7; a bisection needs the zero arcs of the patch's two long sides collapsed to be executable)
@@ -375,6 +379,45 @@ private:
         for (const HalfArc h : cx_.patch_arcs[out.new_patch.v])
             for (const Node n : cx_.arc_node[h.arc().v]) push_around_node(n);
         return 1;
+    }
+
+    /// Zero arc a and another zero arc between its two nodes that no patch holds both of: the block
+    /// bisection along them on the first block (by id) where it is executable. 1: bisected; 0: none
+    /// applies, or the embedding failed (nothing of the complex changed; that block is retried only once
+    /// its patches changed).
+    int do_cycle_bisect(Arc a) {
+        const Node x = cx_.arc_node[a.v][0], y = cx_.arc_node[a.v][1];
+        if (x == y) return 0;
+        for (const HalfArc g : cx_.node_halfarcs[x.v]) {
+            const Arc a2 = g.arc();
+            if (a2 == a || cx_.halfarc_to(g) != y || cx_.arc_length[a2.v] != 0) continue;
+            std::vector<Block> blocks;
+            for (const Patch p : cx_.arc_patches[a.v])
+                for (const Block b : cx_.patch_block[p.v])
+                    if (b.valid()) blocks.push_back(b);
+            std::sort(blocks.begin(), blocks.end());
+            blocks.erase(std::unique(blocks.begin(), blocks.end()), blocks.end());
+            for (const Block b : blocks) {
+                if (!can_bisect_block_at_cycle(cx_, b, a, a2).empty()) continue;
+                if (const auto it = failed_blocks_.find(b.v); it != failed_blocks_.end() && it->second == block_signature(b))
+                    continue;
+                last_op_ = str("the block bisection of block ", b.v, " along the 2-cycle of zero arcs ", a.v, " and ", a2.v);
+                BlockBisectResult out;
+                if (const std::string why = bisect_block_at_cycle(cx_, m_, emb_, b, a, a2, st_.shift, dirty_, &out); !why.empty()) {
+                    failed_blocks_[b.v] = block_signature(b);
+                    refused(why);
+                    continue;
+                }
+                ++st_.block_bisections;
+                ++st_.cycle_bisections;
+                push_patch(out.new_patch);
+                push_block(b);
+                push_block(out.new_block);
+                for (const Node n : {x, y}) push_around_node(n);
+                return 1;
+            }
+        }
+        return 0;
     }
 
     int do_bisect(Patch p, std::string& err) {

@@ -5,7 +5,9 @@
 ///   repeat, highest priority first, until no zero element remains:
 ///     1 pillow-block collapse     a block with two halfpatches on patches with the same arcs
 ///     2 pillow-patch collapse     a patch with two arcs (its other two sides collapsed: zero area)
-///     3 zero-arc collapse         an arc of length 0 between two distinct nodes
+///     3 zero-arc collapse         an arc of length 0 between two distinct nodes; where another zero arc
+///                                 joins the same two nodes and no patch holds both (a 2-cycle), the
+///                                 block bisection along the two (bisect_block_at_cycle) instead
 ///     4 zero-patch bisection      an executable quasi-pillow patch (Alg. 3, collapse/bisect.hpp)
 ///     5 zero-block bisection      an executable quasi-pillow block (Alg. 4, collapse/block_bisect.hpp)
 /// This is the reference's code order (REFERENCE-NOTES 4.7), not the paper's (bisections before the
@@ -83,6 +85,7 @@ struct CollapseOptions {
 struct CollapseStats {
     std::uint64_t arc_collapses = 0, patch_collapses = 0, block_collapses = 0;
     std::uint64_t patch_bisections = 0, block_bisections = 0;
+    std::uint64_t cycle_bisections = 0;  ///< of block_bisections: along a 2-cycle of zero arcs (bisect_block_at_cycle)
     std::uint64_t rescans = 0;     ///< full rescans after the work lists ran dry
     std::uint64_t refused = 0;     ///< embedded operators that refused before changing anything (locked)
     std::uint64_t checks_run = 0;  ///< invariant checks run (check_embedding + check_tmesh)

@@ -1,6 +1,8 @@
 #include "collapse/connectivity.hpp"
 
 #include <algorithm>
+#include <array>
+#include <unordered_map>
 
 #include "collapse/frame_detail.hpp"
 #include "core/str.hpp"
@@ -171,6 +173,43 @@ void collapse_arc_connectivity(Complex& cx, HalfArc h) {
 
 // ---- pillow-patch collapse --------------------------------------------------------------------------
 
+namespace {
+
+/// Why deleting interior patch p would cut the domain in two, or "": p's two blocks must stay joined by a
+/// chain of blocks across other interior patches. Two floods from them, one block at a time each in turn,
+/// stop when they meet or when one runs dry (then its blocks are the piece cut off): the cost is that of
+/// the smaller side, or of the neighbourhood that joins them (usually the blocks around one arc).
+std::string pinch_by_patch(const Complex& cx, Patch p) {
+    if (cx.is_boundary(p)) return "";
+    const std::array<Block, 2> ends = cx.patch_block[p.v];
+    if (ends[0] == ends[1]) return "";
+    std::unordered_map<std::uint32_t, int> side;  // block -> flood 0 or 1
+    std::array<std::vector<Block>, 2> queue;
+    std::array<std::size_t, 2> head{0, 0};
+    for (int k = 0; k < 2; ++k) {
+        side.emplace(ends[k].v, k);
+        queue[k].push_back(ends[k]);
+    }
+    while (true) {
+        for (int k = 0; k < 2; ++k) {
+            if (head[k] == queue[k].size())
+                return str("patch ", p.v, " is the last link between ", queue[k].size(), " block(s) around block ", ends[k].v,
+                           " and the rest of the domain: without it they would touch it only along arcs (a pinch)");
+            const Block b = queue[k][head[k]++];
+            for (const HalfPatch hp : cx.block_patches[b.v]) {
+                if (hp.patch() == p) continue;
+                const Block c = cx.patch_block[hp.patch().v][1 - hp.side()];
+                if (!c.valid()) continue;
+                const auto [it, fresh] = side.emplace(c.v, k);
+                if (fresh) queue[k].push_back(c);
+                else if (it->second != k) return "";
+            }
+        }
+    }
+}
+
+}  // namespace
+
 std::string can_collapse_pillow_patch(const Complex& cx, Patch p, Arc moving) {
     if (!p.valid() || p.v >= cx.n_patches() || !cx.alive(p)) return "not a live patch";
     const auto& cyc = cx.patch_arcs[p.v];
@@ -185,6 +224,10 @@ std::string can_collapse_pillow_patch(const Complex& cx, Patch p, Arc moving) {
         for (const HalfArc x : cx.patch_arcs[q.v])
             if (x.arc() == stay) return str("patch ", q.v, " holds both arcs ", moving.v, " and ", stay.v, " of pillow patch ", p.v);
     }
+    // an interior patch whose blocks nothing else joins: without it the domain would fall into two pieces
+    // touching along arcs (a pinch no embedding can follow: the tets of one piece would be enclosed by
+    // boundary faces); the patch waits until the piece has collapsed into it
+    if (const std::string w = pinch_by_patch(cx, p); !w.empty()) return w;
     return "";
 }
 
