@@ -11,7 +11,8 @@
 /// Both run derefine() on the refinement vertices every 16 calls, timed with the calls. Counters:
 /// ns_per_op (per applied operator, de-refinement included), applied (share of calls applied),
 /// derefine_share (share of the time spent in derefine), splits_per_op and collapses_per_op, tets
-/// (the model after the run: the operators random-walk the same model across iterations). The share of
+/// (the model after the run: the operators random-walk the same model across iterations), failed (calls
+/// that ended in refinement_failed, NODEARCPATCHSHIFT only). The share of
 /// the split operations themselves is read off a callgrind profile of these cases (README).
 /// The random draws come from a fixed seed per case, so the operator sequence is the same every run.
 /// The *_fixed variants walk a fixed number of iterations from a fresh model, so two builds run the
@@ -45,6 +46,7 @@ Model* cached_model(int which, std::uint32_t target_tets) {
 
 struct Run {
     std::uint64_t calls = 0, applied = 0;
+    std::uint64_t failed = 0;  ///< refinement_failed (the embedding is then invalid; the walk goes on)
     double op_s = 0, derefine_s = 0;
     ShiftStats st;
     DirtyVerts dirty;
@@ -59,6 +61,7 @@ void report(benchmark::State& state, const Run& r, const Model& md) {
         static_cast<double>(r.st.tet_splits + r.st.face_splits + r.st.edge_splits) / applied;
     state.counters["collapses_per_op"] = static_cast<double>(r.st.collapses) / applied;
     state.counters["tets"] = md.mesh.n_tets();
+    state.counters["failed"] = static_cast<double>(r.failed);
 }
 
 /// Times one operator call (`op` returns whether it applied), then de-refines every 16 calls.
@@ -117,7 +120,8 @@ void arc_patch_shift_walk(benchmark::State& state, int which) {
     report(state, r, md);
 }
 
-void node_arc_patch_shift_walk(benchmark::State& state, int which) {
+/// `cheapest_fan`: node_arc_patch_shift's fan order (false: the first fan found, the order before 2026-12-22).
+void node_arc_patch_shift_walk(benchmark::State& state, int which, bool cheapest_fan = true) {
     Model& md = *cached_model(which, static_cast<std::uint32_t>(state.range(0)));
     TetMesh& m = md.mesh;
     std::mt19937_64 rng(13);
@@ -128,7 +132,11 @@ void node_arc_patch_shift_walk(benchmark::State& state, int which) {
             const auto& out = md.cx.node_halfarcs[n.v];
             const HalfArc h = out[rng() % out.size()];
             const Edge e = h.reversed() ? md.emb.arc_last(h.arc()) : md.emb.arc_first(h.arc());
-            timed_call(r, m, [&] { return node_arc_patch_shift(m, md.emb, n, e, r.st, r.dirty).ok(); });
+            timed_call(r, m, [&] {
+                const NodeArcPatchShiftResult res = node_arc_patch_shift(m, md.emb, n, e, r.st, r.dirty, {}, cheapest_fan);
+                r.failed += res.why == ShiftRefusal::refinement_failed;
+                return res.ok();
+            });
         }
     }
     state.SetIterationTime(r.op_s + r.derefine_s);
@@ -144,6 +152,8 @@ void BM_node_arc_patch_shift(benchmark::State& state) { node_arc_patch_shift_wal
 void BM_patch_shift_fixed(benchmark::State& state) { patch_shift_walk(state, 3); }
 void BM_arc_patch_shift_fixed(benchmark::State& state) { arc_patch_shift_walk(state, 4); }
 void BM_node_arc_patch_shift_fixed(benchmark::State& state) { node_arc_patch_shift_walk(state, 5); }
+/// The same walk with the fans taken in wheel order (how much the cheapest-fan order saves, one binary).
+void BM_node_arc_patch_shift_first_fans_fixed(benchmark::State& state) { node_arc_patch_shift_walk(state, 6, false); }
 
 }  // namespace
 
@@ -151,5 +161,6 @@ BENCHMARK(BM_node_arc_patch_shift)->ArgName("tets")->Arg(10000)->Arg(100000)->Ar
 BENCHMARK(BM_patch_shift)->ArgName("tets")->Arg(10000)->Arg(100000)->Arg(1000000)->UseManualTime()->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_arc_patch_shift)->ArgName("tets")->Arg(10000)->Arg(100000)->Arg(1000000)->UseManualTime()->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_node_arc_patch_shift_fixed)->ArgName("tets")->Arg(10000)->Arg(100000)->Iterations(40)->UseManualTime()->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_node_arc_patch_shift_first_fans_fixed)->ArgName("tets")->Arg(10000)->Arg(100000)->Iterations(40)->UseManualTime()->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_patch_shift_fixed)->ArgName("tets")->Arg(10000)->Arg(100000)->Iterations(1000)->UseManualTime()->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_arc_patch_shift_fixed)->ArgName("tets")->Arg(10000)->Arg(100000)->Iterations(300)->UseManualTime()->Unit(benchmark::kMicrosecond);

@@ -14,6 +14,7 @@ add_executable(hexc_tests
   test_shift.cpp
   test_arc_patch_shift.cpp
   test_shift_derefine.cpp
+  test_shift_fans.cpp
   test_collapse_embedding.cpp
   test_collapse.cpp
   test_relax.cpp

@@ -1,6 +1,7 @@
 // NODEARCPATCHSHIFT (paper Alg. 2, Sec. 5.2.2, App. A.2 rule I) and the dome lift-off it ends with.
 #include <algorithm>
 #include <array>
+#include <utility>
 
 #include "mesh/ops.hpp"
 #include "shift/detail.hpp"
@@ -75,14 +76,18 @@ bool patch_fan(const TetMesh& m, const Embedding& emb, HalfFace f0, Vert v, Vert
     return false;
 }
 
+/// Whether the arc may not pass through x: x on a node or an arc (rule I's forbidden outer vertex).
+bool forbidden_for_arc(const Embedding& emb, Vert x) { return emb.node_of(x).valid() || emb.arc_edges_at(x) != 0; }
+
 /// Rule I for a fan at v (fan[0] at the node's new vertex w): every inner spoke (v, x) whose outer vertex
-/// x is not inside the patch (on a node or an arc) is split at its midpoint. Returns true after a split.
+/// x is not inside the patch (on a node or an arc) is split at its midpoint. Returns true after a split;
+/// `x0` (the outer vertex of fan[0] at edge (v, w)) follows when the split changed fan[0].
 bool refine_fan(TetMesh& m, const Embedding& emb, const std::vector<HalfFace>& fan, Vert v, Vert w, ShiftStats& st,
-                DirtyVerts& dirty, bool& fail) {
+                DirtyVerts& dirty, bool& fail, Vert& x0) {
     Vert prev = w;
     for (std::size_t j = 0; j + 1 < fan.size(); ++j) {
         const Vert x = third(m, fan[j], v, prev);  // spoke (v, x) is shared by fan[j] and fan[j + 1]
-        if (!emb.node_of(x).valid() && emb.arc_edges_at(x) == 0) {
+        if (!forbidden_for_arc(emb, x)) {
             prev = x;
             continue;
         }
@@ -91,6 +96,7 @@ bool refine_fan(TetMesh& m, const Embedding& emb, const std::vector<HalfFace>& f
         if (!r.ok()) return fail = true;
         ++st.edge_splits, ++st.by_rule[0];
         dirty.push_back(r.v);
+        if (j == 0) x0 = r.v;  // fan[0] = (v, w, x) became (v, w, r.v)
         return true;
     }
     // the face at w: its edge (w, x) must not be on an arc (rule III for the last step)
@@ -100,27 +106,51 @@ bool refine_fan(TetMesh& m, const Embedding& emb, const std::vector<HalfFace>& f
         if (!r.ok()) return fail = true;
         ++st.face_splits, ++st.by_rule[2];
         dirty.push_back(r.v);
+        x0 = r.v;  // the face at (v, w) is now (v, w, r.v)
         return true;
     }
     return false;
 }
 
+/// The splits refine_fan will make before the fan can be walked: forbidden outer vertices of inner
+/// spokes, and the face at w when its edge (w, x) is on an arc. Each split frees what it splits (the new
+/// vertex is inside the patch), so this is the exact count of rule I/III splits for this fan.
+int fan_cost(const TetMesh& m, const Embedding& emb, const std::vector<HalfFace>& fan, Vert v, Vert w) {
+    int n = 0;
+    Vert prev = w;
+    for (std::size_t j = 0; j + 1 < fan.size(); ++j) {
+        const Vert x = third(m, fan[j], v, prev);
+        n += forbidden_for_arc(emb, x);
+        prev = x;
+    }
+    return n + emb.arc_of(face_edge(m, fan[0], w, third(m, fan[0], v, w))).valid();
+}
+
+/// The edge (v, x) of face h that is on arc a (the arc's edge at v in a fan's last face), or invalid.
+Edge arc_edge_of(const TetMesh& m, const Embedding& emb, HalfFace h, Vert v, Arc a) {
+    for (const Vert x : m.hf_verts(h))
+        if (x != v && emb.arc_of(face_edge(m, h, v, x)) == a) return face_edge(m, h, v, x);
+    return {};
+}
+
 /// The arc's end at vertex v given its node n moved (arc_node end index), or -1.
 int end_at_node(const Complex& cx, Arc a, Node n) { return cx.arc_node[a.v][0] == n ? 0 : cx.arc_node[a.v][1] == n ? 1 : -1; }
 
-/// Patch p's face at edge g (a half-face of it), or invalid.
-HalfFace patch_face_at(const TetMesh& m, const Embedding& emb, Edge g, Patch p) {
+/// Patch p's face at edge g (a half-face of it), or invalid; with `outer` valid, the one whose vertex off g
+/// is `outer`.
+HalfFace patch_face_at(const TetMesh& m, const Embedding& emb, Edge g, Patch p, Vert outer = {}) {
     Wheel w;
     w.load(m, g);
     for (int i = 0; i < w.n_faces(); ++i)
-        if (emb.patch_of(w.any(i)) == p) return w.any(i);
+        if (emb.patch_of(w.any(i)) == p && (!outer.valid() || w.outer(m, i) == outer)) return w.any(i);
     return {};
 }
 
 /// Reconnects arc a (an end at node n, whose old vertex is v, new vertex w) along patch p's fan from its
-/// edge at v to p's face at edge (v, w): rule I first, then one ARCPATCHSHIFT per fan face, farthest
-/// first (faces are found again at every step: refinement renumbers them), then (v, w) leaves the arc.
-ShiftRefusal reconnect_arc(TetMesh& m, Embedding& emb, Node n, Arc a, Patch p, Vert v, Vert w, ShiftStats& st,
+/// edge at v to p's face at edge (v, w) whose outer vertex is x0 (p may have two faces at (v, w), whose
+/// fans run to different arcs): rule I first, then one ARCPATCHSHIFT per fan face, farthest first (faces
+/// are found again at every step: refinement renumbers them), then (v, w) leaves the arc.
+ShiftRefusal reconnect_arc(TetMesh& m, Embedding& emb, Node n, Arc a, Patch p, Vert v, Vert w, Vert x0, ShiftStats& st,
                            DirtyVerts& dirty, const char*& stage) {
     const Edge e = m.find_edge(v, w);
     std::vector<HalfFace> fan;
@@ -129,19 +159,17 @@ ShiftRefusal reconnect_arc(TetMesh& m, Embedding& emb, Node n, Arc a, Patch p, V
     // rounds are bounded by the first fan's spokes (fans of hundreds of faces occur after long sequences)
     std::size_t limit = 0;
     for (std::size_t guard = 0;; ++guard) {
-        const HalfFace f0 = patch_face_at(m, emb, e, p);
+        const HalfFace f0 = patch_face_at(m, emb, e, p, x0);
         if (!f0.valid() || !patch_fan(m, emb, f0, v, w, fan, found) || found != a)
             return failed(stage, "reconnect: the fan from e no longer reaches the arc");
         if (guard == 0) limit = fan.size() + 16;
         if (guard > limit) return failed(stage, "reconnect: rule I does not end");
         bool fail = false;
-        if (!refine_fan(m, emb, fan, v, w, st, dirty, fail)) break;
+        if (!refine_fan(m, emb, fan, v, w, st, dirty, fail, x0)) break;
         if (fail) return failed(stage, "reconnect: a rule-I split was refused");
     }
     // the arc's edge at v: the spoke of the fan's last face that is on the arc
-    Edge g;
-    for (const Vert x : m.hf_verts(fan.back()))
-        if (x != v && emb.arc_of(face_edge(m, fan.back(), v, x)) == a) g = face_edge(m, fan.back(), v, x);
+    Edge g = arc_edge_of(m, emb, fan.back(), v, a);
     for (int guard = 0; guard < 4096; ++guard) {
         const HalfFace f = patch_face_at(m, emb, g, p);
         if (!f.valid()) return failed(stage, "reconnect: the patch has no face at the arc's edge");
@@ -205,7 +233,7 @@ bool v_settled(const TetMesh& m, const Embedding& emb, Vert v, bool boundary, Ar
 }  // namespace
 
 NodeArcPatchShiftResult node_arc_patch_shift(TetMesh& m, Embedding& emb, Node n, Edge e, ShiftStats& st,
-                                             DirtyVerts& dirty, Arc last) {
+                                             DirtyVerts& dirty, Arc last, bool cheapest_fan) {
     NodeArcPatchShiftResult res;
     auto refuse = [&](ShiftRefusal why) {
         res.why = why;
@@ -288,20 +316,39 @@ NodeArcPatchShiftResult node_arc_patch_shift(TetMesh& m, Embedding& emb, Node n,
     for (int round = 0;; ++round) {
         if (round > 64) return refuse(failed(res.stage, "more than 64 rounds"));
         bool changed = false;
+        // every fan of a patch at e that reaches an arc of n still to reconnect; the one that needs the
+        // fewest rule I/III splits goes first, then the shortest (fewer ARCPATCHSHIFTs, so fewer rule-II
+        // sweeps), then wheel order. Any of them is a legal reconnection: Alg. 2 leaves the order open,
+        // and for an arc between several patches at e the patch that carries it.
         Wheel wh;
         wh.load(m, e);
-        for (int i = 0; i < wh.n_faces() && !changed; ++i) {
+        int best_i = -1;
+        std::pair<int, std::size_t> best_cost;
+        Arc best_a;
+        Patch best_fp;
+        Vert best_x0;
+        for (int i = 0; i < wh.n_faces(); ++i) {
             const HalfFace f0 = wh.any(i);
             Arc a;
             if (!emb.patch_of(f0).valid() || !patch_fan(m, emb, f0, v, w, fan, a)) continue;
             if (end_at_node(cx, a, n) < 0 || a == last) continue;  // passing by, or the last successor
-            // A.1: a boundary arc is reconnected through a boundary patch only (else it would leave the boundary)
-            if ((cx.arc_flags[a.v] & flag_boundary) && !cx.is_boundary(emb.patch_of(f0))) continue;
+            // A.1: a boundary arc is reconnected through a boundary patch only (else it would leave the boundary;
+            // ARCPATCHSHIFT refuses it). Boundary by flag or, as ARCPATCHSHIFT decides, by its edge at v: with
+            // the cheapest fan first, an interior patch's fan to an unflagged boundary arc can come first.
+            if (((cx.arc_flags[a.v] & flag_boundary) || m.is_boundary(arc_edge_of(m, emb, fan.back(), v, a))) &&
+                !cx.is_boundary(emb.patch_of(f0)))
+                continue;
             // and an arc in the feature surface through a feature patch only
             if (surface && std::any_of(cx.arc_patches[a.v].begin(), cx.arc_patches[a.v].end(), feature) &&
                 !feature(emb.patch_of(f0)))
                 continue;
-            const ShiftRefusal why = reconnect_arc(m, emb, n, a, emb.patch_of(f0), v, w, st, dirty, res.stage);
+            const std::pair<int, std::size_t> cost{fan_cost(m, emb, fan, v, w), fan.size()};
+            if (best_i >= 0 && cost >= best_cost) continue;
+            best_i = i, best_cost = cost, best_a = a, best_fp = emb.patch_of(f0), best_x0 = wh.outer(m, i);
+            if (!cheapest_fan) break;  // the first fan found (the order before 2026-12-22)
+        }
+        if (best_i >= 0) {
+            const ShiftRefusal why = reconnect_arc(m, emb, n, best_a, best_fp, v, w, best_x0, st, dirty, res.stage);
             if (why != ShiftRefusal::none) return refuse(why);
             ++res.arcs_reconnected;
             changed = true;

@@ -207,8 +207,11 @@ struct NodeArcPatchShiftResult {
 /// singular curve) and e's arc a0 is on it, the link's other arc at n; it takes e (so it now ends at w
 /// and passes through v) instead of being shifted, its patches stay at v, and fixed patches along it are
 /// allowed. Invalid: none (every other arc of n is reconnected).
+/// `cheapest_fan`: of the patch fans at e that reach an arc still to reconnect, take the one whose rule I/III
+/// refinement is smallest (ties: the shortest fan, then wheel order); false: the first in the wheel of e (the order before
+/// 2026-12-22, kept for comparisons in tests and benchmarks). Both are legal orders of Alg. 2.
 NodeArcPatchShiftResult node_arc_patch_shift(TetMesh& m, Embedding& emb, Node n, Edge e, ShiftStats& st,
-                                             DirtyVerts& dirty, Arc last = {});
+                                             DirtyVerts& dirty, Arc last = {}, bool cheapest_fan = true);
 
 /// NODEMERGE (not in the paper; the arc collapse tries it before each NODEARCPATCHSHIFT): arc a0 loses
 /// its end edge e = (v, w) at node n by a collapse of e in the tet mesh — v onto w (n moves to w), else
