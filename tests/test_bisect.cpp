@@ -300,7 +300,7 @@ void check_block_bisection_shape(const Complex& cx, Block b, const collapse::Blo
 /// whose embedding cannot be built (the new patch not pulled off the boundary: counted in `failed`)
 /// must leave the complex and the embedding valid, and ends that model's run.
 /// Models: the box and L domains with 12 and 16 blocks, seeds 1..n_seeds. `node_merge`: the arc
-/// collapses' CollapseOptions::node_merge and the pillow-patch collapses' patch_merge.
+/// collapses' CollapseOptions::node_merge and cheapest_fan, and the pillow-patch collapses' patch_merge.
 int drive_block_bisections(bool embedded, std::uint64_t n_seeds, int& finished, int& runs, int& failed,
                            std::map<std::string, int>* surfaces = nullptr, bool node_merge = true) {
     int block_bisections = 0;
@@ -323,6 +323,7 @@ int drive_block_bisections(bool embedded, std::uint64_t n_seeds, int& finished, 
                     collapse::CollapseOptions opt = checking_every_step();
                     opt.node_merge = node_merge;
                     opt.patch_merge = node_merge;
+                    opt.cheapest_fan = node_merge;
                     const collapse::CollapseResult r = collapse::collapse_zeros(md.cx, m, emb, opt, st);
                     if (r.ok) {
                         ++finished;
@@ -379,9 +380,9 @@ TEST_CASE("bisect/block: dry runs, every quasi-pillow block the strategy stops a
 TEST_CASE("bisect/block: embedded, the embedding valid after each block bisection") {
     int finished = 0, runs = 0, failed = 0;
     std::map<std::string, int> surfaces;
-    // NODEARCPATCHSHIFT everywhere: its refinement is what gives box 16 seed 1's cut a handle, and this
-    // test keeps the handle tie exercised (with node merges, 2026-12-22: 13 bisections, all by a plain
-    // minimal cut, all 4 models finish)
+    // NODEARCPATCHSHIFT everywhere in its first-fan order: its refinement is what gives box 16 seed 1's
+    // cut a handle, and this test keeps the handle tie exercised (with node merges, or with the cheapest
+    // fans first, 2026-12-22: 13 bisections, all by a plain minimal cut, all 4 models finish)
     const int n = drive_block_bisections(true, 1, finished, runs, failed, &surfaces, false);
     const int by_cut = surfaces["minimal cut"] + surfaces["minimal cut, handles tied"];
     MESSAGE("runs ", runs, ", finished ", finished, ", block bisections ", n, ", embeddings not found ", failed,

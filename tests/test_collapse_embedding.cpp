@@ -68,7 +68,7 @@ void collapse_arc_and_check(Model& md, HalfArc h, ShiftStats& st, DirtyVerts& di
     std::vector<Edge> edges;
     std::vector<Vert> verts;
     REQUIRE(md.emb.arc_path(md.mesh, h.arc(), edges, verts));
-    const std::string why = collapse::embed_arc_collapse(md.mesh, md.emb, h, Arc{}, st, dirty, nullptr, merge);
+    const std::string why = collapse::embed_arc_collapse(md.mesh, md.emb, h, Arc{}, st, dirty, nullptr, {.node_merge = merge});
     REQUIRE_MESSAGE(why.empty(), why);
     CHECK(st.node_arc_patch_shifts + st.node_merges + st.arc_merges - steps0 == edges.size());
     CHECK_FALSE(md.emb.node_vert(from).valid());
@@ -130,7 +130,7 @@ TEST_CASE("collapse_arc_embedding/refusals before any change") {
     ShiftStats st;
     DirtyVerts dirty;
     const std::uint32_t tets = md->mesh.n_tets();
-    auto refusal = [&](HalfArc h) { return collapse::embed_arc_collapse(md->mesh, md->emb, h, Arc{}, st, dirty, nullptr, false); };
+    auto refusal = [&](HalfArc h) { return collapse::embed_arc_collapse(md->mesh, md->emb, h, Arc{}, st, dirty, nullptr, {.node_merge = false}); };
     // A.1: the boundary node never moves inward
     CHECK(refusal(down).find("boundary_cell") != std::string::npos);
     md->cx.node_flags[centre.v] |= flag_critical;

@@ -18,9 +18,10 @@ namespace fs = std::filesystem;
 
 namespace {
 
-/// s09c_bridge, coarsest, collapsed with the geometry pass and NODEARCPATCHSHIFT everywhere (its
-/// refinement is what leaves the flat faces and folding patch maps tested here; with node merges the
-/// model has none of those faces, 2026-12-22); nullptr without the shared data.
+/// s09c_bridge, coarsest, collapsed with the geometry pass and NODEARCPATCHSHIFT everywhere in its old
+/// fan order (its refinement is what leaves the flat faces and folding patch maps tested here; with node
+/// merges, or with the cheapest fans first, the model has none of those faces, 2026-12-22); nullptr
+/// without the shared data.
 std::unique_ptr<Model> collapsed_bridge() {
     const fs::path file = test_files::data_root() / "mc3d-samples" / "hex-me" / "s09c_bridge_MC.hexex";
     if (!fs::exists(file)) {
@@ -32,6 +33,7 @@ std::unique_ptr<Model> collapsed_bridge() {
     po.collapse.relax = true;
     po.collapse.node_merge = false;
     po.collapse.patch_merge = false;
+    po.collapse.cheapest_fan = false;
     io::PrepSeconds prep;
     const auto rep = io::prepare_model(*m, file.string(), po, prep);
     REQUIRE(rep.has_value());

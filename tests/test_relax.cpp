@@ -167,8 +167,9 @@ struct CollapsedRun {
 };
 
 /// A 27-block grid with zeros (seeded), collapsed with the geometry pass on. NODEARCPATCHSHIFT
-/// everywhere: its fans bend the arcs the pass straightens (with node merges, 2026-12-22, seed 1's arcs
-/// come out straight: 0 arc shifts, 12 patch shifts).
+/// everywhere, first fans first: its fans bend the arcs the pass straightens (with node merges, 2026-12-22,
+/// seed 1's arcs come out straight: 0 arc shifts, 12 patch shifts; with the cheapest fans first 0 arc
+/// shifts, 5 patch shifts).
 CollapsedRun collapse_and_relax(std::uint64_t seed, collapse::CheckMode check) {
     CollapsedRun run{grid(27, seed, 0.4), {}, {}};
     Model& md = *run.g.model;
@@ -177,6 +178,7 @@ CollapsedRun collapse_and_relax(std::uint64_t seed, collapse::CheckMode check) {
     opt.relax = true;
     opt.node_merge = false;
     opt.patch_merge = false;
+    opt.cheapest_fan = false;
     run.r = collapse::collapse_zeros(md.cx, &md.mesh, &md.emb, opt, run.st);
     return run;
 }

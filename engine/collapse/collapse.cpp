@@ -485,7 +485,7 @@ private:
         if (m_) {
             bool untouched = false;
             const std::string why = embed_arc_collapse(*m_, *emb_, h, last_successor(cx_, h), st_.shift, dirty_, &untouched,
-                                                      opt_.node_merge, opt_.arc_merge);
+                                                      {opt_.node_merge, opt_.arc_merge, opt_.cheapest_fan});
             if (!why.empty()) return untouched ? refused(why) : fail(err, why);
         }
         collapse_arc_connectivity(cx_, h);

@@ -70,6 +70,9 @@ struct CollapseOptions {
     /// With node_merge: an arc collapse first merges the arc's inner vertices along it (shrink_arc,
     /// shift.hpp), so fewer NODEARCPATCHSHIFT steps remain.
     bool arc_merge = true;
+    /// NODEARCPATCHSHIFT reconnects the arc whose fan needs the fewest rule I/III splits first (shift.hpp);
+    /// off: the first fan found (the order before 2026-12-22, for tests of what its refinement caused).
+    bool cheapest_fan = true;
     /// Upper bound on operations (a guard against a bug cycling forever; never reached on valid input).
     std::uint64_t max_ops = 10'000'000;
     /// After all collapses, the geometry pass of Sec. 6.2.2 (collapse/relax.hpp): arcs towards shortest

@@ -102,7 +102,8 @@ void derefine_step(TetMesh& m, DirtyVerts& dirty, std::size_t from, ShiftStats& 
 }  // namespace
 
 std::string embed_arc_collapse(TetMesh& m, Embedding& emb, HalfArc h, Arc last, ShiftStats& st, DirtyVerts& dirty,
-                               bool* untouched, bool merge, bool arc_merge) {
+                               bool* untouched, const ArcCollapseSteps& steps) {
+    const bool merge = steps.node_merge;
     if (untouched) *untouched = false;
     const Complex& cx = emb.complex();
     const Arc a = h.arc();
@@ -113,7 +114,7 @@ std::string embed_arc_collapse(TetMesh& m, Embedding& emb, HalfArc h, Arc last, 
     // one NODEARCPATCHSHIFT per edge; each shortens the arc by one edge at `from`'s end (bounded by the
     // arc's length, which refinement inside the operator never grows)
     const std::size_t dirty_before = dirty.size();
-    if (merge && arc_merge && !last.valid()) (void)shrink_arc(m, emb, a, st);  // fewer edges, fewer steps
+    if (merge && steps.arc_merge && !last.valid()) (void)shrink_arc(m, emb, a, st);  // fewer edges, fewer steps
     for (std::uint32_t guard = 0; guard < (1u << 24); ++guard) {
         const Edge e = end == 0 ? emb.arc_first(a) : emb.arc_last(a);
         if (!e.valid() || !m.alive(e)) return str("arc ", a.v, " has no edge at node ", from.v);
@@ -129,7 +130,7 @@ std::string embed_arc_collapse(TetMesh& m, Embedding& emb, HalfArc h, Arc last, 
             continue;
         }
         if (final) emb.tags().vert[w.v] = NONE;
-        const NodeArcPatchShiftResult r = node_arc_patch_shift(m, emb, from, e, st, dirty, last);
+        const NodeArcPatchShiftResult r = node_arc_patch_shift(m, emb, from, e, st, dirty, last, steps.cheapest_fan);
         if (!r.ok()) {
             if (final && emb.node_vert(from) == v) {
                 emb.tags().vert[w.v] = to.v;  // refused before any change: the other node goes back

@@ -29,11 +29,17 @@ namespace hexc::collapse {
 /// `untouched` (optional) is set to whether a failure left a valid embedding of the unchanged complex (a
 /// NODEARCPATCHSHIFT refused its preconditions: the node stays where the completed ones took it, part-way
 /// along the arc): the strategy then treats that direction as locked.
-/// `merge`: try node_merge (shift.hpp: the edge collapsed in the tet mesh, no refinement) before each
-/// NODEARCPATCHSHIFT; the shift runs where the merge refuses. `arc_merge` (with `merge`): shrink_arc first.
+/// How an arc collapse moves its node (CollapseOptions' node_merge, arc_merge, cheapest_fan).
+struct ArcCollapseSteps {
+    /// try node_merge (shift.hpp: the edge collapsed in the tet mesh, no refinement) before each
+    /// NODEARCPATCHSHIFT; the shift runs where the merge refuses
+    bool node_merge = true;
+    bool arc_merge = true;     ///< with node_merge: shrink_arc first
+    bool cheapest_fan = true;  ///< node_arc_patch_shift's fan order (shift.hpp)
+};
 [[nodiscard]] std::string embed_arc_collapse(TetMesh& m, Embedding& emb, HalfArc h, Arc last, ShiftStats& st,
-                                             DirtyVerts& dirty, bool* untouched = nullptr, bool merge = true,
-                                             bool arc_merge = true);
+                                             DirtyVerts& dirty, bool* untouched = nullptr,
+                                             const ArcCollapseSteps& steps = {});
 
 /// Pillow-patch collapse: the zipper of ARCPATCHSHIFTs of `moving` across p's faces until it lies on the
 /// other arc. Pre: collapse::can_collapse_pillow_patch(cx, p, moving) is "".
