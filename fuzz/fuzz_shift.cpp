@@ -80,8 +80,6 @@ bool run_case(ByteSource& in, const Options& opt, Stats& st) {
     const std::uint32_t t0 = m.n_tets();
     std::uint32_t peak = t0;
     // the vertices alive at the start: every other vertex alive at the end is a refinement vertex
-    std::vector<std::uint8_t> original(m.vert_capacity(), 0);
-    for (std::uint32_t v = 0; v < m.vert_capacity(); ++v) original[v] = m.alive(Vert{v}) ? 1 : 0;
     DirtyVerts dirty;
     std::vector<HalfFace> faces;
     std::vector<Patch> interior;
@@ -180,14 +178,11 @@ bool run_case(ByteSource& in, const Options& opt, Stats& st) {
     }
     derefine(m, dirty, st.shift);
     if (const std::string v = first_problem(md); !v.empty()) return fail(st, str("final derefine: ", v));
-    // then one pass over every refinement vertex left, as the collapse stage ends (the dirty list drops a
-    // vertex still needed after two calls, so the walk's incremental passes never see it again)
+    // then the run's cleanup, as the collapse stage ends: the dirty list retires a vertex still needed
+    // after two calls, so the walk's incremental passes never see it again
     const std::uint32_t before_final = m.n_tets();
-    std::vector<Vert> refined;
-    for (std::uint32_t v = 0; v < m.vert_capacity(); ++v)
-        if (m.alive(Vert{v}) && (v >= original.size() || !original[v])) refined.push_back(Vert{v});
-    derefine_listed(m, refined, st.shift, 4);
-    if (const std::string v = first_problem(md); !v.empty()) return fail(st, str("final derefine_listed: ", v));
+    derefine_all(m, dirty, st.shift, 4);
+    if (const std::string v = first_problem(md); !v.empty()) return fail(st, str("final derefine_all: ", v));
     st.worst_growth = std::max(st.worst_growth, double(peak) / t0);
     if (m.n_tets() > 2 * t0)
         return fail(st, str("the mesh grew from ", t0, " to ", m.n_tets(), " tets (", before_final,

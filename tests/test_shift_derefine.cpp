@@ -72,6 +72,20 @@ void require_same_mesh(const TetMesh& a, const TetMesh& b) {
     }
 }
 
+/// Two copies of the octants model walked the same way (random_walk with `ops`, `derefine_every`),
+/// required equal: the two sides of a "decides the same" comparison.
+struct TwinWalk {
+    std::unique_ptr<Model> a = octants(2), b = octants(2);
+    ShiftStats st_a, st_b;
+    DirtyVerts dirty_a, dirty_b;
+    std::vector<Vert> refined_a, refined_b;
+    TwinWalk(int ops, int derefine_every) {
+        random_walk(*a, ops, st_a, dirty_a, refined_a, derefine_every);
+        random_walk(*b, ops, st_b, dirty_b, refined_b, derefine_every);
+        require_same_mesh(a->mesh, b->mesh);
+    }
+};
+
 }  // namespace
 
 TEST_CASE("shift/derefine's move rule refuses only collapses the embedding vetoes") {
@@ -132,13 +146,10 @@ TEST_CASE("shift/derefine decides the same with and without the embedding's cell
 TEST_CASE("shift/derefine_listed decides the same as repeated derefine calls") {
     // derefine_listed keeps one session over its passes (a pinned vertex no collapse touched is not
     // retried); fresh derefine calls retry every vertex once per call
-    auto listed = octants(2), calls = octants(2);
-    ShiftStats st_l, st_c;
-    DirtyVerts dirty_l, dirty_c;
-    std::vector<Vert> refined_l, refined_c;
-    random_walk(*listed, 40, st_l, dirty_l, refined_l, 0);
-    random_walk(*calls, 40, st_c, dirty_c, refined_c, 0);
-    require_same_mesh(listed->mesh, calls->mesh);
+    TwinWalk w(40, 0);
+    Model *listed = w.a.get(), *calls = w.b.get();
+    ShiftStats &st_l = w.st_a, &st_c = w.st_b;
+    std::vector<Vert> &refined_l = w.refined_a, &refined_c = w.refined_b;
     const std::uint64_t before = st_l.collapses, skips_before = st_l.derefine_skips;
     derefine_listed(listed->mesh, refined_l, st_l, 4);
     std::sort(refined_c.begin(), refined_c.end());
@@ -159,4 +170,25 @@ TEST_CASE("shift/derefine_listed decides the same as repeated derefine calls") {
     CHECK(st_l.collapses == st_c.collapses);
     require_same_mesh(listed->mesh, calls->mesh);
     CHECK(violations(*listed).empty());
+}
+
+TEST_CASE("shift/derefine_all sees every refinement vertex the dirty list retired") {
+    // a walk de-refining every 2 operators: vertices still needed after kMaxDerefineTries calls leave the
+    // list; derefine_all must decide as derefine_listed over every vertex the walk ever pushed
+    TwinWalk w(80, 2);
+    Model *all = w.a.get(), *listed = w.b.get();
+    ShiftStats &st_a = w.st_a, &st_l = w.st_b;
+    DirtyVerts &dirty_a = w.dirty_a, &dirty_l = w.dirty_b;
+    REQUIRE_FALSE(dirty_a.retired.empty());
+    const std::uint64_t before = st_a.collapses, on_list = dirty_a.size();
+    derefine_all(all->mesh, dirty_a, st_a, 4);
+    derefine_listed(listed->mesh, w.refined_b, st_l, 4);
+    MESSAGE("retired ", dirty_l.retired.size(), ", on the list ", dirty_l.size(), ", removed at the end ",
+            st_a.collapses - before);
+    CHECK(st_a.collapses - before > on_list);  // some of the removed ones had been retired (28, 1, 8)
+    CHECK(st_a.collapses == st_l.collapses);
+    require_same_mesh(all->mesh, listed->mesh);
+    CHECK(dirty_a.empty());
+    CHECK(dirty_a.retired.empty());
+    CHECK(violations(*all).empty());
 }

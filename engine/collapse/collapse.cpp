@@ -137,7 +137,6 @@ public:
                 rescanned = false;
                 if (m_ && opt_.derefine) {
                     const auto t0 = std::chrono::steady_clock::now();
-                    refined_.insert(refined_.end(), dirty_.verts.begin(), dirty_.verts.end());
                     derefine(*m_, dirty_, st_.shift);
                     st_.derefine_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
                 }
@@ -201,10 +200,7 @@ private:
     void final_derefine() {
         if (!m_ || !opt_.derefine) return;
         const auto t0 = std::chrono::steady_clock::now();
-        refined_.insert(refined_.end(), dirty_.verts.begin(), dirty_.verts.end());
-        derefine_listed(*m_, refined_, st_.shift, 4);
-        refined_.clear();
-        dirty_ = DirtyVerts{};
+        derefine_all(*m_, dirty_, st_.shift, 4);
         st_.derefine_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     }
 
@@ -592,7 +588,6 @@ private:
     MinQueue blocks_, patches_, arcs_, quasi_, quasi_blocks_;
     std::map<std::uint32_t, std::vector<std::uint32_t>> failed_blocks_;  ///< block -> signature at its failure
     DirtyVerts dirty_;
-    std::vector<Vert> refined_;  ///< every refinement vertex of the run (for final_derefine)
     std::string last_op_;
     std::string last_refusal_;  ///< the last embedded refusal (reported when the run stops)
     std::vector<HalfArc> preferred_;  ///< coordinated order: each zero arc's direction (by arc id)

@@ -97,6 +97,7 @@ void derefine_step(TetMesh& m, DirtyVerts& dirty, std::size_t from, ShiftStats& 
     dirty.verts.resize(from);
     dirty.fails.resize(from);
     for (const Vert v : step.verts) dirty.push_back(v);
+    dirty.retired.insert(dirty.retired.end(), step.retired.begin(), step.retired.end());
 }
 
 }  // namespace

@@ -375,7 +375,8 @@ void derefine_in(TetMesh& m, DirtyVerts& dirty, ShiftStats& st, DerefineSession&
         }
         std::reverse(left.verts.begin(), left.verts.end());
         std::reverse(left.fails.begin(), left.fails.end());
-        std::swap(dirty, left);
+        std::swap(dirty.verts, left.verts);  // not `retired`: it outlives the passes
+        std::swap(dirty.fails, left.fails);
     }
 }
 
@@ -387,7 +388,10 @@ void derefine(TetMesh& m, DirtyVerts& dirty, ShiftStats& st) {
     // one failed call more for each survivor; the long-needed ones leave the list
     std::size_t k = 0;
     for (std::size_t i = 0; i < dirty.size(); ++i) {
-        if (++dirty.fails[i] >= DirtyVerts::kMaxDerefineTries) continue;
+        if (++dirty.fails[i] >= DirtyVerts::kMaxDerefineTries) {
+            dirty.retired.push_back(dirty.verts[i]);
+            continue;
+        }
         dirty.verts[k] = dirty.verts[i];
         dirty.fails[k++] = dirty.fails[i];
     }
@@ -407,6 +411,13 @@ void derefine_listed(TetMesh& m, std::vector<Vert>& refined, ShiftStats& st, int
         derefine_in(m, all, st, session);  // without derefine's try count: `all` is dropped
         if (st.collapses == before) break;
     }
+}
+
+void derefine_all(TetMesh& m, DirtyVerts& dirty, ShiftStats& st, int max_passes) {
+    std::vector<Vert> all = std::move(dirty.retired);
+    all.insert(all.end(), dirty.verts.begin(), dirty.verts.end());
+    derefine_listed(m, all, st, max_passes);
+    dirty = DirtyVerts{};
 }
 
 }  // namespace hexc

@@ -51,6 +51,9 @@ struct DirtyVerts {
     static constexpr std::uint8_t kMaxDerefineTries = 2;
     std::vector<Vert> verts;
     std::vector<std::uint8_t> fails;
+    /// vertices that left `verts` still needed after kMaxDerefineTries calls: derefine_all tries them
+    /// once more when the run is done
+    std::vector<Vert> retired;
     void push_back(Vert v) {
         verts.push_back(v);
         fails.push_back(0);
@@ -269,5 +272,9 @@ void derefine(TetMesh& m, DirtyVerts& dirty, ShiftStats& st);
 /// any: vertices that stayed needed through kMaxDerefineTries calls are often free once the run is done.
 /// The passes share derefine's "not tried again until touched" state (nothing else runs in between).
 void derefine_listed(TetMesh& m, std::vector<Vert>& refined, ShiftStats& st, int max_passes);
+
+/// A run's cleanup: derefine_listed over every vertex of `dirty` and every one it retired, then `dirty`
+/// is emptied. The collapse stage ends with it, and fuzz_shift before its growth check.
+void derefine_all(TetMesh& m, DirtyVerts& dirty, ShiftStats& st, int max_passes);
 
 }  // namespace hexc
