@@ -384,15 +384,15 @@ private:
     int do_cycle_bisect(Arc a) {
         const Node x = cx_.arc_node[a.v][0], y = cx_.arc_node[a.v][1];
         if (x == y) return 0;
+        std::vector<Block> blocks;  // the blocks around a, by id (the same for every partner arc)
+        for (const Patch p : cx_.arc_patches[a.v])
+            for (const Block b : cx_.patch_block[p.v])
+                if (b.valid()) blocks.push_back(b);
+        std::sort(blocks.begin(), blocks.end());
+        blocks.erase(std::unique(blocks.begin(), blocks.end()), blocks.end());
         for (const HalfArc g : cx_.node_halfarcs[x.v]) {
             const Arc a2 = g.arc();
             if (a2 == a || cx_.halfarc_to(g) != y || cx_.arc_length[a2.v] != 0) continue;
-            std::vector<Block> blocks;
-            for (const Patch p : cx_.arc_patches[a.v])
-                for (const Block b : cx_.patch_block[p.v])
-                    if (b.valid()) blocks.push_back(b);
-            std::sort(blocks.begin(), blocks.end());
-            blocks.erase(std::unique(blocks.begin(), blocks.end()), blocks.end());
             for (const Block b : blocks) {
                 if (!can_bisect_block_at_cycle(cx_, b, a, a2).empty()) continue;
                 if (const auto it = failed_blocks_.find(b.v); it != failed_blocks_.end() && it->second == block_signature(b))
